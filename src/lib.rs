@@ -1,3 +1,17 @@
 //! dragline: closed-loop rope mechanism kinematics.
+//!
+//! Describe a mechanism in a `.loop` file; [`mechanism!`] turns it into a Rust type at compile
+//! time with the constraint equations G(q, t) = 0 and every derivative the kinematic solvers
+//! need (J = dG/dq, G_t, G_tt, J_t and the acceleration right-hand side
+//! gamma = -(J qd)_q qd - 2 J_t qd - G_tt), as straight-line code. The solvers of
+//! [`dragline_core`] run on it, or on a [`Model`] loaded from a file at run time.
+#![warn(missing_docs)]
+
 pub use dragline_core as core;
 pub use dragline_core::*;
+pub use dragline_macros::mechanism;
+
+#[cfg(feature = "runtime-model")]
+mod runtime_model;
+#[cfg(feature = "runtime-model")]
+pub use runtime_model::{LoadError, Model};

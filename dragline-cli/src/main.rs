@@ -1,1 +1,67 @@
-fn main() {}
+//! `dragline`: run any `.loop` file from the command line.
+//!
+//! Exit codes (see `docs/cli.md`): 0 success; 1 the run stopped (singular configuration, failed
+//! solve, non-finite values); 2 usage or model error; 3 an output could not be written.
+
+mod args;
+mod check;
+mod eval;
+mod expand;
+
+use clap::{Parser, Subcommand};
+use std::process::ExitCode;
+
+/// Closed-loop rope mechanism kinematics from `.loop` files.
+#[derive(Parser, Debug)]
+#[command(name = "dragline", version, about)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// Check a model: summary, warnings, dimensions.
+    Check(check::CheckArgs),
+    /// Evaluate G, J, G_t, G_tt, J_t and gamma at a configuration.
+    Eval(eval::EvalArgs),
+    /// Print the generated Rust code or the equations.
+    Expand(expand::ExpandArgs),
+}
+
+/// A failure with its exit code; the message is printed to stderr.
+#[derive(Debug)]
+pub struct Failure {
+    /// Exit code.
+    pub code: u8,
+    /// One or more lines for stderr.
+    pub message: String,
+}
+
+impl Failure {
+    /// A usage or model error (exit 2).
+    pub fn usage(message: impl Into<String>) -> Self {
+        Failure { code: 2, message: message.into() }
+    }
+
+    /// A run that could not go on (exit 1).
+    pub fn stopped(message: impl Into<String>) -> Self {
+        Failure { code: 1, message: message.into() }
+    }
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match &cli.command {
+        Command::Check(a) => check::run(a),
+        Command::Eval(a) => eval::run(a),
+        Command::Expand(a) => expand::run(a),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(f) => {
+            eprintln!("{}", f.message.trim_end());
+            ExitCode::from(f.code)
+        }
+    }
+}

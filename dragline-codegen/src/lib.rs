@@ -12,3 +12,38 @@ pub mod graph;
 pub mod lexer;
 pub mod parser;
 pub mod span;
+pub mod check;
+pub mod model;
+pub mod values;
+pub mod derive;
+pub mod emit;
+pub mod expand;
+
+/// A model compiled from source: checked, differentiated, ready for a back end.
+#[derive(Clone, Debug)]
+pub struct Compiled {
+    /// The checked model (its graph holds every derived root too).
+    pub model: model::Model,
+    /// G and every derivative, lowered.
+    pub derived: derive::Derived,
+    /// Warnings (unused names, over-determined systems, ...).
+    pub warnings: Vec<diag::Diagnostic>,
+}
+
+/// Parses, checks and differentiates a `.loop` source. All errors are returned, in source
+/// order, with their spans.
+pub fn compile(src: &str) -> Result<Compiled, Vec<diag::Diagnostic>> {
+    let (file, mut diags) = parser::parse(src);
+    if diag::has_errors(&diags) {
+        return Err(diags);
+    }
+    let (model, check_diags) = check::check(&file, src);
+    diags.extend(check_diags);
+    match model {
+        Some(mut model) if !diag::has_errors(&diags) => {
+            let derived = derive::derive(&mut model);
+            Ok(Compiled { model, derived, warnings: diags })
+        }
+        _ => Err(diags),
+    }
+}

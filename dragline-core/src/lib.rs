@@ -4,5 +4,6 @@
 
 pub mod linalg;
 mod mechanism;
+pub mod verify;
 
-pub use mechanism::{BoundInfo, Dims, Mechanism};
+pub use mechanism::{BoundInfo, Dims, Mechanism, __private};

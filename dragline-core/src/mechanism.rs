@@ -102,3 +102,25 @@ pub trait Mechanism {
     /// The value of every bounded expression (compare with [`BoundInfo`]).
     fn bound_values(&self, q: &[f64], t: f64, u: &[[f64; 3]], out: &mut [f64]);
 }
+
+/// Support for generated code; not part of the public API.
+#[doc(hidden)]
+pub mod __private {
+    /// A slice as a fixed-size array reference. The solvers always pass buffers of the
+    /// mechanism's dimensions; a shorter one is a bug in the caller, reported by name.
+    #[inline(always)]
+    pub fn fixed<T, const K: usize>(s: &[T]) -> &[T; K] {
+        match s.get(..K).and_then(|s| <&[T; K]>::try_from(s).ok()) {
+            Some(a) => a,
+            None => panic!("dragline: a buffer of length {} is shorter than the mechanism's {K}", s.len()),
+        }
+    }
+
+    /// A row-major matrix into a flat slice.
+    #[inline(always)]
+    pub fn flatten<const R: usize, const C: usize>(a: &[[f64; C]; R], out: &mut [f64]) {
+        for (i, row) in a.iter().enumerate() {
+            out[i * C..(i + 1) * C].copy_from_slice(row);
+        }
+    }
+}

@@ -1,0 +1,76 @@
+//! `dragline check FILE [--json]`: what the model declares and what looks wrong.
+
+use crate::{args, Failure};
+use dragline::Mechanism;
+use dragline_codegen::model::InputKind;
+use serde_json::json;
+use std::path::PathBuf;
+
+/// Arguments of `check`.
+#[derive(clap::Args, Debug)]
+pub struct CheckArgs {
+    /// The `.loop` file.
+    pub file: PathBuf,
+    /// Print a JSON object on stdout instead of text.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// Runs `check`.
+pub fn run(a: &CheckArgs) -> Result<(), Failure> {
+    let model = args::load(&a.file)?;
+    let m = &model.compiled().model;
+    let d = model.dims();
+    let dof = d.n as i64 - d.m as i64;
+    let inputs: Vec<_> = m
+        .inputs
+        .iter()
+        .map(|i| match i.kind {
+            InputKind::Symbolic(_) => json!({"name": i.name, "kind": "symbolic"}),
+            InputKind::Supplied { .. } => json!({"name": i.name, "kind": "supplied"}),
+        })
+        .collect();
+    let warnings = model.warnings();
+    if a.json {
+        let out = json!({
+            "file": model.file(),
+            "name": m.name,
+            "description": m.description,
+            "coords": m.coords.iter().map(|c| &c.name).collect::<Vec<_>>(),
+            "constraints": m.constraints.iter().map(|c| &c.name).collect::<Vec<_>>(),
+            "inputs": inputs,
+            "params": m.params.iter().map(|p| json!({"name": p.name, "value": p.default})).collect::<Vec<_>>(),
+            "points": m.points.iter().map(|p| &p.name).collect::<Vec<_>>(),
+            "outputs": m.outputs.iter().map(|p| &p.name).collect::<Vec<_>>(),
+            "bounds": m.bounds.iter().map(|b| &b.name).collect::<Vec<_>>(),
+            "n": d.n,
+            "m": d.m,
+            "dof": dof,
+            "warnings": warnings,
+        });
+        println!("{}", serde_json::to_string_pretty(&out).unwrap_or_default());
+    } else {
+        let desc = m.description.as_deref().map(|s| format!(" ({s})")).unwrap_or_default();
+        println!("{}: mechanism `{}`{desc}", model.file(), m.name);
+        println!("  coordinates ({}): {}", d.n, args::coord_names(&model));
+        let names: Vec<&str> = m.constraints.iter().map(|c| c.name.as_str()).collect();
+        println!("  constraints ({}): {}", d.m, names.join(", "));
+        println!("  degrees of freedom left by the constraints: {dof}");
+        let inputs: Vec<String> = m
+            .inputs
+            .iter()
+            .map(|i| match i.kind {
+                InputKind::Symbolic(_) => i.name.clone(),
+                InputKind::Supplied { .. } => format!("{} (supplied)", i.name),
+            })
+            .collect();
+        println!("  inputs ({}): {}", inputs.len(), inputs.join(", "));
+        let params: Vec<String> = m.params.iter().map(|p| format!("{} = {}", p.name, p.default)).collect();
+        println!("  parameters ({}): {}", params.len(), params.join(", "));
+        println!("  points: {}, outputs: {}, bounds: {}", d.points, d.outputs, d.bounds);
+        for w in &warnings {
+            eprintln!("{w}");
+        }
+    }
+    Ok(())
+}

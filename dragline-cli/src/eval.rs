@@ -1,0 +1,148 @@
+//! `dragline eval FILE --q A,B,.. [--qd ..] [--t T] [--set NAME=VALUE].. [--u NAME=V,D1,D2].. [--json]`:
+//! every generated quantity at one configuration.
+
+use crate::{args, Failure};
+use dragline::{Mechanism, Model};
+use serde_json::{json, Value};
+use std::path::PathBuf;
+
+/// Arguments of `eval`.
+#[derive(clap::Args, Debug)]
+pub struct EvalArgs {
+    /// The `.loop` file.
+    pub file: PathBuf,
+    /// The coordinates, comma-separated, in file order.
+    #[arg(long, allow_hyphen_values = true)]
+    pub q: String,
+    /// The coordinate velocities (default: zero).
+    #[arg(long, allow_hyphen_values = true)]
+    pub qd: Option<String>,
+    /// The time.
+    #[arg(long, default_value = "0", allow_hyphen_values = true)]
+    pub t: String,
+    /// Override a parameter (repeatable).
+    #[arg(long = "set", value_name = "NAME=VALUE")]
+    pub sets: Vec<String>,
+    /// Value and first two derivatives of a supplied input (repeatable).
+    #[arg(long = "u", value_name = "NAME=V,D1,D2", allow_hyphen_values = true)]
+    pub supplied: Vec<String>,
+    /// Print a JSON object on stdout.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// Every quantity of `eval`, in the order printed.
+pub struct Evaluation {
+    /// Name and values (matrices row-major with their column count).
+    pub entries: Vec<(&'static str, Vec<f64>, Option<usize>)>,
+}
+
+/// Evaluates G, J, G_t, G_tt, J_t and gamma.
+pub fn evaluate(model: &Model, q: &[f64], qd: &[f64], t: f64, u: &[[f64; 3]]) -> Evaluation {
+    let d = model.dims();
+    let (n, m) = (d.n, d.m);
+    let mut g = vec![0.0; m];
+    let mut j = vec![0.0; m * n];
+    let mut g_t = vec![0.0; m];
+    let mut g_tt = vec![0.0; m];
+    let mut j_t = vec![0.0; m * n];
+    let mut gamma = vec![0.0; m];
+    model.residual(q, t, u, &mut g);
+    model.jacobian(q, t, u, &mut j);
+    model.g_t(q, t, u, &mut g_t);
+    model.g_tt(q, t, u, &mut g_tt);
+    model.j_t(q, t, u, &mut j_t);
+    model.gamma(q, qd, t, u, &mut gamma);
+    Evaluation {
+        entries: vec![
+            ("G", g, None),
+            ("J", j, Some(n)),
+            ("G_t", g_t, None),
+            ("G_tt", g_tt, None),
+            ("J_t", j_t, Some(n)),
+            ("gamma", gamma, None),
+        ],
+    }
+}
+
+/// Parses `--u NAME=V,D1,D2` flags into the supplied-input array.
+pub fn supplied_inputs(model: &Model, flags: &[String]) -> Result<Vec<[f64; 3]>, Failure> {
+    let d = model.dims();
+    let mut u = vec![None; d.supplied];
+    for f in flags {
+        let (name, values) =
+            f.split_once('=').ok_or_else(|| Failure::usage(format!("error: --u expects NAME=V,D1,D2, found `{f}`")))?;
+        let slot = (0..d.supplied)
+            .find(|&k| model.input_name(model.supplied_input(k)) == name.trim())
+            .ok_or_else(|| Failure::usage(format!("error: --u: `{name}` is not a supplied input of the model")))?;
+        let v = args::list(values, 3, "--u", "value, first and second derivative")?;
+        u[slot] = Some([v[0], v[1], v[2]]);
+    }
+    u.iter()
+        .enumerate()
+        .map(|(k, v)| {
+            v.ok_or_else(|| {
+                Failure::usage(format!(
+                    "error: supplied input `{}` needs a value: --u {}=V,D1,D2",
+                    model.input_name(model.supplied_input(k)),
+                    model.input_name(model.supplied_input(k))
+                ))
+            })
+        })
+        .collect()
+}
+
+/// Runs `eval`.
+pub fn run(a: &EvalArgs) -> Result<(), Failure> {
+    let mut model = args::load(&a.file)?;
+    args::apply_sets(&mut model, &a.sets)?;
+    let n = model.dims().n;
+    let names = args::coord_names(&model);
+    let q = args::list(&a.q, n, "--q", &names)?;
+    let qd = match &a.qd {
+        Some(s) => args::list(s, n, "--qd", &names)?,
+        None => vec![0.0; n],
+    };
+    let t = args::number(&a.t, "--t")?;
+    let u = supplied_inputs(&model, &a.supplied)?;
+    let ev = evaluate(&model, &q, &qd, t, &u);
+    for (name, values, cols) in &ev.entries {
+        if let Some(k) = values.iter().position(|v| !v.is_finite()) {
+            let at = match cols {
+                Some(c) => format!("[{}][{}]", k / c, k % c),
+                None => format!("[{k}]"),
+            };
+            return Err(Failure::stopped(format!(
+                "error: {name}{at} is not finite at q = {q:?}, t = {t} (an operation left its domain: sqrt or ln of a negative number, division by zero, ...)"
+            )));
+        }
+    }
+    if a.json {
+        let mut obj = serde_json::Map::new();
+        for (name, values, cols) in &ev.entries {
+            obj.insert(name.to_string(), shaped(values, *cols));
+        }
+        println!("{}", serde_json::to_string_pretty(&Value::Object(obj)).unwrap_or_default());
+    } else {
+        for (name, values, cols) in &ev.entries {
+            match cols {
+                Some(c) if *c > 0 => {
+                    println!("{name} =");
+                    for row in values.chunks(*c) {
+                        println!("  {}", row.iter().map(|v| format!("{v:>22.15e}")).collect::<String>());
+                    }
+                }
+                _ => println!("{name} = {}", values.iter().map(|v| format!("{v:.15e}")).collect::<Vec<_>>().join(", ")),
+            }
+        }
+    }
+    Ok(())
+}
+
+fn shaped(values: &[f64], cols: Option<usize>) -> Value {
+    match cols {
+        Some(c) if c > 0 => Value::Array(values.chunks(c).map(|r| json!(r)).collect()),
+        Some(_) => json!([]),
+        None => json!(values),
+    }
+}

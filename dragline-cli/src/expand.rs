@@ -1,0 +1,84 @@
+//! `dragline expand FILE [--emit rust|math]`: the code the macro generates, or the equations.
+
+use crate::{args, Failure};
+use dragline_codegen::emit::{emit, EmitOptions};
+use dragline_codegen::print::{to_math, Names};
+use std::path::PathBuf;
+
+/// What to print.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Emit {
+    /// The Rust source `dragline::mechanism!` expands to.
+    Rust,
+    /// G and its derivatives in plain math syntax.
+    Math,
+}
+
+/// Arguments of `expand`.
+#[derive(clap::Args, Debug)]
+pub struct ExpandArgs {
+    /// The `.loop` file.
+    pub file: PathBuf,
+    /// Rust code or equations.
+    #[arg(long, value_enum, default_value = "rust")]
+    pub emit: Emit,
+}
+
+/// Names coordinates, inputs and parameters as the file does.
+struct FileNames<'a>(&'a dragline_codegen::model::Model);
+
+impl Names for FileNames<'_> {
+    fn coord(&self, i: usize) -> String {
+        self.0.coords[i].name.clone()
+    }
+    fn vel(&self, i: usize) -> String {
+        format!("{}'", self.0.coords[i].name)
+    }
+    fn param(&self, i: usize) -> String {
+        self.0.params[i].name.clone()
+    }
+    fn input(&self, i: usize, order: u8) -> String {
+        format!("{}{}", self.0.inputs[i].name, "'".repeat(order.into()))
+    }
+}
+
+/// Runs `expand`.
+pub fn run(a: &ExpandArgs) -> Result<(), Failure> {
+    let model = args::load(&a.file)?;
+    let c = model.compiled();
+    match a.emit {
+        Emit::Rust => {
+            let tokens = emit(&c.model, &c.derived, &EmitOptions::default());
+            let file = syn::parse2::<syn::File>(tokens)
+                .map_err(|e| Failure::stopped(format!("internal error: generated code does not parse: {e}")))?;
+            print!("{}", prettyplease::unparse(&file));
+        }
+        Emit::Math => {
+            let names = FileNames(&c.model);
+            let g = &c.model.graph;
+            let (n, m) = (c.model.n(), c.model.m());
+            let coord = |k: usize| c.model.coords[k].name.as_str();
+            let row = |i: usize| c.model.constraints[i].name.as_str();
+            println!("# {}: {m} equations in {n} unknowns", c.model.name);
+            for i in 0..m {
+                println!("G[{}] = {}", row(i), to_math(g, c.derived.residual[i], &names));
+            }
+            for i in 0..m {
+                for k in 0..n {
+                    println!("J[{}][{}] = {}", row(i), coord(k), to_math(g, c.derived.jacobian[i * n + k], &names));
+                }
+            }
+            for (label, roots) in [("G_t", &c.derived.g_t), ("G_tt", &c.derived.g_tt), ("gamma", &c.derived.gamma)] {
+                for i in 0..m {
+                    println!("{label}[{}] = {}", row(i), to_math(g, roots[i], &names));
+                }
+            }
+            for i in 0..m {
+                for k in 0..n {
+                    println!("J_t[{}][{}] = {}", row(i), coord(k), to_math(g, c.derived.j_t[i * n + k], &names));
+                }
+            }
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,783 @@
+//! Name resolution and checks: syntax tree -> [`Model`].
+//!
+//! Names resolve in any order (a point may use one defined further down); each `let`, point and
+//! frame is built once, on first use, with cycle detection. Every problem becomes a
+//! [`Diagnostic`] and checking goes on, so one run reports all of them.
+
+use crate::ast::{self, BinOp, CmpOp, Expr, ExprKind, Item, ItemKind};
+use crate::diag::{has_errors, Diagnostic};
+use crate::graph::{Func, Graph, Id, Node};
+use crate::model::{self, Model};
+use crate::span::Span;
+use crate::values::{Frame, Value};
+use std::collections::{HashMap, HashSet};
+
+/// Names with a fixed meaning, which declarations may not reuse.
+const BUILTIN_NAMES: [&str; 4] = ["t", "pi", "deg", "origin"];
+/// Functions other than the unary ones of [`Func`].
+const OTHER_FUNCTIONS: [&str; 10] =
+    ["atan2", "hypot", "polar", "x", "y", "z", "dist", "norm", "rotate", "shift"];
+
+/// Checks a parsed file. Returns the model if there were no errors, and every diagnostic
+/// (errors and warnings) in source order.
+pub fn check(file: &ast::File, src: &str) -> (Option<Model>, Vec<Diagnostic>) {
+    let mut checker = Checker::new(file, src);
+    checker.run();
+    let mut diags = std::mem::take(&mut checker.diags);
+    diags.sort_by_key(|d| d.span.start);
+    if has_errors(&diags) {
+        (None, diags)
+    } else {
+        (Some(checker.model), diags)
+    }
+}
+
+/// What a name refers to.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Decl {
+    Param(usize),
+    Coord(usize),
+    Input(usize),
+    Let(usize),
+    Point(usize),
+    Frame(usize),
+}
+
+/// Resolution state of a lazily built definition.
+#[derive(Clone, Debug)]
+enum State {
+    Todo,
+    InProgress,
+    Done(Value),
+    Failed,
+}
+
+struct Checker<'a> {
+    src: &'a str,
+    items: &'a [Item],
+    model: Model,
+    diags: Vec<Diagnostic>,
+    names: HashMap<String, (Decl, Span)>,
+    used: HashSet<String>,
+    lets: Vec<(&'a Item, &'a Expr, State)>,
+    points: Vec<(&'a Item, Option<&'a ast::Ident>, &'a Expr, State)>,
+    frames: Vec<(&'a Item, &'a Expr, State)>,
+    /// Inside an input definition: the name its `(t)` gives the time variable.
+    time_alias: Option<String>,
+}
+
+impl<'a> Checker<'a> {
+    fn new(file: &'a ast::File, src: &'a str) -> Self {
+        Checker {
+            src,
+            items: &file.items,
+            model: Model::default(),
+            diags: Vec::new(),
+            names: HashMap::new(),
+            used: HashSet::new(),
+            lets: Vec::new(),
+            points: Vec::new(),
+            frames: Vec::new(),
+            time_alias: None,
+        }
+    }
+
+    fn g(&mut self) -> &mut Graph {
+        &mut self.model.graph
+    }
+
+    fn error(&mut self, span: Span, message: impl Into<String>) {
+        self.diags.push(Diagnostic::error(span, message));
+    }
+
+    fn text(&self, span: Span) -> &'a str {
+        self.src.get(span.start..span.end).unwrap_or("").trim()
+    }
+
+    fn run(&mut self) {
+        self.declare_all();
+        self.build_params();
+        self.build_coords_and_inputs();
+        for i in 0..self.frames.len() {
+            self.frame(i);
+        }
+        for i in 0..self.points.len() {
+            self.point(i);
+        }
+        for i in 0..self.lets.len() {
+            self.let_value(i);
+        }
+        self.build_statements();
+        self.build_points();
+        self.warn_unused();
+    }
+
+    /// Pass 1: register every declared name, so later passes resolve in any order.
+    fn declare_all(&mut self) {
+        let mut mechanism_seen = false;
+        let (mut params, mut coords, mut inputs) = (0, 0, 0);
+        let next = |n: &mut usize| {
+            *n += 1;
+            *n - 1
+        };
+        for item in self.items {
+            let (name, decl) = match &item.kind {
+                ItemKind::Mechanism { name, description } => {
+                    if mechanism_seen {
+                        self.error(name.span, "a file declares one `mechanism`; this is a second");
+                    }
+                    mechanism_seen = true;
+                    self.model.name = name.name.clone();
+                    self.model.description = description.clone();
+                    continue;
+                }
+                ItemKind::Param { name, .. } => (name, Decl::Param(next(&mut params))),
+                ItemKind::Coord { name, .. } => (name, Decl::Coord(next(&mut coords))),
+                ItemKind::Input { name, .. } => (name, Decl::Input(next(&mut inputs))),
+                ItemKind::Let { name, value } => {
+                    self.lets.push((item, value, State::Todo));
+                    (name, Decl::Let(self.lets.len() - 1))
+                }
+                ItemKind::Point { name, frame, value } => {
+                    self.points.push((item, frame.as_ref(), value, State::Todo));
+                    (name, Decl::Point(self.points.len() - 1))
+                }
+                ItemKind::Frame { name, transform } => {
+                    self.frames.push((item, transform, State::Todo));
+                    (name, Decl::Frame(self.frames.len() - 1))
+                }
+                ItemKind::Loop { .. }
+                | ItemKind::Constraint { .. }
+                | ItemKind::Bound { .. }
+                | ItemKind::Output { .. }
+                | ItemKind::Equilibrium { .. } => continue,
+            };
+            self.declare(name, decl);
+        }
+        if !mechanism_seen {
+            self.error(Span::new(0, 0), "expected a `mechanism NAME` statement naming the model");
+        }
+    }
+
+    fn declare(&mut self, name: &ast::Ident, decl: Decl) {
+        let n = name.name.as_str();
+        if BUILTIN_NAMES.contains(&n) {
+            self.error(name.span, format!("`{n}` is built in and cannot be declared"));
+        } else if Func::from_name(n).is_some() || OTHER_FUNCTIONS.contains(&n) {
+            self.error(name.span, format!("`{n}` is a built-in function and cannot be declared"));
+        } else if let Some((_, first)) = self.names.get(n) {
+            let (line, col) = crate::span::line_col(self.src, first.start);
+            self.error(name.span, format!("`{n}` is already declared at line {line}:{col}"));
+        } else {
+            self.names.insert(n.to_string(), (decl, name.span));
+        }
+    }
+
+    fn build_params(&mut self) {
+        for item in self.items {
+            if let ItemKind::Param { name, value } = &item.kind {
+                let id = self.scalar(value);
+                let default = match id.map(|id| self.model.graph.as_const(id)) {
+                    Some(Some(v)) if v.is_finite() => v,
+                    Some(Some(_)) => {
+                        self.error(value.span, "parameter default is not a finite number");
+                        0.0
+                    }
+                    Some(None) => {
+                        let why = if self.leaves(id.unwrap_or(Id(0))).is_empty() {
+                            "parameter default is not a finite number"
+                        } else {
+                            "parameter default must be a constant (use `let` for quantities derived from other names)"
+                        };
+                        self.error(value.span, why);
+                        0.0
+                    }
+                    None => 0.0,
+                };
+                self.model.params.push(model::Param { name: name.name.clone(), default, span: item.span });
+            }
+        }
+    }
+
+    fn build_coords_and_inputs(&mut self) {
+        for item in self.items {
+            match &item.kind {
+                ItemKind::Coord { name, guess, range } => {
+                    let guess = match guess {
+                        Some(e) => self.param_only(e, "an initial guess"),
+                        None => self.g().constant(0.0),
+                    };
+                    let range = range.as_ref().map(|(lo, hi)| {
+                        (self.param_only(lo, "a coordinate range"), self.param_only(hi, "a coordinate range"))
+                    });
+                    let span = item.span;
+                    self.model.coords.push(model::Coord { name: name.name.clone(), guess, range, span });
+                }
+                ItemKind::Input { name, time_var, def } => {
+                    let kind = match def {
+                        ast::InputDef::Supplied => {
+                            let slot = self.model.supplied();
+                            model::InputKind::Supplied { slot }
+                        }
+                        ast::InputDef::Expr(e) => {
+                            self.time_alias = time_var.as_ref().map(|v| v.name.clone());
+                            let value = self.scalar(e).unwrap_or(Id(0));
+                            self.time_alias = None;
+                            if self.leaves(value).iter().any(|n| !matches!(n, Node::Time | Node::Param(_))) {
+                                self.error(e.span, "an input may depend only on time and parameters");
+                            }
+                            model::InputKind::Symbolic([value; 3])
+                        }
+                    };
+                    let span = item.span;
+                    self.model.inputs.push(model::Input { name: name.name.clone(), kind, span });
+                }
+                _ => {}
+            }
+        }
+    }
+
+    /// An expression that may use parameters but not coordinates, inputs or time.
+    fn param_only(&mut self, e: &Expr, what: &str) -> Id {
+        let id = self.scalar(e).unwrap_or(Id(0));
+        if self.leaves(id).iter().any(|n| !matches!(n, Node::Param(_))) {
+            self.error(e.span, format!("{what} may depend only on parameters and constants"));
+        }
+        id
+    }
+
+    /// The distinct non-constant leaves reachable from `root`.
+    fn leaves(&self, root: Id) -> Vec<Node> {
+        let g = &self.model.graph;
+        if root.index() >= g.len() {
+            return Vec::new();
+        }
+        let mut seen = HashSet::new();
+        let mut stack = vec![root];
+        let mut out = Vec::new();
+        while let Some(id) = stack.pop() {
+            if !seen.insert(id) {
+                continue;
+            }
+            let node = g.node(id);
+            if node.is_leaf() {
+                if !matches!(node, Node::Const(_)) {
+                    out.push(node);
+                }
+            } else {
+                stack.extend(node.children());
+            }
+        }
+        out
+    }
+
+    fn build_statements(&mut self) {
+        for item in self.items {
+            match &item.kind {
+                ItemKind::Constraint { name, lhs, rhs } => {
+                    if let (Some(a), Some(b)) = (self.scalar(lhs), self.scalar(rhs)) {
+                        let expr = self.g().sub(a, b);
+                        self.push_constraint(name.name.clone(), expr, item.span);
+                    }
+                }
+                ItemKind::Loop { name, lhs, rhs } => self.build_loop(item, name, lhs, rhs),
+                ItemKind::Bound { name, operands, ops } => self.build_bound(item, name.as_ref(), operands, ops),
+                ItemKind::Output { name, value } => {
+                    if let Some(expr) = self.scalar(value) {
+                        let span = item.span;
+                        self.model.outputs.push(model::Output { name: name.name.clone(), expr, span });
+                    }
+                }
+                ItemKind::Equilibrium { .. } => {
+                    self.error(item.span, "`equilibrium` closures are not supported by this version of dragline");
+                }
+                _ => {}
+            }
+        }
+        self.check_counts();
+    }
+
+    fn push_constraint(&mut self, name: String, expr: Id, span: Span) {
+        self.model.constraints.push(model::Constraint { name, expr, span });
+    }
+
+    fn build_loop(&mut self, item: &Item, name: &ast::Ident, lhs: &Expr, rhs: &Expr) {
+        let (Some(a), Some(b)) = (self.vector(lhs), self.vector(rhs)) else { return };
+        if a.1.is_some() && b.1.is_some() && a.1 != b.1 {
+            self.error(item.span, "the two sides of the loop are given in different frames");
+            return;
+        }
+        for (k, axis) in ["x", "y", "z"].iter().enumerate() {
+            let row = self.g().sub(a.0[k], b.0[k]);
+            if k == 2 && self.model.graph.as_const(row) == Some(0.0) {
+                continue; // planar loop: no z row
+            }
+            if self.model.graph.as_const(row) == Some(0.0) {
+                self.diags.push(Diagnostic::warning(
+                    item.span,
+                    format!("loop row `{}.{axis}` is identically zero", name.name),
+                ));
+            }
+            self.push_constraint(format!("{}.{axis}", name.name), row, item.span);
+        }
+    }
+
+    fn build_bound(&mut self, item: &Item, label: Option<&ast::Ident>, operands: &[Expr], ops: &[CmpOp]) {
+        let ids: Vec<Option<Id>> = operands.iter().map(|e| self.scalar(e)).collect();
+        let Some(ids) = ids.into_iter().collect::<Option<Vec<Id>>>() else { return };
+        let constant: Vec<bool> = ids
+            .iter()
+            .map(|&id| self.leaves(id).iter().all(|n| matches!(n, Node::Param(_))))
+            .collect();
+        let le = ops.first() == Some(&CmpOp::Le);
+        let (expr, expr_text, lower, upper) = match (ids.as_slice(), constant.as_slice()) {
+            ([lo, e, hi], [true, false, true]) => {
+                let (lo, hi) = if le { (*lo, *hi) } else { (*hi, *lo) };
+                (*e, self.text(operands[1].span).to_string(), Some(lo), Some(hi))
+            }
+            ([_, _, _], _) => {
+                self.error(item.span, "a bound `A <= E <= B` needs constant limits A, B around a varying E");
+                return;
+            }
+            ([e, c], [false, true]) => {
+                let text = self.text(operands[0].span).to_string();
+                if le { (*e, text, None, Some(*c)) } else { (*e, text, Some(*c), None) }
+            }
+            ([c, e], [true, false]) => {
+                let text = self.text(operands[1].span).to_string();
+                if le { (*e, text, Some(*c), None) } else { (*e, text, None, Some(*c)) }
+            }
+            ([a, b], [false, false]) => {
+                let e = self.g().sub(*a, *b);
+                let zero = self.g().constant(0.0);
+                let text = format!("{} - ({})", self.text(operands[0].span), self.text(operands[1].span));
+                if le { (e, text, None, Some(zero)) } else { (e, text, Some(zero), None) }
+            }
+            _ => {
+                self.error(item.span, "a bound must compare something that varies with a limit");
+                return;
+            }
+        };
+        let name = label.map_or_else(|| self.text(item.span).trim_start_matches("bound").trim().to_string(), |l| l.name.clone());
+        self.model.bounds.push(model::Bound {
+            name,
+            expr_text,
+            expr,
+            lower,
+            upper,
+            span: item.span,
+        });
+    }
+
+    fn check_counts(&mut self) {
+        let (n, m) = (self.model.n(), self.model.m());
+        if m > n {
+            let span = self.model.constraints[n].span;
+            self.diags.push(Diagnostic::warning(
+                span,
+                format!("{m} constraint equations for {n} coordinates: the system is over-determined"),
+            ));
+        }
+        let mut used = HashSet::new();
+        for c in &self.model.constraints {
+            for leaf in self.leaves(c.expr) {
+                if let Node::Coord(i) = leaf {
+                    used.insert(i as usize);
+                }
+            }
+        }
+        for (i, c) in self.model.coords.iter().enumerate() {
+            if !used.contains(&i) {
+                self.diags.push(Diagnostic::warning(
+                    c.span,
+                    format!("coordinate `{}` appears in no constraint (its Jacobian column is zero)", c.name),
+                ));
+            }
+        }
+    }
+
+    fn build_points(&mut self) {
+        for i in 0..self.points.len() {
+            let (item, _, _, _) = self.points[i];
+            let ItemKind::Point { name, .. } = &item.kind else { continue };
+            if let Some(Value::Vector(v, frame)) = self.point(i) {
+                let world = self.to_world(v, frame);
+                self.model.points.push(model::Point { name: name.name.clone(), world, span: item.span });
+            }
+        }
+    }
+
+    fn warn_unused(&mut self) {
+        let mut unused: Vec<(Span, String)> = self
+            .names
+            .iter()
+            .filter(|(name, (decl, _))| !matches!(decl, Decl::Point(_) | Decl::Coord(_)) && !self.used.contains(*name))
+            .map(|(name, (decl, span))| {
+                let what = match decl {
+                    Decl::Param(_) => "parameter",
+                    Decl::Input(_) => "input",
+                    Decl::Let(_) => "`let` name",
+                    Decl::Frame(_) => "frame",
+                    Decl::Point(_) | Decl::Coord(_) => unreachable!("filtered above"),
+                };
+                (*span, format!("{what} `{name}` is never used"))
+            })
+            .collect();
+        unused.sort();
+        for (span, msg) in unused {
+            self.diags.push(Diagnostic::warning(span, msg));
+        }
+    }
+
+    // ---- lazily built definitions ----
+
+    fn let_value(&mut self, i: usize) -> Option<Value> {
+        let (item, expr, state) = &self.lets[i];
+        let (item, expr) = (*item, *expr);
+        match state.clone() {
+            State::Done(v) => return Some(v),
+            State::Failed => return None,
+            State::InProgress => {
+                self.error(item.span, "this definition refers to itself (a cycle of definitions)");
+                self.lets[i].2 = State::Failed;
+                return None;
+            }
+            State::Todo => {}
+        }
+        self.lets[i].2 = State::InProgress;
+        let v = self.value(expr);
+        self.lets[i].2 = v.clone().map_or(State::Failed, State::Done);
+        v
+    }
+
+    fn frame(&mut self, i: usize) -> Option<Value> {
+        let (item, expr, state) = &self.frames[i];
+        let (item, expr) = (*item, *expr);
+        match state.clone() {
+            State::Done(v) => return Some(v),
+            State::Failed => return None,
+            State::InProgress => {
+                self.error(item.span, "this frame refers to itself (a cycle of definitions)");
+                self.frames[i].2 = State::Failed;
+                return None;
+            }
+            State::Todo => {}
+        }
+        self.frames[i].2 = State::InProgress;
+        let v = match self.value(expr) {
+            Some(Value::Frame(f)) => Some(Value::Frame(f)),
+            Some(_) => {
+                self.error(expr.span, "expected a frame transform: `rotate(AXIS, ANGLE)`, `shift(X, Y, Z)` or a product of them");
+                None
+            }
+            None => None,
+        };
+        self.frames[i].2 = v.clone().map_or(State::Failed, State::Done);
+        v
+    }
+
+    fn point(&mut self, i: usize) -> Option<Value> {
+        let (item, frame_name, expr, state) = &self.points[i];
+        let (item, frame_name, expr) = (*item, *frame_name, *expr);
+        match state.clone() {
+            State::Done(v) => return Some(v),
+            State::Failed => return None,
+            State::InProgress => {
+                self.error(item.span, "this point refers to itself (a cycle of definitions)");
+                self.points[i].3 = State::Failed;
+                return None;
+            }
+            State::Todo => {}
+        }
+        self.points[i].3 = State::InProgress;
+        let declared = frame_name.and_then(|f| self.frame_index(f));
+        let v = match self.value(expr) {
+            Some(Value::Vector(v, frame)) => match (declared, frame) {
+                (Some(d), Some(f)) if d != f => {
+                    self.error(expr.span, "this position is given in another frame than the point's `in` frame");
+                    None
+                }
+                (d, f) => Some(Value::Vector(v, d.or(f))),
+            },
+            Some(_) => {
+                self.error(expr.span, "expected a position: `(x, y)`, `(x, y, z)`, `polar(r, angle)`, or a point plus a vector");
+                None
+            }
+            None => None,
+        };
+        self.points[i].3 = v.clone().map_or(State::Failed, State::Done);
+        v
+    }
+
+    fn frame_index(&mut self, name: &ast::Ident) -> Option<usize> {
+        match self.names.get(&name.name) {
+            Some((Decl::Frame(i), _)) => {
+                let i = *i;
+                self.used.insert(name.name.clone());
+                self.frame(i).map(|_| i)
+            }
+            Some(_) => {
+                self.error(name.span, format!("`{}` is not a frame", name.name));
+                None
+            }
+            None => {
+                self.error(name.span, format!("unknown frame `{}`", name.name));
+                None
+            }
+        }
+    }
+
+    fn frame_transform(&self, i: usize) -> Option<Frame> {
+        match &self.frames[i].2 {
+            State::Done(Value::Frame(f)) => Some(f.clone()),
+            _ => None,
+        }
+    }
+
+    fn to_world(&mut self, v: [Id; 3], frame: Option<usize>) -> [Id; 3] {
+        match frame.and_then(|f| self.frame_transform(f)) {
+            Some(f) => f.apply(&mut self.model.graph, v),
+            None => v,
+        }
+    }
+
+    // ---- expressions ----
+
+    fn scalar(&mut self, e: &Expr) -> Option<Id> {
+        match self.value(e)? {
+            Value::Scalar(id) => Some(id),
+            other => {
+                self.error(e.span, format!("expected a scalar, found {}", other.kind()));
+                None
+            }
+        }
+    }
+
+    fn vector(&mut self, e: &Expr) -> Option<([Id; 3], Option<usize>)> {
+        match self.value(e)? {
+            Value::Vector(v, f) => Some((v, f)),
+            other => {
+                self.error(e.span, format!("expected a vector or point, found {}", other.kind()));
+                None
+            }
+        }
+    }
+
+    fn value(&mut self, e: &Expr) -> Option<Value> {
+        match &e.kind {
+            ExprKind::Number(x) => {
+                if !x.is_finite() {
+                    self.error(e.span, "number is too large to be a finite f64");
+                    return None;
+                }
+                Some(Value::Scalar(self.g().constant(*x)))
+            }
+            ExprKind::Name(name) => self.name(name, e.span),
+            ExprKind::Neg(a) => match self.value(a)? {
+                Value::Scalar(x) => Some(Value::Scalar(self.g().neg(x))),
+                Value::Vector(v, f) => Some(Value::Vector(v.map(|c| self.g().neg(c)), f)),
+                Value::Frame(_) => self.type_error(e.span, "cannot negate a frame"),
+            },
+            ExprKind::Deg(a) => {
+                let x = self.scalar(a)?;
+                let k = self.g().constant(std::f64::consts::PI / 180.0);
+                Some(Value::Scalar(self.g().mul(x, k)))
+            }
+            ExprKind::Binary(op, a, b) => {
+                let (va, vb) = (self.value(a), self.value(b));
+                self.binary(*op, va?, vb?, e.span)
+            }
+            ExprKind::Tuple(items) => {
+                if !(2..=3).contains(&items.len()) {
+                    return self.type_error(e.span, format!("a vector has 2 or 3 components, found {}", items.len()));
+                }
+                let comps: Vec<Option<Id>> = items.iter().map(|c| self.scalar(c)).collect();
+                let comps = comps.into_iter().collect::<Option<Vec<Id>>>()?;
+                let z = comps.get(2).copied().unwrap_or_else(|| self.g().constant(0.0));
+                Some(Value::Vector([comps[0], comps[1], z], None))
+            }
+            ExprKind::Call(f, args) => self.call(f, args, e.span),
+        }
+    }
+
+    fn type_error<T>(&mut self, span: Span, msg: impl Into<String>) -> Option<T> {
+        self.error(span, msg);
+        None
+    }
+
+    fn name(&mut self, name: &str, span: Span) -> Option<Value> {
+        if name == "t" || self.time_alias.as_deref() == Some(name) {
+            return Some(Value::Scalar(self.g().time()));
+        }
+        match name {
+            "pi" => return Some(Value::Scalar(self.g().constant(std::f64::consts::PI))),
+            "deg" => return Some(Value::Scalar(self.g().constant(std::f64::consts::PI / 180.0))),
+            "origin" => {
+                let z = self.g().constant(0.0);
+                return Some(Value::Vector([z; 3], None));
+            }
+            _ => {}
+        }
+        let Some(&(decl, _)) = self.names.get(name) else {
+            let hint = self.suggest(name).map(|s| format!(" (did you mean `{s}`?)")).unwrap_or_default();
+            let builtin = if Func::from_name(name).is_some() || OTHER_FUNCTIONS.contains(&name) {
+                format!(" (`{name}` is a function: call it as `{name}(...)`)")
+            } else {
+                String::new()
+            };
+            return self.type_error(span, format!("unknown name `{name}`{hint}{builtin}"));
+        };
+        self.used.insert(name.to_string());
+        match decl {
+            Decl::Param(i) => Some(Value::Scalar(self.g().param(i))),
+            Decl::Coord(i) => Some(Value::Scalar(self.g().coord(i))),
+            Decl::Input(i) => Some(Value::Scalar(self.g().input(i, 0))),
+            Decl::Let(i) => self.let_value(i),
+            Decl::Point(i) => self.point(i),
+            Decl::Frame(i) => self.frame(i),
+        }
+    }
+
+    /// The declared name closest to `name` by edit distance, if it is close.
+    fn suggest(&self, name: &str) -> Option<String> {
+        let mut best: Option<(usize, &String)> = None;
+        for candidate in self.names.keys() {
+            let d = edit_distance(name, candidate);
+            if d <= 2.max(name.len() / 3) && best.is_none_or(|(bd, bc)| (d, candidate) < (bd, bc)) {
+                best = Some((d, candidate));
+            }
+        }
+        best.map(|(_, c)| c.clone())
+    }
+
+    fn binary(&mut self, op: BinOp, a: Value, b: Value, span: Span) -> Option<Value> {
+        use Value::{Frame as F, Scalar as S, Vector as V};
+        let g = &mut self.model.graph;
+        Some(match (op, a, b) {
+            (BinOp::Add, S(x), S(y)) => S(g.add(x, y)),
+            (BinOp::Sub, S(x), S(y)) => S(g.sub(x, y)),
+            (BinOp::Mul, S(x), S(y)) => S(g.mul(x, y)),
+            (BinOp::Div, S(x), S(y)) => S(g.div(x, y)),
+            (BinOp::Pow, S(x), S(y)) => S(g.pow(x, y)),
+            (BinOp::Add | BinOp::Sub, V(v, fa), V(w, fb)) => {
+                if fa.is_some() && fb.is_some() && fa != fb {
+                    return self.type_error(span, "cannot combine vectors given in different frames");
+                }
+                let c: [Id; 3] = std::array::from_fn(|k| {
+                    if op == BinOp::Add { g.add(v[k], w[k]) } else { g.sub(v[k], w[k]) }
+                });
+                V(c, fa.or(fb))
+            }
+            (BinOp::Mul, S(s), V(v, f)) | (BinOp::Mul, V(v, f), S(s)) => V(v.map(|c| g.mul(s, c)), f),
+            (BinOp::Div, V(v, f), S(s)) => V(v.map(|c| g.div(c, s)), f),
+            (BinOp::Mul, F(p), F(q)) => F(p.compose(g, &q)),
+            (op, a, b) => {
+                let sym = match op {
+                    BinOp::Add => "+",
+                    BinOp::Sub => "-",
+                    BinOp::Mul => "*",
+                    BinOp::Div => "/",
+                    BinOp::Pow => "^",
+                };
+                return self.type_error(span, format!("cannot apply `{sym}` to {} and {}", a.kind(), b.kind()));
+            }
+        })
+    }
+
+    fn call(&mut self, f: &ast::Ident, args: &[Expr], span: Span) -> Option<Value> {
+        let name = f.name.as_str();
+        let arity = match name {
+            "atan2" | "hypot" | "polar" | "dist" | "rotate" => Some(2),
+            "x" | "y" | "z" | "norm" => Some(1),
+            "shift" => None,
+            _ if Func::from_name(name).is_some() => Some(1),
+            _ => {
+                let hint = if self.names.contains_key(name) { format!(" (`{name}` is not a function)") } else { String::new() };
+                return self.type_error(f.span, format!("unknown function `{name}`{hint}"));
+            }
+        };
+        if let Some(n) = arity {
+            if args.len() != n {
+                let plural = if n == 1 { "" } else { "s" };
+                return self.type_error(span, format!("`{name}` takes {n} argument{plural}, found {}", args.len()));
+            }
+        }
+        match name {
+            "x" | "y" | "z" => {
+                let k = match name { "x" => 0, "y" => 1, _ => 2 };
+                let (v, frame) = self.vector(&args[0])?;
+                Some(Value::Scalar(self.to_world(v, frame)[k]))
+            }
+            "dist" | "norm" => {
+                let (v, fv) = self.vector(&args[0])?;
+                let v = self.to_world(v, fv);
+                let d = if name == "dist" {
+                    let (w, fw) = self.vector(&args[1])?;
+                    let w = self.to_world(w, fw);
+                    std::array::from_fn::<Id, 3, _>(|k| self.model.graph.sub(v[k], w[k]))
+                } else {
+                    v
+                };
+                let g = self.g();
+                let sq: Vec<Id> = d.iter().map(|&c| { let two = g.constant(2.0); g.pow(c, two) }).collect();
+                let s = g.sum(sq);
+                Some(Value::Scalar(g.func(Func::Sqrt, s)))
+            }
+            "polar" => {
+                let r = self.scalar(&args[0]);
+                let a = self.scalar(&args[1]);
+                let (r, a) = (r?, a?);
+                let g = self.g();
+                let (c, s) = (g.func(Func::Cos, a), g.func(Func::Sin, a));
+                let z = g.constant(0.0);
+                Some(Value::Vector([g.mul(r, c), g.mul(r, s), z], None))
+            }
+            "rotate" => {
+                let axis = match &args[0].kind {
+                    ExprKind::Name(n) if n == "x" => 0,
+                    ExprKind::Name(n) if n == "y" => 1,
+                    ExprKind::Name(n) if n == "z" => 2,
+                    _ => return self.type_error(args[0].span, "expected an axis `x`, `y` or `z`"),
+                };
+                let angle = self.scalar(&args[1])?;
+                Some(Value::Frame(Frame::rotation(self.g(), axis, angle)))
+            }
+            "shift" => {
+                if !(2..=3).contains(&args.len()) {
+                    return self.type_error(span, format!("`shift` takes 2 or 3 arguments, found {}", args.len()));
+                }
+                let comps: Vec<Option<Id>> = args.iter().map(|a| self.scalar(a)).collect();
+                let comps = comps.into_iter().collect::<Option<Vec<Id>>>()?;
+                let z = comps.get(2).copied().unwrap_or_else(|| self.g().constant(0.0));
+                Some(Value::Frame(Frame::shift(self.g(), [comps[0], comps[1], z])))
+            }
+            "atan2" | "hypot" => {
+                let a = self.scalar(&args[0]);
+                let b = self.scalar(&args[1]);
+                let (a, b) = (a?, b?);
+                let g = self.g();
+                Some(Value::Scalar(if name == "atan2" { g.atan2(a, b) } else { g.hypot(a, b) }))
+            }
+            _ => {
+                let func = Func::from_name(name)?;
+                let a = self.scalar(&args[0])?;
+                Some(Value::Scalar(self.g().func(func, a)))
+            }
+        }
+    }
+}
+
+/// Levenshtein distance, for "did you mean" hints.
+fn edit_distance(a: &str, b: &str) -> usize {
+    let b: Vec<char> = b.chars().collect();
+    let mut prev: Vec<usize> = (0..=b.len()).collect();
+    for (i, ca) in a.chars().enumerate() {
+        let mut cur = vec![i + 1];
+        for (j, cb) in b.iter().enumerate() {
+            let cost = usize::from(ca != *cb);
+            cur.push((prev[j] + cost).min(prev[j + 1] + 1).min(cur[j] + 1));
+        }
+        prev = cur;
+    }
+    prev[b.len()]
+}

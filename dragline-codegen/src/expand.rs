@@ -1,0 +1,93 @@
+//! The proc macro's whole job, as a plain function that tests can call: read the macro input,
+//! find and compile the `.loop` source, and return the generated tokens or errors that point
+//! at `FILE:LINE:COL`.
+//!
+//! Forms: `mechanism!("models/fourbar.loop")` (relative to the calling crate's manifest
+//! directory, or to `CARGO_MANIFEST_DIR_OVERRIDE` when set, for trybuild's copied crates) and
+//! `mechanism!(source = r#"..."#)` (inline; positions are line:col inside the string).
+
+use crate::diag::Diagnostic;
+use crate::emit::{emit, EmitOptions};
+use proc_macro2::{Span, TokenStream};
+use quote::quote;
+use std::path::PathBuf;
+use syn::parse::{Parse, ParseStream};
+use syn::{Ident, LitStr, Token};
+
+/// The parsed macro arguments.
+enum MacroInput {
+    Path(LitStr),
+    Source(LitStr),
+}
+
+impl Parse for MacroInput {
+    fn parse(input: ParseStream) -> syn::Result<Self> {
+        if input.peek(LitStr) {
+            let path: LitStr = input.parse()?;
+            let _: Option<Token![,]> = input.parse()?;
+            return Ok(MacroInput::Path(path));
+        }
+        let key: Ident = input.parse().map_err(|e| {
+            syn::Error::new(e.span(), "expected a path string (`mechanism!(\"models/x.loop\")`) or `source = r#\"...\"#`")
+        })?;
+        if key != "source" {
+            return Err(syn::Error::new(key.span(), "expected `source = r#\"...\"#` or a path string"));
+        }
+        let _: Token![=] = input.parse()?;
+        let src: LitStr = input.parse()?;
+        let _: Option<Token![,]> = input.parse()?;
+        Ok(MacroInput::Source(src))
+    }
+}
+
+/// Expands `mechanism!(...)`: the generated code, or `compile_error!`s.
+pub fn expand(input: TokenStream) -> TokenStream {
+    match try_expand(input) {
+        Ok(tokens) => tokens,
+        Err(e) => e.into_compile_error(),
+    }
+}
+
+fn try_expand(input: TokenStream) -> syn::Result<TokenStream> {
+    let input: MacroInput = syn::parse2(input)?;
+    let (file_label, text, span, include) = match &input {
+        MacroInput::Path(lit) => {
+            let rel = lit.value();
+            let base = std::env::var("CARGO_MANIFEST_DIR_OVERRIDE")
+                .or_else(|_| std::env::var("CARGO_MANIFEST_DIR"))
+                .map(PathBuf::from)
+                .unwrap_or_default();
+            let path = base.join(&rel);
+            let bytes = std::fs::read(&path)
+                .map_err(|e| syn::Error::new(lit.span(), format!("cannot read `{}`: {e}", path.display())))?;
+            let text = match crate::parser::decode(&bytes) {
+                Ok(t) => t.to_string(),
+                Err(d) => {
+                    let shown = String::from_utf8_lossy(&bytes).into_owned();
+                    return Err(errors(&rel, &shown, &[d], lit.span()));
+                }
+            };
+            (rel, text, lit.span(), Some(path.to_string_lossy().into_owned()))
+        }
+        MacroInput::Source(lit) => ("<inline>".to_string(), lit.value(), lit.span(), None),
+    };
+    let compiled = crate::compile(&text).map_err(|diags| errors(&file_label, &text, &diags, span))?;
+    let opts = EmitOptions { source_path: include.clone(), ..EmitOptions::default() };
+    let body = emit(&compiled.model, &compiled.derived, &opts);
+    // Without a SOURCE constant (inline form) nothing else ties the expansion to a file.
+    let _ = include;
+    Ok(quote!(#body))
+}
+
+/// One `syn::Error` carrying every error diagnostic, rendered as `FILE:LINE:COL: error: ...`.
+fn errors(file: &str, src: &str, diags: &[Diagnostic], span: Span) -> syn::Error {
+    let mut combined: Option<syn::Error> = None;
+    for d in diags.iter().filter(|d| d.severity == crate::diag::Severity::Error) {
+        let e = syn::Error::new(span, d.render(file, src));
+        match &mut combined {
+            Some(c) => c.combine(e),
+            None => combined = Some(e),
+        }
+    }
+    combined.unwrap_or_else(|| syn::Error::new(span, format!("{file}: the model could not be compiled")))
+}

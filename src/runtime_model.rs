@@ -1,0 +1,326 @@
+//! [`Model`]: any `.loop` file loaded at run time, evaluated by the tape interpreter of
+//! `dragline-codegen`, behind the same [`Mechanism`] trait as generated code. This is what the
+//! CLI runs; tests assert it agrees with the generated code to 1e-12.
+
+use dragline_codegen::diag::{render_all, Diagnostic, Severity};
+use dragline_codegen::graph::Id;
+use dragline_codegen::model::InputKind;
+use dragline_codegen::tape::{Env, Tape};
+use dragline_codegen::Compiled;
+use dragline_core::{BoundInfo, Dims, Mechanism};
+use std::cell::RefCell;
+use std::fmt;
+use std::path::Path;
+
+/// Why a model could not be loaded.
+#[derive(Debug)]
+pub enum LoadError {
+    /// The file could not be read.
+    Io {
+        /// The path as given.
+        path: String,
+        /// The operating system's reason.
+        source: std::io::Error,
+    },
+    /// The model has errors; `rendered` holds them as `FILE:LINE:COL: error: ...`.
+    Model {
+        /// Every error and warning.
+        diagnostics: Vec<Diagnostic>,
+        /// The rendered errors.
+        rendered: String,
+    },
+}
+
+impl fmt::Display for LoadError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            LoadError::Io { path, source } => write!(f, "cannot read `{path}`: {source}"),
+            LoadError::Model { rendered, .. } => f.write_str(rendered),
+        }
+    }
+}
+
+impl std::error::Error for LoadError {}
+
+/// The compiled programs of one model.
+struct Tapes {
+    residual: Tape,
+    jacobian: Tape,
+    residual_jacobian: Tape,
+    g_t: Tape,
+    g_tt: Tape,
+    j_t: Tape,
+    gamma: Tape,
+    points: Tape,
+    point_velocities: Tape,
+    outputs: Tape,
+    bounds: Tape,
+    inputs: Tape,
+    guesses: Tape,
+    limits: Tape,
+    ranges: Tape,
+}
+
+/// Scratch space of the interpreter, reused across calls.
+#[derive(Default)]
+struct Scratch {
+    regs: Vec<f64>,
+    inputs: Vec<[f64; 3]>,
+    out: Vec<f64>,
+}
+
+/// A `.loop` model loaded at run time.
+pub struct Model {
+    compiled: Compiled,
+    file: String,
+    source: String,
+    params: Vec<f64>,
+    tapes: Tapes,
+    /// Supplied slot -> input index.
+    supplied: Vec<usize>,
+    bound_names: Vec<String>,
+    scratch: RefCell<Scratch>,
+}
+
+impl fmt::Debug for Model {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.debug_struct("Model").field("file", &self.file).field("name", &self.compiled.model.name).finish()
+    }
+}
+
+impl Model {
+    /// Loads and compiles a `.loop` file.
+    pub fn load(path: impl AsRef<Path>) -> Result<Model, LoadError> {
+        let path = path.as_ref();
+        let label = path.display().to_string();
+        let bytes = std::fs::read(path).map_err(|source| LoadError::Io { path: label.clone(), source })?;
+        match dragline_codegen::parser::decode(&bytes) {
+            Ok(text) => Model::from_source(&label, text),
+            Err(d) => {
+                let shown = String::from_utf8_lossy(&bytes).into_owned();
+                let rendered = d.render(&label, &shown);
+                Err(LoadError::Model { diagnostics: vec![d], rendered })
+            }
+        }
+    }
+
+    /// Compiles a model from source text; `file` names it in messages.
+    pub fn from_source(file: &str, source: &str) -> Result<Model, LoadError> {
+        let compiled = dragline_codegen::compile(source).map_err(|diagnostics| {
+            let errors: Vec<Diagnostic> =
+                diagnostics.iter().filter(|d| d.severity == Severity::Error).cloned().collect();
+            LoadError::Model { rendered: render_all(&errors, file, source), diagnostics }
+        })?;
+        let m = &compiled.model;
+        let d = &compiled.derived;
+        let g = &m.graph;
+        let both: Vec<Id> = d.residual.iter().chain(&d.jacobian).copied().collect();
+        let inputs: Vec<Id> = d.inputs.iter().flatten().copied().collect();
+        let guesses: Vec<Id> = m.coords.iter().map(|c| c.guess).collect();
+        let limits: Vec<Id> = m.bounds.iter().flat_map(|b| b.lower.into_iter().chain(b.upper)).collect();
+        let ranges: Vec<Id> = m.coords.iter().flat_map(|c| c.range.map(|(a, b)| [a, b])).flatten().collect();
+        let tapes = Tapes {
+            residual: Tape::compile(g, &d.residual),
+            jacobian: Tape::compile(g, &d.jacobian),
+            residual_jacobian: Tape::compile(g, &both),
+            g_t: Tape::compile(g, &d.g_t),
+            g_tt: Tape::compile(g, &d.g_tt),
+            j_t: Tape::compile(g, &d.j_t),
+            gamma: Tape::compile(g, &d.gamma),
+            points: Tape::compile(g, &d.points),
+            point_velocities: Tape::compile(g, &d.point_velocities),
+            outputs: Tape::compile(g, &d.outputs),
+            bounds: Tape::compile(g, &d.bounds),
+            inputs: Tape::compile(g, &inputs),
+            guesses: Tape::compile(g, &guesses),
+            limits: Tape::compile(g, &limits),
+            ranges: Tape::compile(g, &ranges),
+        };
+        let supplied = m
+            .inputs
+            .iter()
+            .enumerate()
+            .filter(|(_, i)| matches!(i.kind, InputKind::Supplied { .. }))
+            .map(|(k, _)| k)
+            .collect();
+        let params = m.params.iter().map(|p| p.default).collect();
+        let bound_names = m.bounds.iter().map(|b| b.name.clone()).collect();
+        Ok(Model {
+            compiled,
+            file: file.to_string(),
+            source: source.to_string(),
+            params,
+            tapes,
+            supplied,
+            bound_names,
+            scratch: RefCell::new(Scratch::default()),
+        })
+    }
+
+    /// The compiled model (its checked form, graph and derivative roots).
+    pub fn compiled(&self) -> &Compiled {
+        &self.compiled
+    }
+
+    /// The file name it was loaded from.
+    pub fn file(&self) -> &str {
+        &self.file
+    }
+
+    /// The source text.
+    pub fn source(&self) -> &str {
+        &self.source
+    }
+
+    /// Warnings found while checking, rendered.
+    pub fn warnings(&self) -> Vec<String> {
+        self.compiled.warnings.iter().map(|w| w.render(&self.file, &self.source)).collect()
+    }
+
+    /// Current parameter values, file order.
+    pub fn params(&self) -> &[f64] {
+        &self.params
+    }
+
+    /// Changes a parameter by name; `Err` lists the known names.
+    pub fn set_param(&mut self, name: &str, value: f64) -> Result<(), String> {
+        match self.compiled.model.params.iter().position(|p| p.name == name) {
+            Some(i) => {
+                self.params[i] = value;
+                Ok(())
+            }
+            None => {
+                let known: Vec<&str> = self.compiled.model.params.iter().map(|p| p.name.as_str()).collect();
+                Err(format!("unknown parameter `{name}` (parameters: {})", known.join(", ")))
+            }
+        }
+    }
+
+    /// Runs `tape` with the state given and writes its outputs to `out`.
+    fn run(&self, tape: &Tape, q: &[f64], qd: &[f64], t: f64, u: &[[f64; 3]], out: &mut [f64]) {
+        let mut s = self.scratch.borrow_mut();
+        let Scratch { regs, inputs, .. } = &mut *s;
+        inputs.clear();
+        inputs.resize(self.compiled.model.inputs.len(), [0.0; 3]);
+        for (slot, &i) in self.supplied.iter().enumerate() {
+            if let Some(v) = u.get(slot) {
+                inputs[i] = *v;
+            }
+        }
+        let env = Env { q, qd, t, params: &self.params, inputs };
+        tape.eval(&env, regs, out);
+    }
+
+    /// Runs `tape` into the internal buffer and hands the values to `f`.
+    fn run_with<R>(&self, tape: &Tape, q: &[f64], qd: &[f64], t: f64, u: &[[f64; 3]], f: impl FnOnce(&[f64]) -> R) -> R {
+        let mut out = std::mem::take(&mut self.scratch.borrow_mut().out);
+        out.clear();
+        out.resize(tape.num_outputs(), 0.0);
+        self.run(tape, q, qd, t, u, &mut out);
+        let r = f(&out);
+        self.scratch.borrow_mut().out = out;
+        r
+    }
+
+    fn limits(&self) -> Vec<(Option<f64>, Option<f64>)> {
+        self.run_with(&self.tapes.limits, &[], &[], 0.0, &[], |v| {
+            let mut it = v.iter().copied();
+            self.compiled.model.bounds.iter().map(|b| (b.lower.and_then(|_| it.next()), b.upper.and_then(|_| it.next()))).collect()
+        })
+    }
+}
+
+fn write_triples(values: &[f64], out: &mut [[f64; 3]]) {
+    for (o, v) in out.iter_mut().zip(values.chunks_exact(3)) {
+        *o = [v[0], v[1], v[2]];
+    }
+}
+
+impl Mechanism for Model {
+    fn dims(&self) -> Dims {
+        let m = &self.compiled.model;
+        Dims {
+            n: m.n(),
+            m: m.m(),
+            inputs: m.inputs.len(),
+            supplied: m.supplied(),
+            points: m.points.len(),
+            outputs: m.outputs.len(),
+            bounds: m.bounds.len(),
+        }
+    }
+    fn name(&self) -> &str {
+        &self.compiled.model.name
+    }
+    fn coord_name(&self, i: usize) -> &str {
+        &self.compiled.model.coords[i].name
+    }
+    fn constraint_name(&self, i: usize) -> &str {
+        &self.compiled.model.constraints[i].name
+    }
+    fn input_name(&self, i: usize) -> &str {
+        &self.compiled.model.inputs[i].name
+    }
+    fn supplied_input(&self, k: usize) -> usize {
+        self.supplied[k]
+    }
+    fn point_name(&self, i: usize) -> &str {
+        &self.compiled.model.points[i].name
+    }
+    fn output_name(&self, i: usize) -> &str {
+        &self.compiled.model.outputs[i].name
+    }
+    fn bound_info(&self, i: usize) -> BoundInfo<'_> {
+        let (lower, upper) = self.limits()[i];
+        BoundInfo { name: &self.bound_names[i], expr: &self.compiled.model.bounds[i].expr_text, lower, upper }
+    }
+    fn initial_guess(&self, q: &mut [f64]) {
+        self.run(&self.tapes.guesses, &[], &[], 0.0, &[], q);
+    }
+    fn coord_range(&self, i: usize) -> Option<(f64, f64)> {
+        let coords = &self.compiled.model.coords;
+        coords[i].range?;
+        let slot = coords[..i].iter().filter(|c| c.range.is_some()).count();
+        self.run_with(&self.tapes.ranges, &[], &[], 0.0, &[], |v| Some((v[2 * slot], v[2 * slot + 1])))
+    }
+    fn inputs(&self, t: f64, u: &[[f64; 3]], out: &mut [[f64; 3]]) {
+        self.run_with(&self.tapes.inputs, &[], &[], t, u, |v| write_triples(v, out));
+    }
+    fn residual(&self, q: &[f64], t: f64, u: &[[f64; 3]], g: &mut [f64]) {
+        self.run(&self.tapes.residual, q, &[], t, u, g);
+    }
+    fn jacobian(&self, q: &[f64], t: f64, u: &[[f64; 3]], j: &mut [f64]) {
+        self.run(&self.tapes.jacobian, q, &[], t, u, j);
+    }
+    fn residual_jacobian(&self, q: &[f64], t: f64, u: &[[f64; 3]], g: &mut [f64], j: &mut [f64]) {
+        let m = g.len();
+        self.run_with(&self.tapes.residual_jacobian, q, &[], t, u, |v| {
+            g.copy_from_slice(&v[..m]);
+            j.copy_from_slice(&v[m..]);
+        });
+    }
+    fn g_t(&self, q: &[f64], t: f64, u: &[[f64; 3]], out: &mut [f64]) {
+        self.run(&self.tapes.g_t, q, &[], t, u, out);
+    }
+    fn g_tt(&self, q: &[f64], t: f64, u: &[[f64; 3]], out: &mut [f64]) {
+        self.run(&self.tapes.g_tt, q, &[], t, u, out);
+    }
+    fn j_t(&self, q: &[f64], t: f64, u: &[[f64; 3]], out: &mut [f64]) {
+        self.run(&self.tapes.j_t, q, &[], t, u, out);
+    }
+    fn gamma(&self, q: &[f64], qd: &[f64], t: f64, u: &[[f64; 3]], out: &mut [f64]) {
+        self.run(&self.tapes.gamma, q, qd, t, u, out);
+    }
+    fn points(&self, q: &[f64], t: f64, u: &[[f64; 3]], out: &mut [[f64; 3]]) {
+        self.run_with(&self.tapes.points, q, &[], t, u, |v| write_triples(v, out));
+    }
+    fn point_velocities(&self, q: &[f64], qd: &[f64], t: f64, u: &[[f64; 3]], out: &mut [[f64; 3]]) {
+        self.run_with(&self.tapes.point_velocities, q, qd, t, u, |v| write_triples(v, out));
+    }
+    fn outputs(&self, q: &[f64], t: f64, u: &[[f64; 3]], out: &mut [f64]) {
+        self.run(&self.tapes.outputs, q, &[], t, u, out);
+    }
+    fn bound_values(&self, q: &[f64], t: f64, u: &[[f64; 3]], out: &mut [f64]) {
+        self.run(&self.tapes.bounds, q, &[], t, u, out);
+    }
+}

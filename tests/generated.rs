@@ -1,0 +1,100 @@
+//! Every shipped model through the macro: its generated finite-difference test module runs
+//! here, and the generated code must agree with the run-time evaluator to 1e-12 (relative).
+
+use dragline::{Mechanism, Model};
+
+mod gen {
+    dragline::mechanism!("models/fourbar.loop");
+    dragline::mechanism!("models/slider_crank.loop");
+    dragline::mechanism!("models/dragline_paper.loop");
+}
+
+/// splitmix64 in [-1, 1).
+fn rand(state: &mut u64) -> f64 {
+    *state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
+    let mut z = *state;
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^= z >> 31;
+    2.0 * ((z >> 11) as f64 / (1u64 << 53) as f64) - 1.0
+}
+
+fn close(a: f64, b: f64) -> bool {
+    a == b || (a - b).abs() <= 1e-12 * a.abs().max(b.abs()).max(1e-300) || (a - b).abs() < 1e-300
+}
+
+/// Compares every trait method of `a` and `b` at 25 random states.
+fn agree(a: &dyn Mechanism, b: &dyn Mechanism) {
+    let d = a.dims();
+    assert_eq!(d, b.dims());
+    let mut s = 42u64;
+    let mut guess = vec![0.0; d.n];
+    a.initial_guess(&mut guess);
+    let mut guess_b = vec![0.0; d.n];
+    b.initial_guess(&mut guess_b);
+    assert_eq!(guess, guess_b);
+    for _ in 0..25 {
+        let q: Vec<f64> = guess.iter().map(|g| g + 0.5 * rand(&mut s)).collect();
+        let qd: Vec<f64> = (0..d.n).map(|_| rand(&mut s)).collect();
+        let t = 5.0 + 5.0 * rand(&mut s);
+        let u: Vec<[f64; 3]> = (0..d.supplied).map(|_| [rand(&mut s), rand(&mut s), rand(&mut s)]).collect();
+        let cases: Vec<(&str, usize, Box<dyn Fn(&dyn Mechanism, &mut [f64])>)> = vec![
+            ("G", d.m, Box::new(|m, o| m.residual(&q, t, &u, o))),
+            ("J", d.m * d.n, Box::new(|m, o| m.jacobian(&q, t, &u, o))),
+            ("G_t", d.m, Box::new(|m, o| m.g_t(&q, t, &u, o))),
+            ("G_tt", d.m, Box::new(|m, o| m.g_tt(&q, t, &u, o))),
+            ("J_t", d.m * d.n, Box::new(|m, o| m.j_t(&q, t, &u, o))),
+            ("gamma", d.m, Box::new(|m, o| m.gamma(&q, &qd, t, &u, o))),
+            ("outputs", d.outputs, Box::new(|m, o| m.outputs(&q, t, &u, o))),
+            ("bounds", d.bounds, Box::new(|m, o| m.bound_values(&q, t, &u, o))),
+        ];
+        for (what, len, f) in &cases {
+            let (mut x, mut y) = (vec![0.0; *len], vec![0.0; *len]);
+            f(a, &mut x);
+            f(b, &mut y);
+            for k in 0..*len {
+                assert!(close(x[k], y[k]), "{} {what}[{k}]: generated {} vs evaluator {}", a.name(), x[k], y[k]);
+            }
+        }
+        let (mut p, mut pb) = (vec![[0.0; 3]; d.points], vec![[0.0; 3]; d.points]);
+        a.point_velocities(&q, &qd, t, &u, &mut p);
+        b.point_velocities(&q, &qd, t, &u, &mut pb);
+        a.points(&q, t, &u, &mut p);
+        b.points(&q, t, &u, &mut pb);
+        for (x, y) in p.iter().flatten().zip(pb.iter().flatten()) {
+            assert!(close(*x, *y), "{} point: {x} vs {y}", a.name());
+        }
+    }
+}
+
+fn load(path: &str) -> Model {
+    Model::load(path).unwrap_or_else(|e| panic!("{e}"))
+}
+
+#[test]
+fn fourbar_generated_agrees_with_evaluator() {
+    agree(&gen::Fourbar::default(), &load("models/fourbar.loop"));
+}
+
+#[test]
+fn slider_crank_generated_agrees_with_evaluator() {
+    agree(&gen::SliderCrank::default(), &load("models/slider_crank.loop"));
+}
+
+#[test]
+fn dragline_paper_generated_agrees_with_evaluator() {
+    agree(&gen::DraglinePaper::default(), &load("models/dragline_paper.loop"));
+}
+
+#[test]
+fn parameters_change_at_run_time() {
+    let mut m = gen::Fourbar::default();
+    let q = [0.3, 1.2];
+    let before = m.residual(&q, 0.1, &[]);
+    *m.params.get_mut("a").unwrap() = 0.06;
+    let after = m.residual(&q, 0.1, &[]);
+    // closure.x = a cos(th2) + b cos(th3) - d - c cos(th4): changes by 0.01 cos(th2)
+    let th2 = 2.0 * std::f64::consts::PI * 0.1;
+    assert!((after[0] - before[0] - 0.01 * th2.cos()).abs() < 1e-15);
+    assert!(m.params.get_mut("nope").is_none());
+}
