@@ -142,7 +142,8 @@ pub enum TokenKind {
     DotDot,
     /// The end of a statement's line.
     Newline,
-    /// The end of the source; always the last token.
+    /// The end of the source; always the last token. Its span is empty: at the end of the text,
+    /// or, if the text ends in the middle of a statement, at the end of that statement's line.
     Eof,
     /// Text the lexer could not read; it has already been reported.
     Error,
@@ -209,7 +210,7 @@ impl TokenKind {
 pub struct Token {
     /// What it is.
     pub kind: TokenKind,
-    /// Its text in the source (for `Newline`, the line break; for `Eof`, empty at the end).
+    /// Its text in the source (for `Newline`, the line break; for `Eof`, empty).
     pub span: Span,
 }
 
@@ -278,7 +279,14 @@ impl Lexer<'_> {
                 }
             }
         }
-        let end = self.src.len();
+        // A file that ends inside a statement (after `+`, inside `(`) ends, for messages, where
+        // that statement's line does, not after trailing blank lines.
+        let end = match (self.pending_newline, self.tokens.last()) {
+            (Some(newline), Some(last)) if self.depth > 0 || last.kind.continues_line() => {
+                newline.start
+            }
+            _ => self.src.len(),
+        };
         self.push(TokenKind::Eof, Span::new(end, end));
     }
 
@@ -638,5 +646,8 @@ mod tests {
         let (tokens, _) = lex("ab <= 1.5\n");
         let spans: Vec<_> = tokens.iter().map(|t| (t.span.start, t.span.end)).collect();
         assert_eq!(spans, [(0, 2), (3, 5), (6, 9), (9, 10), (10, 10)]);
+        // A file ending inside a statement ends where that statement's line does.
+        let (tokens, _) = lex("a +\n\n# c\n");
+        assert_eq!(tokens.last().map(|t| t.span), Some(Span::new(3, 3)));
     }
 }

@@ -462,49 +462,45 @@ impl<'a> Parser<'a> {
     fn operand(&mut self, st: &mut Stacks) -> PResult<()> {
         loop {
             let at = self.peek().span;
-            let leaf = match &self.peek().kind {
+            match &self.peek().kind {
                 TokenKind::Minus => {
                     self.bump();
                     self.push_pending(st, Pending::Neg(at), true)?;
-                    continue;
                 }
                 TokenKind::Plus => {
                     self.bump(); // a unary `+` changes nothing
-                    continue;
                 }
                 TokenKind::LParen => {
                     self.bump();
-                    let open = Pending::Open {
-                        call: None,
-                        open: at,
-                        base: st.operands.len(),
-                    };
-                    self.push_pending(st, open, true)?;
-                    continue;
+                    self.open(st, None, at)?;
                 }
-                TokenKind::Number(value) => ExprKind::Number(*value),
-                TokenKind::Ident(name) => ExprKind::Name(name.clone()),
+                TokenKind::Number(value) => {
+                    let leaf = Parsed::leaf(ExprKind::Number(*value), at);
+                    self.bump();
+                    return self.primary_done(st, leaf);
+                }
+                TokenKind::Ident(name) => {
+                    let name = name.clone();
+                    self.bump();
+                    if !self.at(&TokenKind::LParen) {
+                        return self.primary_done(st, Parsed::leaf(ExprKind::Name(name), at));
+                    }
+                    // A call: its arguments are parsed like a parenthesized list.
+                    let open = self.bump();
+                    self.open(st, Some(Ident { name, span: at }), open)?;
+                    if let Some(close) = self.eat(&TokenKind::RParen) {
+                        return self.close(st, close);
+                    }
+                }
                 _ => return Err(self.fail("an expression")),
-            };
-            self.bump();
-            let ExprKind::Name(name) = leaf else {
-                return self.primary_done(st, Parsed::leaf(leaf, at));
-            };
-            if !self.at(&TokenKind::LParen) {
-                return self.primary_done(st, Parsed::leaf(ExprKind::Name(name), at));
-            }
-            // A call: its arguments are parsed like a parenthesized list.
-            let open = self.bump();
-            let call = Pending::Open {
-                call: Some(Ident { name, span: at }),
-                open,
-                base: st.operands.len(),
-            };
-            self.push_pending(st, call, true)?;
-            if let Some(close) = self.eat(&TokenKind::RParen) {
-                return self.close(st, close);
             }
         }
+    }
+
+    /// Opens a `(` of a call (`call` is the function's name) or of a group or tuple.
+    fn open(&mut self, st: &mut Stacks, call: Option<Ident>, open: Span) -> PResult<()> {
+        let base = st.operands.len();
+        self.push_pending(st, Pending::Open { call, open, base }, true)
     }
 
     /// Closes the innermost `(` at `close`: a call, a tuple, or a parenthesized expression
@@ -514,27 +510,22 @@ impl<'a> Parser<'a> {
             return Err(self.fail("an expression"));
         };
         st.nesting = st.nesting.saturating_sub(1);
-        let items = st.operands.split_off(base.min(st.operands.len()));
+        let mut items = st.operands.split_off(base.min(st.operands.len()));
+        if call.is_none() && items.len() == 1 {
+            if let Some(mut inner) = items.pop() {
+                inner.expr.span = open.to(close);
+                return self.primary_done(st, inner);
+            }
+        }
         let height = items.iter().map(|a| a.height).max().unwrap_or(0) + 1;
-        let mut exprs: Vec<Expr> = items.into_iter().map(|a| a.expr).collect();
+        let exprs: Vec<Expr> = items.into_iter().map(|a| a.expr).collect();
         let parsed = match call {
             Some(name) => {
                 let span = name.span.to(close);
                 self.node(ExprKind::Call(name, exprs), span, height, open)?
             }
-            None if exprs.len() >= 2 => {
-                self.node(ExprKind::Tuple(exprs), open.to(close), height, open)?
-            }
-            None => {
-                let Some(mut inner) = exprs.pop() else {
-                    return Err(self.fail("an expression"));
-                };
-                inner.span = open.to(close);
-                Parsed {
-                    expr: inner,
-                    height: height - 1,
-                }
-            }
+            // Two or more items: `()` never gets here, as `)` cannot start an operand.
+            None => self.node(ExprKind::Tuple(exprs), open.to(close), height, open)?,
         };
         self.primary_done(st, parsed)
     }
@@ -598,8 +589,11 @@ impl<'a> Parser<'a> {
                     let binary = self.binary(op, lhs, rhs, at)?;
                     st.operands.push(binary);
                 }
-                Some(open @ Pending::Open { .. }) => st.pending.push(open),
-                None => {}
+                Some(open @ Pending::Open { .. }) => {
+                    st.pending.push(open); // closed only by `close`
+                    break;
+                }
+                None => break,
             }
         }
         Ok(())
@@ -1301,6 +1295,10 @@ equilibrium minimize y(H1)
             at(2, 10, "expected an expression, found end of line")
         );
         assert_eq!(
+            error("param b = 1 +\n  # more\n\n"),
+            at(1, 14, "expected an expression, found end of file")
+        );
+        assert_eq!(
             error("param b = "),
             at(1, 11, "expected an expression, found end of file")
         );
@@ -1391,10 +1389,10 @@ equilibrium minimize y(H1)
             )
         );
         assert_eq!(
-            error("param a = (1 + 2\n"),
+            error("param a = (1 + 2\n\n"),
             at(
-                2,
                 1,
+                17,
                 "expected `,` or `)` to close the parenthesis, found end of file"
             )
         );

@@ -140,39 +140,121 @@ proptest! {
     }
 
     #[test]
-    fn printed_expressions_parse_back_to_the_same_tree(src in arb_expr()) {
-        let parsed = parse_expr(&src);
-        prop_assert!(parsed.is_ok(), "{src:?}: {parsed:?}");
+    fn fully_parenthesized_expressions_parse_back_to_the_same_tree(t in arb_tree()) {
+        let full = t.full();
+        let parsed = parse_expr(&full);
+        prop_assert!(parsed.is_ok(), "{full:?}: {parsed:?}");
         if let Ok(parsed) = parsed {
-            prop_assert_eq!(print(&parsed), src);
+            prop_assert_eq!(print(&parsed), full);
+        }
+    }
+
+    #[test]
+    fn minimally_parenthesized_expressions_keep_their_precedence(t in arb_tree()) {
+        // Only the parentheses precedence and associativity require: if the parser gets
+        // either wrong, the tree differs.
+        let minimal = t.minimal();
+        let parsed = parse_expr(&minimal);
+        prop_assert!(parsed.is_ok(), "{minimal:?}: {parsed:?}");
+        if let Ok(parsed) = parsed {
+            prop_assert_eq!(print(&parsed), t.full(), "parsing {:?}", minimal);
         }
     }
 }
 
-/// Random expressions, printed with every parenthesis so the printing is unambiguous.
-fn arb_expr() -> impl Strategy<Value = String> {
+/// An expression tree to print and parse back.
+#[derive(Clone, Debug)]
+enum Tree {
+    Leaf(String),
+    Neg(Box<Tree>),
+    Binary(&'static str, Box<Tree>, Box<Tree>),
+    Deg(Box<Tree>),
+    Call(Vec<Tree>),
+    Tuple(Vec<Tree>),
+}
+
+impl Tree {
+    /// Binding strength: `+ -` 1, `* /` 2, unary minus 3, `^` 4, `deg` 5, primaries 6.
+    fn precedence(&self) -> u8 {
+        match self {
+            Tree::Binary("+" | "-", ..) => 1,
+            Tree::Binary("*" | "/", ..) => 2,
+            Tree::Neg(_) => 3,
+            Tree::Binary(..) => 4,
+            Tree::Deg(_) => 5,
+            Tree::Leaf(_) | Tree::Call(_) | Tree::Tuple(_) => 6,
+        }
+    }
+
+    /// Every compound expression in parentheses (the shape `print` writes).
+    fn full(&self) -> String {
+        match self {
+            Tree::Leaf(s) => s.clone(),
+            Tree::Neg(x) => format!("(-{})", x.full()),
+            Tree::Binary(op, a, b) => format!("({} {op} {})", a.full(), b.full()),
+            Tree::Deg(x) => format!("({} deg)", x.full()),
+            Tree::Call(args) => format!("f({})", join(args, Tree::full)),
+            Tree::Tuple(items) => format!("({})", join(items, Tree::full)),
+        }
+    }
+
+    /// Parentheses only where needed.
+    fn minimal(&self) -> String {
+        match self {
+            Tree::Leaf(s) => s.clone(),
+            Tree::Neg(x) => format!("-{}", x.wrapped(x.precedence() < 3)),
+            Tree::Binary("^", a, b) => {
+                // Right associative; the exponent may be a unary minus.
+                let base = a.wrapped(a.precedence() <= 4);
+                format!("{base} ^ {}", b.wrapped(b.precedence() < 3))
+            }
+            Tree::Binary(op, a, b) => {
+                let p = self.precedence();
+                let lhs = a.wrapped(a.precedence() < p);
+                format!("{lhs} {op} {}", b.wrapped(b.precedence() <= p))
+            }
+            Tree::Deg(x) => format!("{} deg", x.wrapped(x.precedence() < 6)),
+            Tree::Call(args) => format!("f({})", join(args, Tree::minimal)),
+            Tree::Tuple(items) => format!("({})", join(items, Tree::minimal)),
+        }
+    }
+
+    fn wrapped(&self, parens: bool) -> String {
+        if parens {
+            format!("({})", self.minimal())
+        } else {
+            self.minimal()
+        }
+    }
+}
+
+fn join(items: &[Tree], show: fn(&Tree) -> String) -> String {
+    items.iter().map(show).collect::<Vec<_>>().join(", ")
+}
+
+fn arb_tree() -> impl Strategy<Value = Tree> {
     let leaf = prop_oneof![
         (0u32..1000).prop_map(|n| n.to_string()),
         prop::sample::select(vec!["a", "q1", "pi", "t", "deg"]).prop_map(str::to_string),
-    ];
+    ]
+    .prop_map(Tree::Leaf);
     leaf.prop_recursive(6, 64, 3, |inner| {
         prop_oneof![
             (
-                inner.clone(),
                 prop::sample::select(vec!["+", "-", "*", "/", "^"]),
+                inner.clone(),
                 inner.clone()
             )
-                .prop_map(|(a, op, b)| format!("({a} {op} {b})")),
-            inner.clone().prop_map(|a| format!("(-{a})")),
-            inner.clone().prop_map(|a| format!("({a} deg)")),
-            prop::collection::vec(inner.clone(), 0..3)
-                .prop_map(|args| format!("f({})", args.join(", "))),
-            prop::collection::vec(inner, 2..4).prop_map(|items| format!("({})", items.join(", "))),
+                .prop_map(|(op, a, b)| Tree::Binary(op, Box::new(a), Box::new(b))),
+            inner.clone().prop_map(|a| Tree::Neg(Box::new(a))),
+            inner.clone().prop_map(|a| Tree::Deg(Box::new(a))),
+            prop::collection::vec(inner.clone(), 0..3).prop_map(Tree::Call),
+            prop::collection::vec(inner, 2..4).prop_map(Tree::Tuple),
         ]
     })
 }
 
-/// Prints a tree fully parenthesized, in the same shape `arb_expr` writes.
+/// Prints a parsed tree fully parenthesized, as [`Tree::full`] does.
 fn print(e: &Expr) -> String {
     match &e.kind {
         ExprKind::Number(v) => format!("{v}"),
