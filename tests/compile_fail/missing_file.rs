@@ -1,0 +1,3 @@
+dragline::mechanism!("models/no_such_model.loop");
+
+fn main() {}
