@@ -5,6 +5,37 @@
 //! returns the existing `Id`: equal subexpressions are shared, which is the common-subexpression
 //! elimination every back end inherits. The constructors simplify locally (constant folding,
 //! neutral elements, canonical operand order), so a derivative never carries `0 * x` or `x + 0`.
+//!
+//! # Simplification rules
+//!
+//! Each rule is a few lines in its constructor, with a comment. All are local (they look at
+//! most two levels down) and predictable:
+//! - constants fold when the result is finite; `sqrt(-1)`, `ln(0)`, `1/0` stay symbolic so the
+//!   evaluator can report them;
+//! - neutral and absorbing elements: `x + 0`, `x - 0`, `0 - x = -x`, `1 * x`, `-1 * x = -x`,
+//!   `0 * x = 0`, `0 / x = 0`, `x / 1`, `x / -1`, `x ^ 0 = 1`, `x ^ 1`, `1 ^ x = 1`,
+//!   `x - x = 0`, `x / x = 1`;
+//! - signs move outward or vanish: `--x = x`, `-(a - b) = b - a`, `a + (-b) = a - b`,
+//!   `a - (-b) = a + b`, `(-a) b = -(a b)`, `(-a) / b = -(a / b)`, `(-x)^n` for integer `n`,
+//!   `sin(-x) = -sin(x)` (odd functions), `cos(-x) = cos(x)`, `hypot(-a, b) = hypot(a, b)`,
+//!   `-(c x) = (-c) x`, `a + (-c) x = a - c x`;
+//! - sums keep at most one constant term, last: `c + x = x + c`, `x - c = x + (-c)`,
+//!   `(x + c1) + c2 = x + (c1 + c2)`, `(x + c) + y = (x + y) + c`, `c1 - (x + c2) = (c1 - c2) - x`,
+//!   ..., so `sin(1.57 + q4 + q5)` is `sin((q4 + q5) + 1.57)`;
+//! - products keep at most one constant factor, first: `x c = c x`, `c1 (c2 x) = (c1 c2) x`,
+//!   `(c x) y = c (x y)`, `x / c = (1/c) x` when that is exact (`c` a power of two);
+//! - like terms and powers: `k1 x + k2 x = (k1 + k2) x` (so `x + x = 2 x`), likewise `-`;
+//!   `x^n x^m = x^(n + m)` and `(x^n)^m = x^(n m)` for integers (so `x x = x^2`);
+//! - commutative operands are ordered by `Id`.
+//!
+//! Soundness: where the original expression is defined (finite), a rule never changes its
+//! value beyond rounding. Exact rules only move signs or reorder commutative operands;
+//! those that reassociate (`c1 (c2 x)`, constants collected in sums, `x^n x^m`) may change the
+//! last bits. Two accepted exceptions: `0 * x = 0`, `x - x = 0` and `x / x = 1` also where `x`
+//! is infinite or NaN (or 0 for the quotient); and the sign of a zero is not kept
+//! (`-0.0` is stored as `0.0`), which matters only to `atan2(±0, x < 0)` and `1 / ±0`. Not
+//! simplified on purpose: `sqrt(x^2)` (it is `|x|`), `(x^0.5)^2` (undefined for `x < 0`),
+//! `x^0.5` to `sqrt(x)` (a different rounding), cancellation such as `(x + y) - y`.
 
 use std::collections::HashMap;
 
@@ -56,7 +87,7 @@ impl Func {
         Func::Ln,
     ];
 
-    /// The function's name in `.loop` syntax (and Rust's `f64` method name, but for `Ln`).
+    /// The function's name in `.loop` syntax, which is also the name of Rust's `f64` method.
     pub fn name(self) -> &'static str {
         match self {
             Func::Sin => "sin",
@@ -95,7 +126,9 @@ impl Func {
 /// One node. Leaves name the quantities a model is evaluated at.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Node {
-    /// A constant, stored as `f64` bits so nodes hash (`-0.0` is stored as `0.0`; never NaN).
+    /// A constant, stored as `f64` bits so nodes hash (`-0.0` is stored as `0.0`). The
+    /// simplifying constructors never fold to a non-finite value; only an explicit
+    /// [`Graph::constant`] call can intern one.
     Const(u64),
     /// Time `t`.
     Time,
@@ -153,6 +186,22 @@ impl Node {
     pub fn is_leaf(&self) -> bool {
         self.children().next().is_none()
     }
+
+    /// The same node with each child replaced by `f(child)` (leaves are returned unchanged).
+    pub fn map_children(self, mut f: impl FnMut(Id) -> Id) -> Node {
+        match self {
+            Node::Add(a, b) => Node::Add(f(a), f(b)),
+            Node::Sub(a, b) => Node::Sub(f(a), f(b)),
+            Node::Mul(a, b) => Node::Mul(f(a), f(b)),
+            Node::Div(a, b) => Node::Div(f(a), f(b)),
+            Node::Pow(a, b) => Node::Pow(f(a), f(b)),
+            Node::Atan2(a, b) => Node::Atan2(f(a), f(b)),
+            Node::Hypot(a, b) => Node::Hypot(f(a), f(b)),
+            Node::Neg(a) => Node::Neg(f(a)),
+            Node::Func(g, a) => Node::Func(g, f(a)),
+            leaf => leaf,
+        }
+    }
 }
 
 /// The arena of hash-consed nodes.
@@ -168,6 +217,23 @@ fn bits(x: f64) -> u64 {
     } else {
         x.to_bits()
     }
+}
+
+/// Largest integer exponent the power rules produce (keeps `powi`'s `i32` in range).
+const MAX_INT_EXPONENT: f64 = i32::MAX as f64;
+
+/// True if `x` is an integer usable as a `powi` exponent.
+fn is_int_exponent(x: f64) -> bool {
+    x.fract() == 0.0 && x.abs() <= MAX_INT_EXPONENT
+}
+
+/// `1 / c` if dividing by `c` is exactly multiplying by it (`c` a power of two with an exactly
+/// representable reciprocal).
+fn exact_reciprocal(c: f64) -> Option<f64> {
+    const MANTISSA: u64 = (1 << 52) - 1;
+    let r = 1.0 / c;
+    (c.is_normal() && c.to_bits() & MANTISSA == 0 && r.is_finite() && r != 0.0 && 1.0 / r == c)
+        .then_some(r)
 }
 
 impl Graph {
@@ -204,6 +270,11 @@ impl Graph {
         }
     }
 
+    /// True if `id` is the constant `value`.
+    pub fn is_const(&self, id: Id, value: f64) -> bool {
+        self.as_const(id) == Some(value)
+    }
+
     /// Interns `node` as it is (no simplification). Children must already exist.
     pub fn intern(&mut self, node: Node) -> Id {
         if let Some(&id) = self.index.get(&node) {
@@ -214,6 +285,23 @@ impl Graph {
         self.nodes.push(node);
         self.index.insert(node, id);
         id
+    }
+
+    /// Builds `node` through the simplifying constructor of its kind (leaves are interned).
+    pub fn build(&mut self, node: Node) -> Id {
+        match node {
+            Node::Const(b) => self.constant(f64::from_bits(b)),
+            Node::Add(a, b) => self.add(a, b),
+            Node::Sub(a, b) => self.sub(a, b),
+            Node::Mul(a, b) => self.mul(a, b),
+            Node::Div(a, b) => self.div(a, b),
+            Node::Neg(a) => self.neg(a),
+            Node::Pow(a, b) => self.pow(a, b),
+            Node::Func(f, a) => self.func(f, a),
+            Node::Atan2(y, x) => self.atan2(y, x),
+            Node::Hypot(a, b) => self.hypot(a, b),
+            leaf => self.intern(leaf),
+        }
     }
 
     /// A constant. A non-finite value is kept (the caller reports it); NaN is interned as-is.
@@ -243,7 +331,10 @@ impl Graph {
 
     /// Input `i`, derivative `order`.
     pub fn input(&mut self, i: usize, order: u8) -> Id {
-        self.intern(Node::Input { index: i as u32, order })
+        self.intern(Node::Input {
+            index: i as u32,
+            order,
+        })
     }
 
     /// Folds a finite constant result; `None` keeps the symbolic node (so a domain error such
@@ -252,17 +343,108 @@ impl Graph {
         value.is_finite().then(|| self.constant(value))
     }
 
+    /// `e` as `x + c` (`Add(x, Const c)`, returns `(x, false, c)`) or `c - x`
+    /// (`Sub(Const c, x)`, returns `(x, true, c)`): the constant offset of a sum.
+    fn offset_split(&self, e: Id) -> Option<(Id, bool, Id)> {
+        match self.node(e) {
+            Node::Add(x, c) if self.as_const(c).is_some() && self.as_const(x).is_none() => {
+                Some((x, false, c))
+            }
+            Node::Sub(c, x) if self.as_const(c).is_some() && self.as_const(x).is_none() => {
+                Some((x, true, c))
+            }
+            _ => None,
+        }
+    }
+
+    /// `e` as `k * x` with a constant `k` (`k = 1` when `e` has no constant factor).
+    fn coef_split(&self, e: Id) -> (f64, Id) {
+        match self.node(e) {
+            Node::Mul(c, x) => match self.as_const(c) {
+                Some(k) => (k, x),
+                None => (1.0, e),
+            },
+            _ => (1.0, e),
+        }
+    }
+
+    /// `e` as `x ^ n` with a constant integer `n` (`n = 1` when `e` is no such power).
+    fn pow_split(&self, e: Id) -> (Id, f64) {
+        if let Node::Pow(x, n) = self.node(e) {
+            if let Some(n) = self.as_const(n).filter(|&n| is_int_exponent(n)) {
+                return (x, n);
+            }
+        }
+        (e, 1.0)
+    }
+
+    /// `k * x` for a constant `k < 0`: returns `(-k, x)`.
+    fn negative_multiple(&self, e: Id) -> Option<(f64, Id)> {
+        match self.coef_split(e) {
+            (k, x) if k < 0.0 && x != e => Some((-k, x)),
+            _ => None,
+        }
+    }
+
     /// `a + b`
+    ///
+    /// Canonical form: a constant term comes last (`x + c`) and at most one constant term
+    /// survives in a sum; otherwise operands are ordered by `Id`.
     pub fn add(&mut self, a: Id, b: Id) -> Id {
         match (self.as_const(a), self.as_const(b)) {
             (Some(x), Some(y)) => {
-                if let Some(id) = self.folded(x + y) {
-                    return id;
-                }
+                // 2 + 3 = 5 (a non-finite result stays symbolic)
+                return match self.folded(x + y) {
+                    Some(id) => id,
+                    None => self.intern(Node::Add(a, b)),
+                };
             }
-            (Some(x), None) if x == 0.0 => return b,
-            (None, Some(y)) if y == 0.0 => return a,
-            _ => {}
+            // 0 + b = b
+            (Some(0.0), None) => return b,
+            // c + x = x + c
+            (Some(_), None) => return self.add(b, a),
+            (None, Some(c)) => {
+                // x + 0 = x
+                if c == 0.0 {
+                    return a;
+                }
+                match self.node(a) {
+                    // (x + c1) + c = x + (c1 + c)
+                    Node::Add(x, c1) => {
+                        if let Some(k) = self.as_const(c1).and_then(|v| self.folded(v + c)) {
+                            return self.add(x, k);
+                        }
+                    }
+                    // (c1 - x) + c = (c1 + c) - x
+                    Node::Sub(c1, x) => {
+                        if let Some(k) = self.as_const(c1).and_then(|v| self.folded(v + c)) {
+                            return self.sub(k, x);
+                        }
+                    }
+                    // -x + c = c - x
+                    Node::Neg(x) => return self.sub(b, x),
+                    _ => {}
+                }
+                return self.intern(Node::Add(a, b));
+            }
+            (None, None) => {}
+        }
+        // constants float out of sums: (x + c) + b = (x + b) + c, (c - x) + b = (b - x) + c
+        if let Some((x, negated, c)) = self.offset_split(a) {
+            let r = if negated {
+                self.sub(b, x)
+            } else {
+                self.add(x, b)
+            };
+            return self.add(r, c);
+        }
+        if let Some((y, negated, c)) = self.offset_split(b) {
+            let r = if negated {
+                self.sub(a, y)
+            } else {
+                self.add(a, y)
+            };
+            return self.add(r, c);
         }
         // a + (-b) = a - b; (-a) + b = b - a
         if let Node::Neg(nb) = self.node(b) {
@@ -271,31 +453,91 @@ impl Graph {
         if let Node::Neg(na) = self.node(a) {
             return self.sub(b, na);
         }
-        if a == b {
-            let two = self.constant(2.0);
-            return self.mul(two, a);
+        // a + (-k) * y = a - k * y (exact: only a sign moves)
+        if let Some((k, y)) = self.negative_multiple(b) {
+            let kc = self.constant(k);
+            let m = self.mul(kc, y);
+            return self.sub(a, m);
+        }
+        if let Some((k, x)) = self.negative_multiple(a) {
+            let kc = self.constant(k);
+            let m = self.mul(kc, x);
+            return self.sub(b, m);
+        }
+        // like terms: k1 x + k2 x = (k1 + k2) x (includes x + x = 2 x)
+        let ((ka, xa), (kb, xb)) = (self.coef_split(a), self.coef_split(b));
+        if xa == xb {
+            if let Some(k) = self.folded(ka + kb) {
+                return self.mul(k, xa);
+            }
         }
         let (a, b) = if a <= b { (a, b) } else { (b, a) };
         self.intern(Node::Add(a, b))
     }
 
     /// `a - b`
+    ///
+    /// Canonical form: `x - c` becomes `x + (-c)`; `c - x` is kept (the constant first).
     pub fn sub(&mut self, a: Id, b: Id) -> Id {
+        // x - x = 0 (wrong only where x is not finite)
         if a == b {
             return self.constant(0.0);
         }
         match (self.as_const(a), self.as_const(b)) {
             (Some(x), Some(y)) => {
-                if let Some(id) = self.folded(x - y) {
-                    return id;
-                }
+                return match self.folded(x - y) {
+                    Some(id) => id,
+                    None => self.intern(Node::Sub(a, b)),
+                };
             }
-            (Some(x), None) if x == 0.0 => return self.neg(b),
-            (None, Some(y)) if y == 0.0 => return a,
+            // x - 0 = x
+            (None, Some(0.0)) => return a,
+            // x - c = x + (-c) (exact)
+            (None, Some(c)) => {
+                let nc = self.constant(-c);
+                return self.add(a, nc);
+            }
+            // 0 - b = -b
+            (Some(0.0), None) => return self.neg(b),
             _ => {}
         }
+        // a - (-b) = a + b
         if let Node::Neg(nb) = self.node(b) {
             return self.add(a, nb);
+        }
+        // a - (-k) * y = a + k * y
+        if let Some((k, y)) = self.negative_multiple(b) {
+            let kc = self.constant(k);
+            let m = self.mul(kc, y);
+            return self.add(a, m);
+        }
+        // constants float out: (x + c) - b = (x - b) + c, (c - x) - b = c - (x + b)
+        if let Some((x, negated, c)) = self.offset_split(a) {
+            return if negated {
+                let s = self.add(x, b);
+                self.sub(c, s)
+            } else {
+                let d = self.sub(x, b);
+                self.add(d, c)
+            };
+        }
+        // a - (y + c) = (a - y) + (-c), a - (c - y) = (a + y) + (-c)
+        if let Some((y, negated, c)) = self.offset_split(b) {
+            let r = if negated {
+                self.add(a, y)
+            } else {
+                self.sub(a, y)
+            };
+            let v = self.as_const(c).unwrap_or(0.0);
+            let nc = self.constant(-v);
+            return self.add(r, nc);
+        }
+        // like terms: k1 x - k2 x = (k1 - k2) x
+        let ((ka, xa), (kb, xb)) = (self.coef_split(a), self.coef_split(b));
+        if xa == xb && self.as_const(xa).is_none() {
+            if let Some(k) = self.folded(ka - kb) {
+                return self.mul(k, xa);
+            }
         }
         self.intern(Node::Sub(a, b))
     }
@@ -306,53 +548,73 @@ impl Graph {
             return self.constant(-x);
         }
         match self.node(a) {
+            // --x = x
             Node::Neg(inner) => inner,
+            // -(x - y) = y - x (exact)
             Node::Sub(x, y) => self.sub(y, x),
+            // -(x + c) = (-c) - x (exact)
+            Node::Add(x, c) if self.as_const(c).is_some() => {
+                let nc = self.neg(c);
+                self.sub(nc, x)
+            }
             // -(c * x) = (-c) * x keeps constants in one place
             Node::Mul(c, x) if self.as_const(c).is_some() => {
                 let nc = self.neg(c);
                 self.mul(nc, x)
+            }
+            // -(c / x) = (-c) / x
+            Node::Div(c, x) if self.as_const(c).is_some() => {
+                let nc = self.neg(c);
+                self.div(nc, x)
             }
             _ => self.intern(Node::Neg(a)),
         }
     }
 
     /// `a * b`
+    ///
+    /// Canonical form: a constant factor comes first (`c * x`) and at most one survives in a
+    /// product; signs are pulled out (`-(x * y)`); otherwise operands are ordered by `Id`.
     pub fn mul(&mut self, a: Id, b: Id) -> Id {
         // constants first
-        let (a, b) = if self.as_const(b).is_some() && self.as_const(a).is_none() {
-            (b, a)
-        } else {
-            (a, b)
-        };
+        if self.as_const(b).is_some() && self.as_const(a).is_none() {
+            return self.mul(b, a);
+        }
         match (self.as_const(a), self.as_const(b)) {
             (Some(x), Some(y)) => {
-                if let Some(id) = self.folded(x * y) {
-                    return id;
-                }
+                return match self.folded(x * y) {
+                    Some(id) => id,
+                    None => self.intern(Node::Mul(a, b)),
+                };
             }
             (Some(x), None) => {
+                // 0 * x = 0 (accepted: wrong only where x is not finite)
                 if x == 0.0 {
                     return a;
                 }
+                // 1 * x = x
                 if x == 1.0 {
                     return b;
                 }
+                // -1 * x = -x
                 if x == -1.0 {
                     return self.neg(b);
                 }
-                // c1 * (c2 * y) = (c1 c2) * y
-                if let Node::Mul(c2, y) = self.node(b) {
-                    if let Some(v2) = self.as_const(c2) {
-                        if let Some(c) = self.folded(x * v2) {
+                match self.node(b) {
+                    // c1 * (c2 * y) = (c1 c2) * y
+                    Node::Mul(c2, y) => {
+                        if let Some(c) = self.as_const(c2).and_then(|v| self.folded(x * v)) {
                             return self.mul(c, y);
                         }
                     }
+                    // c * (-y) = (-c) * y
+                    Node::Neg(y) => {
+                        let nc = self.constant(-x);
+                        return self.mul(nc, y);
+                    }
+                    _ => {}
                 }
-                if let Node::Neg(y) = self.node(b) {
-                    let nc = self.constant(-x);
-                    return self.mul(nc, y);
-                }
+                return self.intern(Node::Mul(a, b));
             }
             _ => {}
         }
@@ -369,11 +631,26 @@ impl Graph {
             }
             _ => {}
         }
-        if a == b {
-            let two = self.constant(2.0);
-            return self.pow(a, two);
+        // constant factors float out: (c x) b = c (x b)
+        let (c, x) = self.coef_split(a);
+        if x != a {
+            let p = self.mul(x, b);
+            let c = self.constant(c);
+            return self.mul(c, p);
         }
-        let (a, b) = if self.as_const(a).is_some() || a <= b { (a, b) } else { (b, a) };
+        let (c, y) = self.coef_split(b);
+        if y != b {
+            let p = self.mul(a, y);
+            let c = self.constant(c);
+            return self.mul(c, p);
+        }
+        // x^n * x^m = x^(n + m) for integers n, m (includes x * x = x^2)
+        let ((xa, na), (xb, nb)) = (self.pow_split(a), self.pow_split(b));
+        if xa == xb && is_int_exponent(na + nb) {
+            let n = self.constant(na + nb);
+            return self.pow(xa, n);
+        }
+        let (a, b) = if a <= b { (a, b) } else { (b, a) };
         self.intern(Node::Mul(a, b))
     }
 
@@ -381,17 +658,38 @@ impl Graph {
     pub fn div(&mut self, a: Id, b: Id) -> Id {
         match (self.as_const(a), self.as_const(b)) {
             (Some(x), Some(y)) => {
-                if let Some(id) = self.folded(x / y) {
-                    return id;
+                return match self.folded(x / y) {
+                    Some(id) => id,
+                    None => self.intern(Node::Div(a, b)),
+                };
+            }
+            // 0 / b = 0
+            (Some(0.0), None) => return a,
+            // a / 1 = a
+            (None, Some(1.0)) => return a,
+            // a / -1 = -a
+            (None, Some(-1.0)) => return self.neg(a),
+            // a / c = (1/c) * a when that is exact (c a power of two)
+            (None, Some(c)) => {
+                if let Some(r) = exact_reciprocal(c) {
+                    let r = self.constant(r);
+                    return self.mul(r, a);
                 }
             }
-            (Some(x), None) if x == 0.0 => return a,
-            (None, Some(y)) if y == 1.0 => return a,
-            (None, Some(y)) if y == -1.0 => return self.neg(a),
             _ => {}
         }
+        // a / a = 1 (wrong only where a is 0 or not finite)
         if a == b && self.as_const(a).is_none() {
             return self.constant(1.0);
+        }
+        // (-x) / y = -(x / y); x / (-y) = -(x / y) (exact)
+        if let Node::Neg(x) = self.node(a) {
+            let q = self.div(x, b);
+            return self.neg(q);
+        }
+        if let Node::Neg(y) = self.node(b) {
+            let q = self.div(a, y);
+            return self.neg(q);
         }
         self.intern(Node::Div(a, b))
     }
@@ -400,21 +698,36 @@ impl Graph {
     pub fn pow(&mut self, a: Id, b: Id) -> Id {
         match (self.as_const(a), self.as_const(b)) {
             (Some(x), Some(y)) => {
-                if let Some(id) = self.folded(x.powf(y)) {
-                    return id;
-                }
+                return match self.folded(x.powf(y)) {
+                    Some(id) => id,
+                    None => self.intern(Node::Pow(a, b)),
+                };
             }
-            (_, Some(y)) if y == 0.0 => return self.constant(1.0),
-            (_, Some(y)) if y == 1.0 => return a,
+            // x^0 = 1 (as `powf` has it, for every x)
+            (_, Some(0.0)) => return self.constant(1.0),
+            // x^1 = x
+            (_, Some(1.0)) => return a,
+            // 1^b = 1 (as `powf` has it, for every b)
+            (Some(1.0), _) => return a,
             _ => {}
         }
-        // (x ^ c1) ^ c2 = x ^ (c1 c2) only for integer c1, c2 (always valid then)
-        if let (Node::Pow(x, c1), Some(y)) = (self.node(a), self.as_const(b)) {
-            if let Some(v1) = self.as_const(c1) {
-                if v1.fract() == 0.0 && y.fract() == 0.0 {
-                    let c = self.constant(v1 * y);
-                    return self.pow(x, c);
+        if let Some(y) = self.as_const(b).filter(|&y| is_int_exponent(y)) {
+            match self.node(a) {
+                // (x ^ n) ^ m = x ^ (n m) for integers n, m (always valid then)
+                Node::Pow(x, c1) => {
+                    if let Some(v1) = self.as_const(c1).filter(|&v| is_int_exponent(v * y)) {
+                        if v1.fract() == 0.0 {
+                            let c = self.constant(v1 * y);
+                            return self.pow(x, c);
+                        }
+                    }
                 }
+                // (-x)^n = x^n for even n, -(x^n) for odd n (exact)
+                Node::Neg(x) => {
+                    let p = self.pow(x, b);
+                    return if y % 2.0 == 0.0 { p } else { self.neg(p) };
+                }
+                _ => {}
             }
         }
         self.intern(Node::Pow(a, b))
@@ -455,6 +768,13 @@ impl Graph {
                 return id;
             }
         }
+        // hypot(-a, b) = hypot(a, b) (it takes absolute values)
+        if let Node::Neg(x) = self.node(a) {
+            return self.hypot(x, b);
+        }
+        if let Node::Neg(y) = self.node(b) {
+            return self.hypot(a, y);
+        }
         let (a, b) = if a <= b { (a, b) } else { (b, a) };
         self.intern(Node::Hypot(a, b))
     }
@@ -463,5 +783,172 @@ impl Graph {
     pub fn sum(&mut self, terms: impl IntoIterator<Item = Id>) -> Id {
         let zero = self.constant(0.0);
         terms.into_iter().fold(zero, |acc, t| self.add(acc, t))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::print::test_parse::parse;
+    use crate::print::{to_math, DefaultNames};
+
+    /// `name: "input" => "printed form", ...;` builds each input through the constructors
+    /// and checks how it prints; every failing row is reported at once.
+    macro_rules! simplifies {
+        ($($name:ident: $($input:literal => $want:literal),+ $(,)?;)*) => {$(
+            #[test]
+            fn $name() {
+                let mut g = Graph::new();
+                let mut failures = Vec::new();
+                $(
+                    let e = parse(&mut g, $input);
+                    let got = to_math(&g, e, &DefaultNames);
+                    if got != $want {
+                        failures.push(format!("{} -> {got}, expected {}", $input, $want));
+                    }
+                )+
+                assert!(failures.is_empty(), "\n{}", failures.join("\n"));
+            }
+        )*};
+    }
+
+    simplifies! {
+        neutral_elements:
+            "q0 + 0" => "q0",
+            "0 + q0" => "q0",
+            "q0 - 0" => "q0",
+            "0 - q0" => "-q0",
+            "q0*1" => "q0",
+            "1*q0" => "q0",
+            "q0*(-1)" => "-q0",
+            "q0/1" => "q0",
+            "q0/(-1)" => "-q0",
+            "q0^1" => "q0",
+            "q0^0" => "1",
+            "1^q0" => "1",
+            "0*q0" => "0",
+            "q0*0" => "0",
+            "0/q0" => "0";
+        constant_folding:
+            "2 + 3" => "5",
+            "2*3 - 1" => "5",
+            "2^0.5" => "1.4142135623730951",
+            "sin(0)" => "0",
+            "atan2(1, 1)*4" => "pi",
+            "hypot(3, 4)" => "5";
+        domain_errors_stay_symbolic:
+            "sqrt(-1)" => "sqrt(-1)",
+            "ln(0)" => "ln(0)",
+            "1/0" => "1/0",
+            "asin(2)" => "asin(2)",
+            "(-8)^(1/3)" => "(-8)^0.3333333333333333",
+            "sqrt(q0^2)" => "sqrt(q0^2)";
+        signs:
+            "--q0" => "q0",
+            "-(q0 - q1)" => "q1 - q0",
+            "-(q0 + q1)" => "-(q0 + q1)",
+            "q0 - -q1" => "q0 + q1",
+            "q0 + -q1" => "q0 - q1",
+            "-q0 + q1" => "q1 - q0",
+            "-q0*-q1" => "q0*q1",
+            "q0*(-q1)" => "-(q0*q1)",
+            "-q0/q1" => "-(q0/q1)",
+            "q0/(-q1)" => "-(q0/q1)",
+            "-(2/q0)" => "-2/q0",
+            "-(3*q0)" => "-3*q0",
+            "q0 + -2*q1" => "q0 - 2*q1",
+            "q0 - -2*q1" => "q0 + 2*q1",
+            "sin(-q0)" => "-sin(q0)",
+            "cos(-q0)" => "cos(q0)",
+            "hypot(-q0, q1)" => "hypot(q0, q1)",
+            "(-q0)^2" => "q0^2",
+            "(-q0)^3" => "-q0^3";
+        sums_collect_constants:
+            "1 + q0" => "q0 + 1",
+            "q0 + 1 + 2" => "q0 + 3",
+            "q0 - 2" => "q0 - 2",
+            "q0 + 1 - 1" => "q0",
+            "(q0 + 1.5) + q1" => "q0 + q1 + 1.5",
+            "q0 + (q1 + 2) + 3" => "q0 + q1 + 5",
+            "2 - (q0 + 3)" => "-1 - q0",
+            "5 - (2 - q0)" => "q0 + 3",
+            "(1 - q0) + 2" => "3 - q0",
+            "-(q0 + 2)" => "-2 - q0",
+            "-(2 - q0)" => "q0 - 2",
+            "sin(1.57 + q4 + q5)" => "sin(q4 + q5 + 1.57)";
+        like_terms:
+            "q0 - q0" => "0",
+            "q0 + q0" => "2*q0",
+            "2*q0 + q0" => "3*q0",
+            "2*q0 + 3*q0" => "5*q0",
+            "3*q0 - q0" => "2*q0",
+            "q0 - 3*q0" => "-2*q0",
+            "q0 + q1 - q1" => "q0 + q1 - q1";
+        products:
+            "q0*3" => "3*q0",
+            "2*(3*q0)" => "6*q0",
+            "2*t*3" => "6*t",
+            "(2*q0)*(3*q1)" => "6*(q0*q1)",
+            "q0*p0*2" => "2*(q0*p0)",
+            "q0/4" => "0.25*q0",
+            "q0/0.5" => "2*q0",
+            "q0/3" => "q0/3",
+            "q0/q0" => "1",
+            "q0*q0" => "q0^2",
+            "q0^2*q0" => "q0^3",
+            "q0^2*q0^(-2)" => "1",
+            "(q0^2)^3" => "q0^6",
+            "(q0^0.5)^2" => "(q0^0.5)^2";
+    }
+
+    #[test]
+    fn commutative_operands_are_canonical() {
+        let mut g = Graph::new();
+        for (a, b) in [
+            ("q0 + q1", "q1 + q0"),
+            ("q0*q1", "q1*q0"),
+            ("hypot(q0, q1)", "hypot(q1, q0)"),
+            ("3 + q0", "q0 + 3"),
+            ("q0*2", "2*q0"),
+            ("q0 + q1 + 1", "1 + q1 + q0"),
+        ] {
+            assert_eq!(parse(&mut g, a), parse(&mut g, b), "{a} vs {b}");
+        }
+        assert_ne!(parse(&mut g, "q0 - q1"), parse(&mut g, "q1 - q0"));
+        assert_ne!(
+            parse(&mut g, "atan2(q0, q1)"),
+            parse(&mut g, "atan2(q1, q0)")
+        );
+    }
+
+    #[test]
+    fn build_rebuilds_through_the_constructors() {
+        let mut g = Graph::new();
+        let x = g.coord(0);
+        let zero = g.constant(0.0);
+        assert_eq!(g.build(Node::Add(x, zero)), x);
+        let raw = g.intern(Node::Add(x, zero));
+        assert_ne!(raw, x);
+        let mapped = g.node(raw).map_children(|c| if c == x { zero } else { c });
+        assert_eq!(mapped, Node::Add(zero, zero));
+        assert_eq!(g.build(mapped), zero);
+        assert_eq!(g.build(Node::Const((-0.0f64).to_bits())), zero);
+    }
+
+    #[test]
+    fn exact_reciprocals_only() {
+        assert_eq!(exact_reciprocal(4.0), Some(0.25));
+        assert_eq!(exact_reciprocal(-0.5), Some(-2.0));
+        assert_eq!(exact_reciprocal(3.0), None);
+        assert_eq!(exact_reciprocal(f64::MIN_POSITIVE / 4.0), None);
+        assert_eq!(exact_reciprocal(2f64.powi(1023)), Some(2f64.powi(-1023)));
+        for k in -1022..=1023 {
+            let c = 2f64.powi(k);
+            if let Some(r) = exact_reciprocal(c) {
+                for x in [1.0, 3.7, -1e-300, 1e300, 5e-324] {
+                    assert_eq!(x / c, x * r, "{x} / 2^{k}");
+                }
+            }
+        }
     }
 }

@@ -8,7 +8,12 @@
 
 pub mod ast;
 pub mod diag;
+pub mod diff;
 pub mod graph;
 pub mod lexer;
+pub mod order;
 pub mod parser;
+pub mod print;
 pub mod span;
+pub mod subst;
+pub mod tape;

@@ -1,1 +1,1 @@
-
+//! The `.loop` parser (being written on its own branch).
