@@ -22,6 +22,8 @@ pub enum LoadError {
         /// The operating system's reason.
         source: std::io::Error,
     },
+    /// A defect of dragline itself (please report it).
+    Internal(String),
     /// The model has errors; `rendered` holds them as `FILE:LINE:COL: error: ...`.
     Model {
         /// Every error and warning.
@@ -36,6 +38,7 @@ impl fmt::Display for LoadError {
         match self {
             LoadError::Io { path, source } => write!(f, "cannot read `{path}`: {source}"),
             LoadError::Model { rendered, .. } => f.write_str(rendered),
+            LoadError::Internal(why) => write!(f, "internal error: {why}"),
         }
     }
 }
@@ -119,22 +122,23 @@ impl Model {
         let guesses: Vec<Id> = m.coords.iter().map(|c| c.guess).collect();
         let limits: Vec<Id> = m.bounds.iter().flat_map(|b| b.lower.into_iter().chain(b.upper)).collect();
         let ranges: Vec<Id> = m.coords.iter().flat_map(|c| c.range.map(|(a, b)| [a, b])).flatten().collect();
+        let tape = |g, roots: &[Id]| Tape::compile(g, roots).map_err(LoadError::Internal);
         let tapes = Tapes {
-            residual: Tape::compile(g, &d.residual),
-            jacobian: Tape::compile(g, &d.jacobian),
-            residual_jacobian: Tape::compile(g, &both),
-            g_t: Tape::compile(g, &d.g_t),
-            g_tt: Tape::compile(g, &d.g_tt),
-            j_t: Tape::compile(g, &d.j_t),
-            gamma: Tape::compile(g, &d.gamma),
-            points: Tape::compile(g, &d.points),
-            point_velocities: Tape::compile(g, &d.point_velocities),
-            outputs: Tape::compile(g, &d.outputs),
-            bounds: Tape::compile(g, &d.bounds),
-            inputs: Tape::compile(g, &inputs),
-            guesses: Tape::compile(g, &guesses),
-            limits: Tape::compile(g, &limits),
-            ranges: Tape::compile(g, &ranges),
+            residual: tape(g, &d.residual)?,
+            jacobian: tape(g, &d.jacobian)?,
+            residual_jacobian: tape(g, &both)?,
+            g_t: tape(g, &d.g_t)?,
+            g_tt: tape(g, &d.g_tt)?,
+            j_t: tape(g, &d.j_t)?,
+            gamma: tape(g, &d.gamma)?,
+            points: tape(g, &d.points)?,
+            point_velocities: tape(g, &d.point_velocities)?,
+            outputs: tape(g, &d.outputs)?,
+            bounds: tape(g, &d.bounds)?,
+            inputs: tape(g, &inputs)?,
+            guesses: tape(g, &guesses)?,
+            limits: tape(g, &limits)?,
+            ranges: tape(g, &ranges)?,
         };
         let supplied = m
             .inputs
@@ -212,7 +216,15 @@ impl Model {
     }
 
     /// Runs `tape` into the internal buffer and hands the values to `f`.
-    fn run_with<R>(&self, tape: &Tape, q: &[f64], qd: &[f64], t: f64, u: &[[f64; 3]], f: impl FnOnce(&[f64]) -> R) -> R {
+    fn run_with<R>(
+        &self,
+        tape: &Tape,
+        q: &[f64],
+        qd: &[f64],
+        t: f64,
+        u: &[[f64; 3]],
+        f: impl FnOnce(&[f64]) -> R,
+    ) -> R {
         let mut out = std::mem::take(&mut self.scratch.borrow_mut().out);
         out.clear();
         out.resize(tape.num_outputs(), 0.0);
@@ -225,7 +237,12 @@ impl Model {
     fn limits(&self) -> Vec<(Option<f64>, Option<f64>)> {
         self.run_with(&self.tapes.limits, &[], &[], 0.0, &[], |v| {
             let mut it = v.iter().copied();
-            self.compiled.model.bounds.iter().map(|b| (b.lower.and_then(|_| it.next()), b.upper.and_then(|_| it.next()))).collect()
+            self.compiled
+                .model
+                .bounds
+                .iter()
+                .map(|b| (b.lower.and_then(|_| it.next()), b.upper.and_then(|_| it.next())))
+                .collect()
         })
     }
 }

@@ -48,7 +48,11 @@ fn check_motion(model: &Model, q_of: &dyn Fn(f64) -> Vec<f64>, times: usize) {
             let jqd: f64 = (0..n).map(|c| j[r * n + c] * qd[c]).sum();
             assert!((jqd + g_t[r]).abs() < 1e-8, "t = {t}: J qd + G_t = {}", jqd + g_t[r]);
             let jqdd: f64 = (0..n).map(|c| j[r * n + c] * qdd[c]).sum();
-            assert!((jqdd - gamma[r]).abs() < 1e-5 * gamma[r].abs().max(1.0), "t = {t}: J qdd = {jqdd}, gamma = {}", gamma[r]);
+            assert!(
+                (jqdd - gamma[r]).abs() < 1e-5 * gamma[r].abs().max(1.0),
+                "t = {t}: J qdd = {jqdd}, gamma = {}",
+                gamma[r]
+            );
         }
     }
 }

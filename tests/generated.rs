@@ -53,7 +53,13 @@ fn agree(a: &dyn Mechanism, b: &dyn Mechanism) {
             f(a, &mut x);
             f(b, &mut y);
             for k in 0..*len {
-                assert!(close(x[k], y[k]), "{} {what}[{k}]: generated {} vs evaluator {}", a.name(), x[k], y[k]);
+                assert!(
+                    close(x[k], y[k]),
+                    "{} {what}[{k}]: generated {} vs evaluator {}",
+                    a.name(),
+                    x[k],
+                    y[k]
+                );
             }
         }
         let (mut p, mut pb) = (vec![[0.0; 3]; d.points], vec![[0.0; 3]; d.points]);

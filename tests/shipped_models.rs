@@ -21,7 +21,9 @@ fn every_shipped_model_has_correct_derivatives() {
         let model = Model::load(&path).unwrap_or_else(|e| panic!("{e}"));
         let opts = VerifyOptions { points: 20, ..VerifyOptions::default() };
         match check_derivatives(&model, &opts) {
-            Ok(compared) => assert!(compared >= 20 * model.dims().m, "{}: only {compared} comparisons", path.display()),
+            Ok(compared) => {
+                assert!(compared >= 20 * model.dims().m, "{}: only {compared} comparisons", path.display())
+            }
             Err(report) => panic!("{}: {report}", path.display()),
         }
     }

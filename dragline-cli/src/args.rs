@@ -27,8 +27,11 @@ pub fn number(text: &str, flag: &str) -> Result<f64, Failure> {
 
 /// `A,B,C` as exactly `len` finite numbers.
 pub fn list(text: &str, len: usize, flag: &str, what: &str) -> Result<Vec<f64>, Failure> {
-    let values: Vec<f64> =
-        text.split(',').filter(|s| !s.trim().is_empty()).map(|s| number(s, flag)).collect::<Result<_, _>>()?;
+    let values: Vec<f64> = text
+        .split(',')
+        .filter(|s| !s.trim().is_empty())
+        .map(|s| number(s, flag))
+        .collect::<Result<_, _>>()?;
     if values.len() != len {
         return Err(Failure::usage(format!(
             "error: {flag} needs {len} values ({what}), found {}",

@@ -49,8 +49,9 @@ pub fn run(a: &ExpandArgs) -> Result<(), Failure> {
     match a.emit {
         Emit::Rust => {
             let tokens = emit(&c.model, &c.derived, &EmitOptions::default());
-            let file = syn::parse2::<syn::File>(tokens)
-                .map_err(|e| Failure::stopped(format!("internal error: generated code does not parse: {e}")))?;
+            let file = syn::parse2::<syn::File>(tokens).map_err(|e| {
+                Failure::stopped(format!("internal error: generated code does not parse: {e}"))
+            })?;
             print!("{}", prettyplease::unparse(&file));
         }
         Emit::Math => {
@@ -65,17 +66,29 @@ pub fn run(a: &ExpandArgs) -> Result<(), Failure> {
             }
             for i in 0..m {
                 for k in 0..n {
-                    println!("J[{}][{}] = {}", row(i), coord(k), to_math(g, c.derived.jacobian[i * n + k], &names));
+                    println!(
+                        "J[{}][{}] = {}",
+                        row(i),
+                        coord(k),
+                        to_math(g, c.derived.jacobian[i * n + k], &names)
+                    );
                 }
             }
-            for (label, roots) in [("G_t", &c.derived.g_t), ("G_tt", &c.derived.g_tt), ("gamma", &c.derived.gamma)] {
+            for (label, roots) in
+                [("G_t", &c.derived.g_t), ("G_tt", &c.derived.g_tt), ("gamma", &c.derived.gamma)]
+            {
                 for i in 0..m {
                     println!("{label}[{}] = {}", row(i), to_math(g, roots[i], &names));
                 }
             }
             for i in 0..m {
                 for k in 0..n {
-                    println!("J_t[{}][{}] = {}", row(i), coord(k), to_math(g, c.derived.j_t[i * n + k], &names));
+                    println!(
+                        "J_t[{}][{}] = {}",
+                        row(i),
+                        coord(k),
+                        to_math(g, c.derived.j_t[i * n + k], &names)
+                    );
                 }
             }
         }

@@ -281,7 +281,9 @@ impl<'a> Checker<'a> {
                     }
                 }
                 ItemKind::Loop { name, lhs, rhs } => self.build_loop(item, name, lhs, rhs),
-                ItemKind::Bound { name, operands, ops } => self.build_bound(item, name.as_ref(), operands, ops),
+                ItemKind::Bound { name, operands, ops } => {
+                    self.build_bound(item, name.as_ref(), operands, ops)
+                }
                 ItemKind::Output { name, value } => {
                     if let Some(expr) = self.scalar(value) {
                         let span = item.span;
@@ -289,7 +291,10 @@ impl<'a> Checker<'a> {
                     }
                 }
                 ItemKind::Equilibrium { .. } => {
-                    self.error(item.span, "`equilibrium` closures are not supported by this version of dragline");
+                    self.error(
+                        item.span,
+                        "`equilibrium` closures are not supported by this version of dragline",
+                    );
                 }
                 _ => {}
             }
@@ -325,10 +330,8 @@ impl<'a> Checker<'a> {
     fn build_bound(&mut self, item: &Item, label: Option<&ast::Ident>, operands: &[Expr], ops: &[CmpOp]) {
         let ids: Vec<Option<Id>> = operands.iter().map(|e| self.scalar(e)).collect();
         let Some(ids) = ids.into_iter().collect::<Option<Vec<Id>>>() else { return };
-        let constant: Vec<bool> = ids
-            .iter()
-            .map(|&id| self.leaves(id).iter().all(|n| matches!(n, Node::Param(_))))
-            .collect();
+        let constant: Vec<bool> =
+            ids.iter().map(|&id| self.leaves(id).iter().all(|n| matches!(n, Node::Param(_)))).collect();
         let le = ops.first() == Some(&CmpOp::Le);
         let (expr, expr_text, lower, upper) = match (ids.as_slice(), constant.as_slice()) {
             ([lo, e, hi], [true, false, true]) => {
@@ -341,32 +344,40 @@ impl<'a> Checker<'a> {
             }
             ([e, c], [false, true]) => {
                 let text = self.text(operands[0].span).to_string();
-                if le { (*e, text, None, Some(*c)) } else { (*e, text, Some(*c), None) }
+                if le {
+                    (*e, text, None, Some(*c))
+                } else {
+                    (*e, text, Some(*c), None)
+                }
             }
             ([c, e], [true, false]) => {
                 let text = self.text(operands[1].span).to_string();
-                if le { (*e, text, Some(*c), None) } else { (*e, text, None, Some(*c)) }
+                if le {
+                    (*e, text, Some(*c), None)
+                } else {
+                    (*e, text, None, Some(*c))
+                }
             }
             ([a, b], [false, false]) => {
                 let e = self.g().sub(*a, *b);
                 let zero = self.g().constant(0.0);
                 let text = format!("{} - ({})", self.text(operands[0].span), self.text(operands[1].span));
-                if le { (e, text, None, Some(zero)) } else { (e, text, Some(zero), None) }
+                if le {
+                    (e, text, None, Some(zero))
+                } else {
+                    (e, text, Some(zero), None)
+                }
             }
             _ => {
                 self.error(item.span, "a bound must compare something that varies with a limit");
                 return;
             }
         };
-        let name = label.map_or_else(|| self.text(item.span).trim_start_matches("bound").trim().to_string(), |l| l.name.clone());
-        self.model.bounds.push(model::Bound {
-            name,
-            expr_text,
-            expr,
-            lower,
-            upper,
-            span: item.span,
-        });
+        let name = label.map_or_else(
+            || self.text(item.span).trim_start_matches("bound").trim().to_string(),
+            |l| l.name.clone(),
+        );
+        self.model.bounds.push(model::Bound { name, expr_text, expr, lower, upper, span: item.span });
     }
 
     fn check_counts(&mut self) {
@@ -411,7 +422,9 @@ impl<'a> Checker<'a> {
         let mut unused: Vec<(Span, String)> = self
             .names
             .iter()
-            .filter(|(name, (decl, _))| !matches!(decl, Decl::Point(_) | Decl::Coord(_)) && !self.used.contains(*name))
+            .filter(|(name, (decl, _))| {
+                !matches!(decl, Decl::Point(_) | Decl::Coord(_)) && !self.used.contains(*name)
+            })
             .map(|(name, (decl, span))| {
                 let what = match decl {
                     Decl::Param(_) => "parameter",
@@ -494,13 +507,19 @@ impl<'a> Checker<'a> {
         let v = match self.value(expr) {
             Some(Value::Vector(v, frame)) => match (declared, frame) {
                 (Some(d), Some(f)) if d != f => {
-                    self.error(expr.span, "this position is given in another frame than the point's `in` frame");
+                    self.error(
+                        expr.span,
+                        "this position is given in another frame than the point's `in` frame",
+                    );
                     None
                 }
                 (d, f) => Some(Value::Vector(v, d.or(f))),
             },
             Some(_) => {
-                self.error(expr.span, "expected a position: `(x, y)`, `(x, y, z)`, `polar(r, angle)`, or a point plus a vector");
+                self.error(
+                    expr.span,
+                    "expected a position: `(x, y)`, `(x, y, z)`, `polar(r, angle)`, or a point plus a vector",
+                );
                 None
             }
             None => None,
@@ -589,7 +608,10 @@ impl<'a> Checker<'a> {
             }
             ExprKind::Tuple(items) => {
                 if !(2..=3).contains(&items.len()) {
-                    return self.type_error(e.span, format!("a vector has 2 or 3 components, found {}", items.len()));
+                    return self.type_error(
+                        e.span,
+                        format!("a vector has 2 or 3 components, found {}", items.len()),
+                    );
                 }
                 let comps: Vec<Option<Id>> = items.iter().map(|c| self.scalar(c)).collect();
                 let comps = comps.into_iter().collect::<Option<Vec<Id>>>()?;
@@ -663,9 +685,16 @@ impl<'a> Checker<'a> {
                 if fa.is_some() && fb.is_some() && fa != fb {
                     return self.type_error(span, "cannot combine vectors given in different frames");
                 }
-                let c: [Id; 3] = std::array::from_fn(|k| {
-                    if op == BinOp::Add { g.add(v[k], w[k]) } else { g.sub(v[k], w[k]) }
-                });
+                let c: [Id; 3] =
+                    std::array::from_fn(
+                        |k| {
+                            if op == BinOp::Add {
+                                g.add(v[k], w[k])
+                            } else {
+                                g.sub(v[k], w[k])
+                            }
+                        },
+                    );
                 V(c, fa.or(fb))
             }
             (BinOp::Mul, S(s), V(v, f)) | (BinOp::Mul, V(v, f), S(s)) => V(v.map(|c| g.mul(s, c)), f),
@@ -679,7 +708,8 @@ impl<'a> Checker<'a> {
                     BinOp::Div => "/",
                     BinOp::Pow => "^",
                 };
-                return self.type_error(span, format!("cannot apply `{sym}` to {} and {}", a.kind(), b.kind()));
+                return self
+                    .type_error(span, format!("cannot apply `{sym}` to {} and {}", a.kind(), b.kind()));
             }
         })
     }
@@ -692,19 +722,28 @@ impl<'a> Checker<'a> {
             "shift" => None,
             _ if Func::from_name(name).is_some() => Some(1),
             _ => {
-                let hint = if self.names.contains_key(name) { format!(" (`{name}` is not a function)") } else { String::new() };
+                let hint = if self.names.contains_key(name) {
+                    format!(" (`{name}` is not a function)")
+                } else {
+                    String::new()
+                };
                 return self.type_error(f.span, format!("unknown function `{name}`{hint}"));
             }
         };
         if let Some(n) = arity {
             if args.len() != n {
                 let plural = if n == 1 { "" } else { "s" };
-                return self.type_error(span, format!("`{name}` takes {n} argument{plural}, found {}", args.len()));
+                return self
+                    .type_error(span, format!("`{name}` takes {n} argument{plural}, found {}", args.len()));
             }
         }
         match name {
             "x" | "y" | "z" => {
-                let k = match name { "x" => 0, "y" => 1, _ => 2 };
+                let k = match name {
+                    "x" => 0,
+                    "y" => 1,
+                    _ => 2,
+                };
                 let (v, frame) = self.vector(&args[0])?;
                 Some(Value::Scalar(self.to_world(v, frame)[k]))
             }
@@ -719,7 +758,13 @@ impl<'a> Checker<'a> {
                     v
                 };
                 let g = self.g();
-                let sq: Vec<Id> = d.iter().map(|&c| { let two = g.constant(2.0); g.pow(c, two) }).collect();
+                let sq: Vec<Id> = d
+                    .iter()
+                    .map(|&c| {
+                        let two = g.constant(2.0);
+                        g.pow(c, two)
+                    })
+                    .collect();
                 let s = g.sum(sq);
                 Some(Value::Scalar(g.func(Func::Sqrt, s)))
             }
@@ -744,7 +789,8 @@ impl<'a> Checker<'a> {
             }
             "shift" => {
                 if !(2..=3).contains(&args.len()) {
-                    return self.type_error(span, format!("`shift` takes 2 or 3 arguments, found {}", args.len()));
+                    return self
+                        .type_error(span, format!("`shift` takes 2 or 3 arguments, found {}", args.len()));
                 }
                 let comps: Vec<Option<Id>> = args.iter().map(|a| self.scalar(a)).collect();
                 let comps = comps.into_iter().collect::<Option<Vec<Id>>>()?;

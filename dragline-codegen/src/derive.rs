@@ -156,9 +156,11 @@ impl Lowering {
                     g,
                     r,
                     &mut |_g: &mut Graph, node: Node| match node {
-                        Node::Input { index, order } => {
-                            symbolic.get(index as usize).copied().flatten().map(|d| d[usize::from(order).min(2)])
-                        }
+                        Node::Input { index, order } => symbolic
+                            .get(index as usize)
+                            .copied()
+                            .flatten()
+                            .map(|d| d[usize::from(order).min(2)]),
                         _ => None,
                     },
                     &mut self.memo,

@@ -27,20 +27,12 @@ pub struct Diagnostic {
 impl Diagnostic {
     /// An error at `span`.
     pub fn error(span: Span, message: impl Into<String>) -> Self {
-        Diagnostic {
-            severity: Severity::Error,
-            span,
-            message: message.into(),
-        }
+        Diagnostic { severity: Severity::Error, span, message: message.into() }
     }
 
     /// A warning at `span`.
     pub fn warning(span: Span, message: impl Into<String>) -> Self {
-        Diagnostic {
-            severity: Severity::Warning,
-            span,
-            message: message.into(),
-        }
+        Diagnostic { severity: Severity::Warning, span, message: message.into() }
     }
 
     /// 1-based (line, column) of the start of the span in `src`.
@@ -70,11 +62,7 @@ impl Diagnostic {
         let _ = writeln!(out, "{file}:{line}:{col}: {kind}: {}", self.message);
         let _ = writeln!(out, "{:gutter$} |", "");
         let _ = writeln!(out, "{line} | {text}");
-        let pad: String = text
-            .chars()
-            .take(col - 1)
-            .map(|c| if c == '\t' { '\t' } else { ' ' })
-            .collect();
+        let pad: String = text.chars().take(col - 1).map(|c| if c == '\t' { '\t' } else { ' ' }).collect();
         let _ = write!(out, "{:gutter$} | {pad}{}", "", "^".repeat(width));
         out
     }
@@ -82,11 +70,7 @@ impl Diagnostic {
 
 /// Renders every diagnostic, separated by blank lines.
 pub fn render_all(diags: &[Diagnostic], file: &str, src: &str) -> String {
-    diags
-        .iter()
-        .map(|d| d.render(file, src))
-        .collect::<Vec<_>>()
-        .join("\n\n")
+    diags.iter().map(|d| d.render(file, src)).collect::<Vec<_>>().join("\n\n")
 }
 
 /// True if any diagnostic is an error.

@@ -60,14 +60,11 @@ pub fn emit(model: &Model, d: &Derived, opts: &EmitOptions) -> TokenStream {
     let param_names = strs(model.params.iter().map(|c| c.name.as_str()).collect());
     let bound_names = strs(model.bounds.iter().map(|c| c.name.as_str()).collect());
     let bound_exprs = strs(model.bounds.iter().map(|c| c.expr_text.as_str()).collect());
-    let supplied: Vec<usize> = (0..ni)
-        .filter(|&i| matches!(model.inputs[i].kind, InputKind::Supplied { .. }))
-        .collect();
+    let supplied: Vec<usize> =
+        (0..ni).filter(|&i| matches!(model.inputs[i].kind, InputKind::Supplied { .. })).collect();
     let name = &model.name;
     let params_len = model.params.len();
 
-    let q_arg = quote!(&[f64; #n]);
-    let u_arg = quote!(&[[f64; 3]; #ns]);
     let fns = [
         e.function("residual", "G(q, t): the constraint residuals.", &d.residual, Shape::Vector, Args::Q),
         e.function("jacobian", "J = dG/dq, row-major.", &d.jacobian, Shape::Matrix(n), Args::Q),
@@ -90,7 +87,13 @@ pub fn emit(model: &Model, d: &Derived, opts: &EmitOptions) -> TokenStream {
             Args::QQd,
         ),
         e.function("outputs", "Every named output.", &d.outputs, Shape::Vector, Args::Q),
-        e.function("bound_values", "The value of every bounded expression.", &d.bounds, Shape::Vector, Args::Q),
+        e.function(
+            "bound_values",
+            "The value of every bounded expression.",
+            &d.bounds,
+            Shape::Vector,
+            Args::Q,
+        ),
         e.residual_jacobian(&d.residual, &d.jacobian),
         e.inputs_fn(&d.inputs),
         e.param_only_fns(),
@@ -284,7 +287,8 @@ impl<'a> Emitter<'a> {
     fn params_struct(&self, params_ty: &Ident) -> TokenStream {
         let fields: Vec<Ident> = self.model.params.iter().map(|p| format_ident!("{}", p.name)).collect();
         let values: Vec<TokenStream> = self.model.params.iter().map(|p| literal(p.default)).collect();
-        let docs: Vec<String> = self.model.params.iter().map(|p| format!("`{}` (default {:?})", p.name, p.default)).collect();
+        let docs: Vec<String> =
+            self.model.params.iter().map(|p| format!("`{}` (default {:?})", p.name, p.default)).collect();
         let names: Vec<&str> = self.model.params.iter().map(|p| p.name.as_str()).collect();
         quote! {
             /// Parameters of the mechanism, with the `.loop` file's values as defaults.

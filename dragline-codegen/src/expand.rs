@@ -9,7 +9,6 @@
 use crate::diag::Diagnostic;
 use crate::emit::{emit, EmitOptions};
 use proc_macro2::{Span, TokenStream};
-use quote::quote;
 use std::path::PathBuf;
 use syn::parse::{Parse, ParseStream};
 use syn::{Ident, LitStr, Token};
@@ -28,7 +27,10 @@ impl Parse for MacroInput {
             return Ok(MacroInput::Path(path));
         }
         let key: Ident = input.parse().map_err(|e| {
-            syn::Error::new(e.span(), "expected a path string (`mechanism!(\"models/x.loop\")`) or `source = r#\"...\"#`")
+            syn::Error::new(
+                e.span(),
+                "expected a path string (`mechanism!(\"models/x.loop\")`) or `source = r#\"...\"#`",
+            )
         })?;
         if key != "source" {
             return Err(syn::Error::new(key.span(), "expected `source = r#\"...\"#` or a path string"));
@@ -72,11 +74,8 @@ fn try_expand(input: TokenStream) -> syn::Result<TokenStream> {
         MacroInput::Source(lit) => ("<inline>".to_string(), lit.value(), lit.span(), None),
     };
     let compiled = crate::compile(&text).map_err(|diags| errors(&file_label, &text, &diags, span))?;
-    let opts = EmitOptions { source_path: include.clone(), ..EmitOptions::default() };
-    let body = emit(&compiled.model, &compiled.derived, &opts);
-    // Without a SOURCE constant (inline form) nothing else ties the expansion to a file.
-    let _ = include;
-    Ok(quote!(#body))
+    let opts = EmitOptions { source_path: include, ..EmitOptions::default() };
+    Ok(emit(&compiled.model, &compiled.derived, &opts))
 }
 
 /// One `syn::Error` carrying every error diagnostic, rendered as `FILE:LINE:COL: error: ...`.

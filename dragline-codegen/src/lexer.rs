@@ -81,19 +81,13 @@ impl Keyword {
 
     /// How the keyword is spelled.
     pub fn as_str(self) -> &'static str {
-        KEYWORDS
-            .iter()
-            .find(|(_, k)| *k == self)
-            .map_or("", |&(s, _)| s)
+        KEYWORDS.iter().find(|(_, k)| *k == self).map_or("", |&(s, _)| s)
     }
 
     /// True for the keywords that begin a statement (all but `in`, `supplied`, `minimize`,
     /// `maximize`).
     pub fn starts_statement(self) -> bool {
-        !matches!(
-            self,
-            Keyword::In | Keyword::Supplied | Keyword::Minimize | Keyword::Maximize
-        )
+        !matches!(self, Keyword::In | Keyword::Supplied | Keyword::Minimize | Keyword::Maximize)
     }
 }
 
@@ -218,12 +212,10 @@ impl Token {
     /// The token as named in a message; names and numbers are quoted as written in `src`.
     pub fn describe(&self, src: &str) -> String {
         match &self.kind {
-            TokenKind::Ident(_) | TokenKind::Number(_) => {
-                match src.get(self.span.start..self.span.end) {
-                    Some(text) => format!("`{text}`"),
-                    None => self.kind.describe(),
-                }
-            }
+            TokenKind::Ident(_) | TokenKind::Number(_) => match src.get(self.span.start..self.span.end) {
+                Some(text) => format!("`{text}`"),
+                None => self.kind.describe(),
+            },
             kind => kind.describe(),
         }
     }
@@ -232,14 +224,8 @@ impl Token {
 /// Splits `src` into tokens, ending with [`TokenKind::Eof`]. Errors (unexpected characters,
 /// unterminated strings, unmatched `)`) are returned alongside; the tokens are always complete.
 pub fn lex(src: &str) -> (Vec<Token>, Vec<Diagnostic>) {
-    let mut lexer = Lexer {
-        src,
-        pos: 0,
-        tokens: Vec::new(),
-        diags: Vec::new(),
-        depth: 0,
-        pending_newline: None,
-    };
+    let mut lexer =
+        Lexer { src, pos: 0, tokens: Vec::new(), diags: Vec::new(), depth: 0, pending_newline: None };
     lexer.run();
     (lexer.tokens, lexer.diags)
 }
@@ -268,8 +254,7 @@ impl Lexer<'_> {
             match c {
                 ' ' | '\t' | '\r' => self.pos += 1,
                 '\n' => {
-                    self.pending_newline
-                        .get_or_insert(Span::new(start, start + 1));
+                    self.pending_newline.get_or_insert(Span::new(start, start + 1));
                     self.pos += 1;
                 }
                 '#' => self.skip_comment(),
@@ -282,9 +267,7 @@ impl Lexer<'_> {
         // A file that ends inside a statement (after `+`, inside `(`) ends, for messages, where
         // that statement's line does, not after trailing blank lines.
         let end = match (self.pending_newline, self.tokens.last()) {
-            (Some(newline), Some(last)) if self.depth > 0 || last.kind.continues_line() => {
-                newline.start
-            }
+            (Some(newline), Some(last)) if self.depth > 0 || last.kind.continues_line() => newline.start,
             _ => self.src.len(),
         };
         self.push(TokenKind::Eof, Span::new(end, end));
@@ -295,10 +278,7 @@ impl Lexer<'_> {
         if let Some(newline) = self.pending_newline.take() {
             if self.ends_statement(&kind) {
                 self.depth = 0;
-                self.tokens.push(Token {
-                    kind: TokenKind::Newline,
-                    span: newline,
-                });
+                self.tokens.push(Token { kind: TokenKind::Newline, span: newline });
             }
         }
         match kind {
@@ -360,10 +340,7 @@ impl Lexer<'_> {
                 } else {
                     format!("`{c}`")
                 };
-                self.error(
-                    Span::new(start, self.pos),
-                    format!("unexpected character {shown}"),
-                );
+                self.error(Span::new(start, self.pos), format!("unexpected character {shown}"));
                 return Error;
             }
         };
@@ -407,10 +384,7 @@ impl Lexer<'_> {
     /// A name or a keyword.
     fn word(&mut self) -> TokenKind {
         let start = self.pos;
-        while self
-            .byte_at(0)
-            .is_some_and(|b| b.is_ascii_alphanumeric() || b == b'_')
-        {
+        while self.byte_at(0).is_some_and(|b| b.is_ascii_alphanumeric() || b == b'_') {
             self.pos += 1;
         }
         let word = self.src.get(start..self.pos).unwrap_or("");
@@ -477,25 +451,14 @@ mod tests {
     fn numbers_in_every_form() {
         assert_eq!(
             kinds("12 1.5 .5 1e-3 2.5E+4 7."),
-            [
-                Number(12.0),
-                Number(1.5),
-                Number(0.5),
-                Number(1e-3),
-                Number(2.5e4),
-                Number(7.0),
-                Eof
-            ]
+            [Number(12.0), Number(1.5), Number(0.5), Number(1e-3), Number(2.5e4), Number(7.0), Eof]
         );
     }
 
     #[test]
     fn a_range_is_not_a_decimal_point() {
         assert_eq!(kinds("1..2"), [Number(1.0), DotDot, Number(2.0), Eof]);
-        assert_eq!(
-            kinds("-pi .. .5"),
-            [Minus, ident("pi"), DotDot, Number(0.5), Eof]
-        );
+        assert_eq!(kinds("-pi .. .5"), [Minus, ident("pi"), DotDot, Number(0.5), Eof]);
     }
 
     #[test]
@@ -529,8 +492,8 @@ mod tests {
         assert_eq!(
             kinds("+-*/^(),:= == <= >= < > .."),
             [
-                Plus, Minus, Star, Slash, Caret, LParen, RParen, Comma, Colon, Eq, EqEq, Le, Ge,
-                Lt, Gt, DotDot, Eof
+                Plus, Minus, Star, Slash, Caret, LParen, RParen, Comma, Colon, Eq, EqEq, Le, Ge, Lt, Gt,
+                DotDot, Eof
             ]
         );
     }
@@ -539,22 +502,13 @@ mod tests {
     fn strings_and_comments() {
         assert_eq!(
             kinds("mechanism m \"a # b\" # note\n"),
-            [
-                Keyword(super::Keyword::Mechanism),
-                ident("m"),
-                Str("a # b".to_string()),
-                Newline,
-                Eof
-            ]
+            [Keyword(super::Keyword::Mechanism), ident("m"), Str("a # b".to_string()), Newline, Eof]
         );
     }
 
     #[test]
     fn newlines_end_statements_and_collapse() {
-        assert_eq!(
-            kinds("\n\na\n\n# c\n\r\nb\n"),
-            [ident("a"), Newline, ident("b"), Newline, Eof]
-        );
+        assert_eq!(kinds("\n\na\n\n# c\n\r\nb\n"), [ident("a"), Newline, ident("b"), Newline, Eof]);
     }
 
     #[test]
@@ -562,17 +516,7 @@ mod tests {
         assert_eq!(kinds("a +\n b"), [ident("a"), Plus, ident("b"), Eof]);
         assert_eq!(
             kinds("f(a\n, b\n)\nc"),
-            [
-                ident("f"),
-                LParen,
-                ident("a"),
-                Comma,
-                ident("b"),
-                RParen,
-                Newline,
-                ident("c"),
-                Eof
-            ]
+            [ident("f"), LParen, ident("a"), Comma, ident("b"), RParen, Newline, ident("c"), Eof]
         );
         assert_eq!(kinds("a = # why\n 1"), [ident("a"), Eq, Number(1.0), Eof]);
     }
@@ -581,41 +525,17 @@ mod tests {
     fn a_statement_keyword_always_starts_a_new_line() {
         assert_eq!(
             kinds("a = (1 +\nparam"),
-            [
-                ident("a"),
-                Eq,
-                LParen,
-                Number(1.0),
-                Plus,
-                Newline,
-                Keyword(super::Keyword::Param),
-                Eof
-            ]
+            [ident("a"), Eq, LParen, Number(1.0), Plus, Newline, Keyword(super::Keyword::Param), Eof]
         );
         // `minimize` may follow a label on the next line.
-        assert_eq!(
-            kinds("e:\nminimize"),
-            [ident("e"), Colon, Keyword(super::Keyword::Minimize), Eof]
-        );
+        assert_eq!(kinds("e:\nminimize"), [ident("e"), Colon, Keyword(super::Keyword::Minimize), Eof]);
     }
 
     #[test]
     fn errors_are_reported_and_become_error_tokens() {
         let (tokens, diags) = lex("a $ é )\n\"open\r\n");
         let kinds: Vec<_> = tokens.iter().map(|t| t.kind.clone()).collect();
-        assert_eq!(
-            kinds,
-            [
-                ident("a"),
-                Error,
-                Error,
-                Error,
-                Newline,
-                Str("open".to_string()),
-                Newline,
-                Eof
-            ]
-        );
+        assert_eq!(kinds, [ident("a"), Error, Error, Error, Newline, Str("open".to_string()), Newline, Eof]);
         let messages: Vec<_> = diags.iter().map(|d| d.message.as_str()).collect();
         assert_eq!(
             messages,

@@ -7,17 +7,22 @@
 #![warn(missing_docs)]
 
 pub mod ast;
-pub mod diag;
-pub mod graph;
-pub mod lexer;
-pub mod parser;
-pub mod span;
 pub mod check;
-pub mod model;
-pub mod values;
 pub mod derive;
+pub mod diag;
+pub mod diff;
 pub mod emit;
 pub mod expand;
+pub mod graph;
+pub mod lexer;
+pub mod model;
+pub mod order;
+pub mod parser;
+pub mod print;
+pub mod span;
+pub mod subst;
+pub mod tape;
+pub mod values;
 
 /// A model compiled from source: checked, differentiated, ready for a back end.
 #[derive(Clone, Debug)]

@@ -61,10 +61,9 @@ pub fn parse_expr(src: &str) -> Result<Expr, Vec<Diagnostic>> {
     diags.sort_by_key(|d| d.span.start);
     match result {
         Ok(expr) if diags.is_empty() => Ok(expr),
-        _ if diags.is_empty() => Err(vec![Diagnostic::error(
-            Span::new(0, src.len()),
-            "expected an expression",
-        )]),
+        _ if diags.is_empty() => {
+            Err(vec![Diagnostic::error(Span::new(0, src.len()), "expected an expression")])
+        }
         _ => Err(diags),
     }
 }
@@ -82,10 +81,7 @@ struct Parsed {
 
 impl Parsed {
     fn leaf(kind: ExprKind, span: Span) -> Parsed {
-        Parsed {
-            expr: Expr { kind, span },
-            height: 1,
-        }
+        Parsed { expr: Expr { kind, span }, height: 1 }
     }
 }
 
@@ -109,11 +105,7 @@ enum Pending {
     Binary(BinOp, Span),
     /// An open `(`: of a call (with the function's name) or of a group or tuple. `base` is
     /// the operand stack's length at the `(`: the items above it are inside.
-    Open {
-        call: Option<Ident>,
-        open: Span,
-        base: usize,
-    },
+    Open { call: Option<Ident>, open: Span, base: usize },
 }
 
 /// The state of one expression being parsed.
@@ -144,10 +136,7 @@ impl<'a> Parser<'a> {
             tokens,
             pos: 0,
             prev_end: 0,
-            eof: Token {
-                kind: TokenKind::Eof,
-                span: Span::new(src.len(), src.len()),
-            },
+            eof: Token { kind: TokenKind::Eof, span: Span::new(src.len(), src.len()) },
             diags: Vec::new(),
         }
     }
@@ -172,8 +161,7 @@ impl<'a> Parser<'a> {
 
     /// One statement, including the check that nothing follows it on the line.
     fn statement(&mut self) -> PResult<Item> {
-        const EXPECTED: &str =
-            "a statement (`param`, `coord`, `input`, `point`, `loop`, `constraint`, ...)";
+        const EXPECTED: &str = "a statement (`param`, `coord`, `input`, `point`, `loop`, `constraint`, ...)";
         let start = self.peek().span.start;
         let TokenKind::Keyword(keyword) = self.peek().kind else {
             return Err(self.fail(EXPECTED));
@@ -221,8 +209,7 @@ impl<'a> Parser<'a> {
 
     /// `param NAME = EXPR`
     fn param(&mut self) -> PResult<ItemKind> {
-        let (name, value) =
-            self.definition("a parameter name after `param`", "the parameter name")?;
+        let (name, value) = self.definition("a parameter name after `param`", "the parameter name")?;
         Ok(ItemKind::Param { name, value })
     }
 
@@ -294,11 +281,7 @@ impl<'a> Parser<'a> {
         } else {
             return Err(self.fail("`=` or `supplied` after the input name"));
         };
-        Ok(ItemKind::Input {
-            name,
-            time_var,
-            def,
-        })
+        Ok(ItemKind::Input { name, time_var, def })
     }
 
     /// `point NAME [in FRAME] = EXPR`
@@ -348,8 +331,7 @@ impl<'a> Parser<'a> {
         let mut ops: Vec<CmpOp> = Vec::new();
         while let Some(op) = self.comparison() {
             if ops.len() == 2 {
-                return Err(self
-                    .fail("end of line after the third operand (a bound compares at most three)"));
+                return Err(self.fail("end of line after the third operand (a bound compares at most three)"));
             }
             match ops.first() {
                 Some(CmpOp::Le) if op == CmpOp::Ge => {
@@ -367,11 +349,7 @@ impl<'a> Parser<'a> {
         if ops.is_empty() {
             return Err(self.fail("a comparison (`<=`, `>=`, `<` or `>`) in the bound"));
         }
-        Ok(ItemKind::Bound {
-            name,
-            operands,
-            ops,
-        })
+        Ok(ItemKind::Bound { name, operands, ops })
     }
 
     /// `equilibrium [NAME:] minimize EXPR` or `... maximize EXPR`
@@ -385,17 +363,13 @@ impl<'a> Parser<'a> {
             return Err(self.fail("`minimize` or `maximize` after `equilibrium`"));
         };
         let potential = self.expr()?;
-        Ok(ItemKind::Equilibrium {
-            name,
-            minimize,
-            potential,
-        })
+        Ok(ItemKind::Equilibrium { name, minimize, potential })
     }
 
     /// An optional `NAME:` label: a name directly followed by `:`.
     fn label(&mut self) -> Option<Ident> {
-        let is_label = matches!(self.peek().kind, TokenKind::Ident(_))
-            && self.peek_second().kind == TokenKind::Colon;
+        let is_label =
+            matches!(self.peek().kind, TokenKind::Ident(_)) && self.peek_second().kind == TokenKind::Colon;
         if !is_label {
             return None;
         }
@@ -548,9 +522,7 @@ impl<'a> Parser<'a> {
     fn finish(&mut self, mut st: Stacks) -> PResult<Expr> {
         self.reduce_to_open(&mut st)?;
         match st.pending.last() {
-            Some(Pending::Open {
-                call: Some(name), ..
-            }) => {
+            Some(Pending::Open { call: Some(name), .. }) => {
                 let expected = format!("`,` or `)` in the arguments of `{}`", name.name);
                 Err(self.fail(&expected))
             }
@@ -645,15 +617,11 @@ impl<'a> Parser<'a> {
     /// Builds a node unless its tree would be too deep.
     fn node(&mut self, kind: ExprKind, span: Span, height: usize, at: Span) -> PResult<Parsed> {
         if height > MAX_HEIGHT {
-            let message = format!(
-                "expression too long: more than {MAX_HEIGHT} operations deep (split it with `let`)"
-            );
+            let message =
+                format!("expression too long: more than {MAX_HEIGHT} operations deep (split it with `let`)");
             return Err(self.error_at(at, message));
         }
-        Ok(Parsed {
-            expr: Expr { kind, span },
-            height,
-        })
+        Ok(Parsed { expr: Expr { kind, span }, height })
     }
 
     // ---- tokens ----
@@ -816,10 +784,7 @@ mod tests {
     }
 
     fn id(name: &str, start: usize) -> Ident {
-        Ident {
-            name: name.to_string(),
-            span: Span::new(start, start + name.len()),
-        }
+        Ident { name: name.to_string(), span: Span::new(start, start + name.len()) }
     }
 
     // ---- expressions ----
@@ -877,10 +842,7 @@ mod tests {
         assert_eq!(expr("f()"), "f()");
         assert_eq!(expr("atan2(y, x)"), "atan2(y, x)");
         assert_eq!(expr("f(g(x), 1 + 2)"), "f(g(x), (1 + 2))");
-        assert_eq!(
-            expr("rotate(y, q1) * shift(L11, 0, 0)"),
-            "(rotate(y, q1) * shift(L11, 0, 0))"
-        );
+        assert_eq!(expr("rotate(y, q1) * shift(L11, 0, 0)"), "(rotate(y, q1) * shift(L11, 0, 0))");
     }
 
     #[test]
@@ -911,11 +873,7 @@ mod tests {
         assert_eq!(span("32 deg"), Some((0, 6)));
         assert_eq!(span("(1, 2)"), Some((0, 6)));
         let e = parse_expr("f(a, b)").ok();
-        let Some(Expr {
-            kind: ExprKind::Call(name, args),
-            ..
-        }) = e
-        else {
+        let Some(Expr { kind: ExprKind::Call(name, args), .. }) = e else {
             panic!("not a call");
         };
         assert_eq!(name, id("f", 0));
@@ -934,10 +892,7 @@ mod tests {
     fn parse_expr_rejects_leftovers() {
         let diags = parse_expr("a b").err().unwrap_or_default();
         assert_eq!(diags.len(), 1);
-        assert_eq!(
-            diags[0].message,
-            "expected end of input after the expression, found `b`"
-        );
+        assert_eq!(diags[0].message, "expected end of input after the expression, found `b`");
         assert_eq!(parse_expr("a\nb").err().map(|d| d.len()), Some(1));
         assert!(parse_expr("").is_err());
         assert!(parse_expr("(").is_err());
@@ -965,10 +920,7 @@ mod tests {
         check(format!("{}x{}", "(".repeat(n), ")".repeat(n)), MAX_NESTING);
         check(format!("{}x", "-".repeat(n)), MAX_NESTING);
         check(format!("{}2", "2^".repeat(n)), 2 * MAX_NESTING + 1);
-        check(
-            format!("{}x{}", "f(".repeat(n), ")".repeat(n)),
-            2 * MAX_NESTING + 1,
-        );
+        check(format!("{}x{}", "f(".repeat(n), ")".repeat(n)), 2 * MAX_NESTING + 1);
         // Levels of different kinds add up.
         check(format!("{}x{}", "-(".repeat(n), ")".repeat(n)), MAX_NESTING);
     }
@@ -980,10 +932,7 @@ mod tests {
         let long = format!("1{}", "+1".repeat(MAX_HEIGHT));
         let diags = parse_expr(&long).err().unwrap_or_default();
         assert_eq!(diags.len(), 1);
-        assert!(
-            diags[0].message.starts_with("expression too long"),
-            "{diags:?}"
-        );
+        assert!(diags[0].message.starts_with("expression too long"), "{diags:?}");
         assert_eq!(diags[0].span.start, 2 * MAX_HEIGHT - 1);
     }
 
@@ -998,13 +947,7 @@ mod tests {
                 description: Some("Grashof crank-rocker".to_string()),
             }
         );
-        assert!(matches!(
-            item("mechanism m"),
-            ItemKind::Mechanism {
-                description: None,
-                ..
-            }
-        ));
+        assert!(matches!(item("mechanism m"), ItemKind::Mechanism { description: None, .. }));
     }
 
     #[test]
@@ -1017,13 +960,8 @@ mod tests {
         let ItemKind::Let { name, value } = item("let r = a + b") else {
             panic!("not a let");
         };
-        assert_eq!(
-            (name.name.as_str(), show(&value)),
-            ("r", "(a + b)".to_string())
-        );
-        let ItemKind::Frame { name, transform } =
-            item("frame house = rotate(y, q1) * shift(L, 0, 0)")
-        else {
+        assert_eq!((name.name.as_str(), show(&value)), ("r", "(a + b)".to_string()));
+        let ItemKind::Frame { name, transform } = item("frame house = rotate(y, q1) * shift(L, 0, 0)") else {
             panic!("not a frame");
         };
         assert_eq!(name.name, "house");
@@ -1031,39 +969,24 @@ mod tests {
         let ItemKind::Output { name, value } = item("output deg_out = (a - b) / deg") else {
             panic!("not an output");
         };
-        assert_eq!(
-            (name.name.as_str(), show(&value)),
-            ("deg_out", "((a - b) / deg)".to_string())
-        );
+        assert_eq!((name.name.as_str(), show(&value)), ("deg_out", "((a - b) / deg)".to_string()));
     }
 
     #[test]
     fn coord_forms() {
         let coord = |src: &str| match item(src) {
-            ItemKind::Coord { name, guess, range } => (
-                name.name,
-                guess.as_ref().map(show),
-                range.as_ref().map(|(lo, hi)| (show(lo), show(hi))),
-            ),
+            ItemKind::Coord { name, guess, range } => {
+                (name.name, guess.as_ref().map(show), range.as_ref().map(|(lo, hi)| (show(lo), show(hi))))
+            }
             other => panic!("{other:?}"),
         };
         assert_eq!(coord("coord q"), ("q".into(), None, None));
-        assert_eq!(
-            coord("coord q = 0.3"),
-            ("q".into(), Some("0.3".into()), None)
-        );
+        assert_eq!(coord("coord q = 0.3"), ("q".into(), Some("0.3".into()), None));
         assert_eq!(
             coord("coord q = 0.3 in -pi .. pi"),
-            (
-                "q".into(),
-                Some("0.3".into()),
-                Some(("(-pi)".into(), "pi".into()))
-            )
+            ("q".into(), Some("0.3".into()), Some(("(-pi)".into(), "pi".into())))
         );
-        assert_eq!(
-            coord("coord q in 0..2*pi"),
-            ("q".into(), None, Some(("0".into(), "(2 * pi)".into())))
-        );
+        assert_eq!(coord("coord q in 0..2*pi"), ("q".into(), None, Some(("0".into(), "(2 * pi)".into()))));
     }
 
     #[test]
@@ -1079,21 +1002,12 @@ mod tests {
                         Box::new(Expr {
                             kind: ExprKind::Binary(
                                 BinOp::Mul,
-                                Box::new(Expr {
-                                    kind: ExprKind::Number(2.0),
-                                    span: Span::new(18, 19)
-                                }),
-                                Box::new(Expr {
-                                    kind: ExprKind::Name("pi".into()),
-                                    span: Span::new(20, 22)
-                                }),
+                                Box::new(Expr { kind: ExprKind::Number(2.0), span: Span::new(18, 19) }),
+                                Box::new(Expr { kind: ExprKind::Name("pi".into()), span: Span::new(20, 22) }),
                             ),
                             span: Span::new(18, 22),
                         }),
-                        Box::new(Expr {
-                            kind: ExprKind::Name("t".into()),
-                            span: Span::new(23, 24)
-                        }),
+                        Box::new(Expr { kind: ExprKind::Name("t".into()), span: Span::new(23, 24) }),
                     ),
                     span: Span::new(18, 24),
                 }),
@@ -1101,27 +1015,15 @@ mod tests {
         );
         assert!(matches!(
             item("input q7(t) supplied"),
-            ItemKind::Input {
-                time_var: Some(_),
-                def: InputDef::Supplied,
-                ..
-            }
+            ItemKind::Input { time_var: Some(_), def: InputDef::Supplied, .. }
         ));
         assert!(matches!(
             item("input q = 1"),
-            ItemKind::Input {
-                time_var: None,
-                def: InputDef::Expr(_),
-                ..
-            }
+            ItemKind::Input { time_var: None, def: InputDef::Expr(_), .. }
         ));
         assert!(matches!(
             item("input q supplied"),
-            ItemKind::Input {
-                time_var: None,
-                def: InputDef::Supplied,
-                ..
-            }
+            ItemKind::Input { time_var: None, def: InputDef::Supplied, .. }
         ));
     }
 
@@ -1140,10 +1042,7 @@ mod tests {
 
     #[test]
     fn loops_and_constraints_accept_either_equals_sign() {
-        for src in [
-            "loop c: B == O4 + polar(c, q)",
-            "loop c: B = O4 + polar(c, q)",
-        ] {
+        for src in ["loop c: B == O4 + polar(c, q)", "loop c: B = O4 + polar(c, q)"] {
             let ItemKind::Loop { name, lhs, rhs } = item(src) else {
                 panic!("not a loop");
             };
@@ -1154,50 +1053,29 @@ mod tests {
             let ItemKind::Constraint { name, lhs, rhs } = item(src) else {
                 panic!("not a constraint");
             };
-            assert_eq!(
-                (name.name.as_str(), show(&lhs), show(&rhs)),
-                ("f", "x(H)".into(), "0".into())
-            );
+            assert_eq!((name.name.as_str(), show(&lhs), show(&rhs)), ("f", "x(H)".into(), "0".into()));
         }
     }
 
     #[test]
     fn bound_chains_and_labels() {
         let bound = |src: &str| match item(src) {
-            ItemKind::Bound {
-                name,
-                operands,
-                ops,
-            } => (
-                name.map(|n| n.name),
-                operands.iter().map(show).collect::<Vec<_>>(),
-                ops,
-            ),
+            ItemKind::Bound { name, operands, ops } => {
+                (name.map(|n| n.name), operands.iter().map(show).collect::<Vec<_>>(), ops)
+            }
             other => panic!("{other:?}"),
         };
         assert_eq!(
             bound("bound 20 deg <= a - b <= 160 deg"),
-            (
-                None,
-                vec!["(20 deg)".into(), "(a - b)".into(), "(160 deg)".into()],
-                vec![CmpOp::Le, CmpOp::Le]
-            )
+            (None, vec!["(20 deg)".into(), "(a - b)".into(), "(160 deg)".into()], vec![CmpOp::Le, CmpOp::Le])
         );
         assert_eq!(
             bound("bound hoist: q8 < 100.18"),
-            (
-                Some("hoist".into()),
-                vec!["q8".into(), "100.18".into()],
-                vec![CmpOp::Le]
-            )
+            (Some("hoist".into()), vec!["q8".into(), "100.18".into()], vec![CmpOp::Le])
         );
         assert_eq!(
             bound("bound hi >= x > lo"),
-            (
-                None,
-                vec!["hi".into(), "x".into(), "lo".into()],
-                vec![CmpOp::Ge, CmpOp::Ge]
-            )
+            (None, vec!["hi".into(), "x".into(), "lo".into()], vec![CmpOp::Ge, CmpOp::Ge])
         );
         // A call is not a label: `x(P)` is followed by `<=`, not `:`.
         assert_eq!(bound("bound x(P) <= 1").0, None);
@@ -1207,17 +1085,9 @@ mod tests {
     fn equilibrium_forms() {
         assert!(matches!(
             item("equilibrium minimize y(H1)"),
-            ItemKind::Equilibrium {
-                name: None,
-                minimize: true,
-                ..
-            }
+            ItemKind::Equilibrium { name: None, minimize: true, .. }
         ));
-        let ItemKind::Equilibrium {
-            name,
-            minimize,
-            potential,
-        } = item("equilibrium sag: maximize -y(H1)")
+        let ItemKind::Equilibrium { name, minimize, potential } = item("equilibrium sag: maximize -y(H1)")
         else {
             panic!("not an equilibrium");
         };
@@ -1231,11 +1101,7 @@ mod tests {
         let src = "param a = 1 + 2  # c\n  coord q = 0 in 0 .. 1\n";
         let (file, diags) = parse(src);
         assert!(diags.is_empty());
-        let spans: Vec<_> = file
-            .items
-            .iter()
-            .map(|i| &src[i.span.start..i.span.end])
-            .collect();
+        let spans: Vec<_> = file.items.iter().map(|i| &src[i.span.start..i.span.end]).collect();
         assert_eq!(spans, ["param a = 1 + 2", "coord q = 0 in 0 .. 1"]);
     }
 
@@ -1276,20 +1142,14 @@ equilibrium minimize y(H1)
         let ItemKind::Constraint { lhs, .. } = &all[12] else {
             panic!("not a constraint: {:?}", all[12]);
         };
-        assert_eq!(
-            show(lhs),
-            "(((-(x(H1) - x0)) * sin(g)) + ((y(H1) - y0) * cos(g)))"
-        );
+        assert_eq!(show(lhs), "(((-(x(H1) - x0)) * sin(g)) + ((y(H1) - y0) * cos(g)))");
     }
 
     // ---- errors ----
 
     #[test]
     fn error_messages_and_positions() {
-        assert_eq!(
-            error("param a + 1"),
-            at(1, 9, "expected `=` after the parameter name, found `+`")
-        );
+        assert_eq!(error("param a + 1"), at(1, 9, "expected `=` after the parameter name, found `+`"));
         assert_eq!(
             error("param a = 1\nparam b =\nparam c = 2"),
             at(2, 10, "expected an expression, found end of line")
@@ -1298,10 +1158,7 @@ equilibrium minimize y(H1)
             error("param b = 1 +\n  # more\n\n"),
             at(1, 14, "expected an expression, found end of file")
         );
-        assert_eq!(
-            error("param b = "),
-            at(1, 11, "expected an expression, found end of file")
-        );
+        assert_eq!(error("param b = "), at(1, 11, "expected an expression, found end of file"));
         assert_eq!(
             error("  frobnicate x"),
             at(
@@ -1313,55 +1170,28 @@ equilibrium minimize y(H1)
         );
         assert_eq!(
             error("param in = 2"),
-            at(
-                1,
-                7,
-                "expected a parameter name after `param`, found keyword `in`"
-            )
+            at(1, 7, "expected a parameter name after `param`, found keyword `in`")
         );
         assert_eq!(
             error("coord x in 0, 2"),
-            at(
-                1,
-                13,
-                "expected `..` between the ends of the range, found `,`"
-            )
+            at(1, 13, "expected `..` between the ends of the range, found `,`")
         );
         assert_eq!(
             error("coord x 0.5"),
-            at(
-                1,
-                9,
-                "expected `=`, `in` or end of line after the coordinate name, found `0.5`"
-            )
+            at(1, 9, "expected `=`, `in` or end of line after the coordinate name, found `0.5`")
         );
-        assert_eq!(
-            error("loop c B == A"),
-            at(1, 8, "expected `:` after the loop name, found `B`")
-        );
+        assert_eq!(error("loop c B == A"), at(1, 8, "expected `:` after the loop name, found `B`"));
         assert_eq!(
             error("constraint c: a < b"),
-            at(
-                1,
-                17,
-                "expected `=` between the two sides of the constraint, found `<`"
-            )
+            at(1, 17, "expected `=` between the two sides of the constraint, found `<`")
         );
         assert_eq!(
             error("bound a <= b >= c"),
-            at(
-                1,
-                14,
-                "expected `<=` or `<` to continue the bound (it goes one way), found `>=`"
-            )
+            at(1, 14, "expected `<=` or `<` to continue the bound (it goes one way), found `>=`")
         );
         assert_eq!(
             error("bound a > b < c"),
-            at(
-                1,
-                13,
-                "expected `>=` or `>` to continue the bound (it goes one way), found `<`"
-            )
+            at(1, 13, "expected `>=` or `>` to continue the bound (it goes one way), found `<`")
         );
         assert_eq!(
             error("bound a <= b <= c <= d"),
@@ -1374,93 +1204,46 @@ equilibrium minimize y(H1)
         );
         assert_eq!(
             error("bound 0 = x"),
-            at(
-                1,
-                9,
-                "expected a comparison (`<=`, `>=`, `<` or `>`) in the bound, found `=`"
-            )
+            at(1, 9, "expected a comparison (`<=`, `>=`, `<` or `>`) in the bound, found `=`")
         );
         assert_eq!(
             error("param a = 1 2"),
-            at(
-                1,
-                13,
-                "expected end of line after the `param` statement, found `2`"
-            )
+            at(1, 13, "expected end of line after the `param` statement, found `2`")
         );
         assert_eq!(
             error("param a = (1 + 2\n\n"),
-            at(
-                1,
-                17,
-                "expected `,` or `)` to close the parenthesis, found end of file"
-            )
+            at(1, 17, "expected `,` or `)` to close the parenthesis, found end of file")
         );
         assert_eq!(
             error("output o = atan2(y x)"),
-            at(
-                1,
-                20,
-                "expected `,` or `)` in the arguments of `atan2`, found `x`"
-            )
+            at(1, 20, "expected `,` or `)` in the arguments of `atan2`, found `x`")
         );
         assert_eq!(
             error("input q(t)"),
-            at(
-                1,
-                11,
-                "expected `=` or `supplied` after the input name, found end of file"
-            )
+            at(1, 11, "expected `=` or `supplied` after the input name, found end of file")
         );
-        assert_eq!(
-            error("input q(t u) = t"),
-            at(1, 11, "expected `)` after the time variable, found `u`")
-        );
-        assert_eq!(
-            error("point P in = (0, 0)"),
-            at(1, 12, "expected a frame name after `in`, found `=`")
-        );
+        assert_eq!(error("input q(t u) = t"), at(1, 11, "expected `)` after the time variable, found `u`"));
+        assert_eq!(error("point P in = (0, 0)"), at(1, 12, "expected a frame name after `in`, found `=`"));
         assert_eq!(
             error("equilibrium y(H1)"),
-            at(
-                1,
-                13,
-                "expected `minimize` or `maximize` after `equilibrium`, found `y`"
-            )
+            at(1, 13, "expected `minimize` or `maximize` after `equilibrium`, found `y`")
         );
         assert_eq!(
             error("mechanism \"m\""),
-            at(
-                1,
-                11,
-                "expected the mechanism name after `mechanism`, found a string"
-            )
+            at(1, 11, "expected the mechanism name after `mechanism`, found a string")
         );
-        assert_eq!(
-            error("let x = ()"),
-            at(1, 10, "expected an expression, found `)`")
-        );
-        assert_eq!(
-            error("let x = (a, )"),
-            at(1, 13, "expected an expression, found `)`")
-        );
+        assert_eq!(error("let x = ()"), at(1, 10, "expected an expression, found `)`"));
+        assert_eq!(error("let x = (a, )"), at(1, 13, "expected an expression, found `)`"));
     }
 
     #[test]
     fn lexical_errors_are_reported_once() {
-        assert_eq!(
-            error("param a = 1 $"),
-            at(1, 13, "unexpected character `$`")
-        );
+        assert_eq!(error("param a = 1 $"), at(1, 13, "unexpected character `$`"));
         assert_eq!(error("param a = $"), at(1, 11, "unexpected character `$`"));
         assert_eq!(error("param a = (1))"), at(1, 14, "unmatched `)`"));
         assert_eq!(
             error("mechanism m \"open"),
-            at(
-                1,
-                13,
-                "unterminated string: expected `\"` before the end of the line"
-            )
+            at(1, 13, "unterminated string: expected `\"` before the end of the line")
         );
     }
 
@@ -1481,11 +1264,7 @@ bound lo: q <= 1
             [
                 at(1, 14, "expected an expression, found end of line"),
                 at(2, 9, "expected `=` after the parameter name, found `+`"),
-                at(
-                    4,
-                    16,
-                    "expected `,` or `)` to close the parenthesis, found end of line"
-                ),
+                at(4, 16, "expected `,` or `)` to close the parenthesis, found end of line"),
                 at(5, 14, "unexpected character `$`"),
                 at(
                     6,
@@ -1500,9 +1279,7 @@ bound lo: q <= 1
             .iter()
             .map(|i| match &i.kind {
                 ItemKind::Coord { name, .. } => name.name.as_str(),
-                ItemKind::Bound {
-                    name: Some(name), ..
-                } => name.name.as_str(),
+                ItemKind::Bound { name: Some(name), .. } => name.name.as_str(),
                 _ => "?",
             })
             .collect();
@@ -1514,15 +1291,9 @@ bound lo: q <= 1
         assert_eq!(decode(b"param a = 1"), Ok("param a = 1"));
         let err = decode(b"ab\xffcd").err();
         assert_eq!(err.as_ref().map(|d| d.span), Some(Span::new(2, 3)));
-        assert_eq!(
-            err.map(|d| d.message),
-            Some("file is not valid UTF-8".to_string())
-        );
+        assert_eq!(err.map(|d| d.message), Some("file is not valid UTF-8".to_string()));
         // A truncated multi-byte character at the end.
-        assert_eq!(
-            decode(b"a\xc3").err().map(|d| d.span),
-            Some(Span::new(1, 2))
-        );
+        assert_eq!(decode(b"a\xc3").err().map(|d| d.span), Some(Span::new(1, 2)));
     }
 
     #[test]

@@ -69,7 +69,8 @@ impl Frame {
     pub fn compose(&self, g: &mut Graph, inner: &Frame) -> Frame {
         let rotation = std::array::from_fn(|i| {
             std::array::from_fn(|j| {
-                let terms: Vec<Id> = (0..3).map(|k| g.mul(self.rotation[i][k], inner.rotation[k][j])).collect();
+                let terms: Vec<Id> =
+                    (0..3).map(|k| g.mul(self.rotation[i][k], inner.rotation[k][j])).collect();
                 g.sum(terms)
             })
         });

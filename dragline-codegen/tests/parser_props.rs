@@ -88,10 +88,7 @@ fn check_diags(src: &str, diags: &[Diagnostic]) {
 /// Runs `f` on a thread with a 2 MiB stack, the size test threads get by default, so a deep
 /// recursion fails here whatever `RUST_MIN_STACK` says.
 fn on_small_stack(f: impl FnOnce() + Send + 'static) {
-    let handle = std::thread::Builder::new()
-        .stack_size(2 << 20)
-        .spawn(f)
-        .expect("spawn a test thread");
+    let handle = std::thread::Builder::new().stack_size(2 << 20).spawn(f).expect("spawn a test thread");
     assert!(handle.join().is_ok(), "the parser panicked");
 }
 
@@ -240,11 +237,7 @@ fn arb_tree() -> impl Strategy<Value = Tree> {
     .prop_map(Tree::Leaf);
     leaf.prop_recursive(6, 64, 3, |inner| {
         prop_oneof![
-            (
-                prop::sample::select(vec!["+", "-", "*", "/", "^"]),
-                inner.clone(),
-                inner.clone()
-            )
+            (prop::sample::select(vec!["+", "-", "*", "/", "^"]), inner.clone(), inner.clone())
                 .prop_map(|(op, a, b)| Tree::Binary(op, Box::new(a), Box::new(b))),
             inner.clone().prop_map(|a| Tree::Neg(Box::new(a))),
             inner.clone().prop_map(|a| Tree::Deg(Box::new(a))),
@@ -287,10 +280,7 @@ fn only_error(src: &str) -> (String, usize) {
     let (_, diags) = parse(src);
     check_diags(src, &diags);
     assert_eq!(diags.len(), 1, "{:?}", diags.first());
-    diags
-        .first()
-        .map(|d| (d.message.clone(), d.span.start))
-        .unwrap_or_default()
+    diags.first().map(|d| (d.message.clone(), d.span.start)).unwrap_or_default()
 }
 
 const N: usize = 100_000;
@@ -301,17 +291,11 @@ fn a_hundred_thousand_open_parentheses() {
     on_small_stack(|| {
         let prefix = "param a = ";
         let src = format!("{prefix}{}", "(".repeat(N));
-        assert_eq!(
-            only_error(&src),
-            (NESTED.to_string(), prefix.len() + MAX_NESTING)
-        );
+        assert_eq!(only_error(&src), (NESTED.to_string(), prefix.len() + MAX_NESTING));
         let src = format!("{}1{}", "(".repeat(N), ")".repeat(N));
         let diags = parse_expr(&src).err().unwrap_or_default();
         assert_eq!(diags.len(), 1);
-        assert_eq!(
-            (diags[0].message.as_str(), diags[0].span.start),
-            (NESTED, MAX_NESTING)
-        );
+        assert_eq!((diags[0].message.as_str(), diags[0].span.start), (NESTED, MAX_NESTING));
     });
 }
 
@@ -327,10 +311,7 @@ fn a_hundred_thousand_minus_signs() {
 fn a_hundred_thousand_powers() {
     on_small_stack(|| {
         let src = format!("let p = {}2", "2^".repeat(N));
-        assert_eq!(
-            only_error(&src),
-            (NESTED.to_string(), 8 + 2 * MAX_NESTING + 1)
-        );
+        assert_eq!(only_error(&src), (NESTED.to_string(), 8 + 2 * MAX_NESTING + 1));
     });
 }
 
@@ -338,10 +319,7 @@ fn a_hundred_thousand_powers() {
 fn a_hundred_thousand_nested_calls() {
     on_small_stack(|| {
         let src = format!("let p = {}x{}", "f(".repeat(N), ")".repeat(N));
-        assert_eq!(
-            only_error(&src),
-            (NESTED.to_string(), 8 + 2 * MAX_NESTING + 1)
-        );
+        assert_eq!(only_error(&src), (NESTED.to_string(), 8 + 2 * MAX_NESTING + 1));
     });
 }
 
@@ -374,9 +352,6 @@ fn the_error_after_deep_nesting_does_not_hide_later_lines() {
         let (file, diags) = parse(&src);
         assert!(file.items.is_empty());
         let messages: Vec<_> = diags.iter().map(|d| d.message.as_str()).collect();
-        assert_eq!(
-            messages,
-            [NESTED, "expected an expression, found end of file"]
-        );
+        assert_eq!(messages, [NESTED, "expected an expression, found end of file"]);
     });
 }

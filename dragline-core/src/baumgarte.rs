@@ -230,10 +230,7 @@ pub fn check_gains(alpha: f64, beta: f64, dt: f64, method: &Method) -> Vec<Warni
     if matches!(method, Method::Rk4) {
         let rho_dt = error_dynamics_rate(alpha, beta) * dt;
         if rho_dt > RK4_RHO_DT_LIMIT {
-            w.push(Warning::StepTooLarge {
-                rho_dt,
-                limit: RK4_RHO_DT_LIMIT,
-            });
+            w.push(Warning::StepTooLarge { rho_dt, limit: RK4_RHO_DT_LIMIT });
         }
     }
     w
@@ -388,8 +385,7 @@ impl<M: Mechanism + ?Sized, U: FnMut(f64, &mut [[f64; 3]])> Rhs<'_, M, U> {
         let n = self.n;
         let (q, qd) = y.split_at(n);
         (self.inputs)(t, &mut self.u);
-        self.mech
-            .residual_jacobian(q, t, &self.u, &mut self.g, &mut self.jac);
+        self.mech.residual_jacobian(q, t, &self.u, &mut self.g, &mut self.jac);
         self.mech.g_t(q, t, &self.u, &mut self.gt);
         self.mech.gamma(q, qd, t, &self.u, &mut self.b);
         for i in 0..n {
@@ -400,13 +396,11 @@ impl<M: Mechanism + ?Sized, U: FnMut(f64, &mut [[f64; 3]])> Rhs<'_, M, U> {
         if self.b.iter().any(|x| !x.is_finite()) {
             return Err(BaumgarteError::NonFinite { t });
         }
-        self.lu
-            .factor(&self.jac, self.singular_tol)
-            .map_err(|e| BaumgarteError::Singular {
-                t,
-                col: e.col,
-                pivot: e.pivot,
-            })?;
+        self.lu.factor(&self.jac, self.singular_tol).map_err(|e| BaumgarteError::Singular {
+            t,
+            col: e.col,
+            pivot: e.pivot,
+        })?;
         self.lu.solve_in_place(&mut self.b, &mut self.scratch);
         ydot[..n].copy_from_slice(qd);
         ydot[n..].copy_from_slice(&self.b);
@@ -421,8 +415,7 @@ impl<M: Mechanism + ?Sized, U: FnMut(f64, &mut [[f64; 3]])> Rhs<'_, M, U> {
             return Err(BaumgarteError::NonFinite { t });
         }
         (self.inputs)(t, &mut self.u);
-        self.mech
-            .residual_jacobian(q, t, &self.u, &mut self.g, &mut self.jac);
+        self.mech.residual_jacobian(q, t, &self.u, &mut self.g, &mut self.jac);
         self.mech.g_t(q, t, &self.u, &mut self.gt);
         let max_g = self.g.iter().fold(0.0, |a: f64, x| a.max(x.abs()));
         let max_gdot = (0..n)
@@ -457,30 +450,20 @@ where
         return Err(BaumgarteError::NotSquare { m: dims.m, n });
     }
     if !(opts.dt > 0.0 && opts.dt.is_finite()) {
-        return Err(BaumgarteError::InvalidOptions(
-            "dt must be positive and finite",
-        ));
+        return Err(BaumgarteError::InvalidOptions("dt must be positive and finite"));
     }
     if !(opts.t0.is_finite() && opts.t_end.is_finite() && opts.t_end >= opts.t0) {
-        return Err(BaumgarteError::InvalidOptions(
-            "t0 and t_end must be finite with t_end >= t0",
-        ));
+        return Err(BaumgarteError::InvalidOptions("t0 and t_end must be finite with t_end >= t0"));
     }
     if !(opts.alpha.is_finite() && opts.beta.is_finite()) {
-        return Err(BaumgarteError::InvalidOptions(
-            "alpha and beta must be finite",
-        ));
+        return Err(BaumgarteError::InvalidOptions("alpha and beta must be finite"));
     }
     if let Method::DormandPrince(d) = &opts.method {
         if !(d.rtol >= 0.0 && d.atol >= 0.0 && d.rtol + d.atol > 0.0) {
-            return Err(BaumgarteError::InvalidOptions(
-                "rtol and atol must be non-negative, not both zero",
-            ));
+            return Err(BaumgarteError::InvalidOptions("rtol and atol must be non-negative, not both zero"));
         }
         if !(d.safety > 0.0 && d.fac_min > 0.0 && d.fac_min <= 1.0 && d.fac_max >= 1.0) {
-            return Err(BaumgarteError::InvalidOptions(
-                "need safety > 0 and 0 < fac_min <= 1 <= fac_max",
-            ));
+            return Err(BaumgarteError::InvalidOptions("need safety > 0 and 0 < fac_min <= 1 <= fac_max"));
         }
     }
     let steps = ((opts.t_end - opts.t0) / opts.dt * (1.0 + 1e-12)).floor() as usize;
@@ -507,18 +490,10 @@ where
     match start {
         Start::AsGiven { q0, qd0 } => {
             if q0.len() != n {
-                return Err(BaumgarteError::Dimension {
-                    what: "q0",
-                    expected: n,
-                    got: q0.len(),
-                });
+                return Err(BaumgarteError::Dimension { what: "q0", expected: n, got: q0.len() });
             }
             if qd0.len() != n {
-                return Err(BaumgarteError::Dimension {
-                    what: "qd0",
-                    expected: n,
-                    got: qd0.len(),
-                });
+                return Err(BaumgarteError::Dimension { what: "qd0", expected: n, got: qd0.len() });
             }
             y[..n].copy_from_slice(q0);
             y[n..].copy_from_slice(qd0);
@@ -531,13 +506,11 @@ where
             solve_lsq(mech, q, t0, &rhs.u, &opts.start_lsq)?;
             mech.jacobian(q, t0, &rhs.u, &mut rhs.jac);
             mech.g_t(q, t0, &rhs.u, &mut rhs.gt);
-            rhs.lu
-                .factor(&rhs.jac, opts.singular_tol)
-                .map_err(|e| BaumgarteError::Singular {
-                    t: t0,
-                    col: e.col,
-                    pivot: e.pivot,
-                })?;
+            rhs.lu.factor(&rhs.jac, opts.singular_tol).map_err(|e| BaumgarteError::Singular {
+                t: t0,
+                col: e.col,
+                pivot: e.pivot,
+            })?;
             for (v, g) in qd.iter_mut().zip(&rhs.gt) {
                 *v = -g;
             }
@@ -674,31 +647,15 @@ fn dopri<M: Mechanism + ?Sized, U: FnMut(f64, &mut [[f64; 3]])>(
             rhs.eval(t + C3 * h, &tmp, k3)?;
             combo(&mut tmp, y, h, &[(A41, k1), (A42, k2), (A43, k3)]);
             rhs.eval(t + C4 * h, &tmp, k4)?;
-            combo(
-                &mut tmp,
-                y,
-                h,
-                &[(A51, k1), (A52, k2), (A53, k3), (A54, k4)],
-            );
+            combo(&mut tmp, y, h, &[(A51, k1), (A52, k2), (A53, k3), (A54, k4)]);
             rhs.eval(t + C5 * h, &tmp, k5)?;
-            combo(
-                &mut tmp,
-                y,
-                h,
-                &[(A61, k1), (A62, k2), (A63, k3), (A64, k4), (A65, k5)],
-            );
+            combo(&mut tmp, y, h, &[(A61, k1), (A62, k2), (A63, k3), (A64, k4), (A65, k5)]);
             rhs.eval(t + h, &tmp, k6)?;
-            combo(
-                &mut y_new,
-                y,
-                h,
-                &[(B1, k1), (B3, k3), (B4, k4), (B5, k5), (B6, k6)],
-            );
+            combo(&mut y_new, y, h, &[(B1, k1), (B3, k3), (B4, k4), (B5, k5), (B6, k6)]);
             rhs.eval(t + h, &y_new, k7)?;
             let mut err = 0.0;
             for i in 0..len {
-                let e = h
-                    * (E1 * k1[i] + E3 * k3[i] + E4 * k4[i] + E5 * k5[i] + E6 * k6[i] + E7 * k7[i]);
+                let e = h * (E1 * k1[i] + E3 * k3[i] + E4 * k4[i] + E5 * k5[i] + E6 * k6[i] + E7 * k7[i]);
                 let sc = d.atol + d.rtol * y[i].abs().max(y_new[i].abs());
                 err += (e / sc) * (e / sc);
             }
@@ -708,20 +665,13 @@ fn dopri<M: Mechanism + ?Sized, U: FnMut(f64, &mut [[f64; 3]])>(
             }
             if err <= 1.0 {
                 let fac_max = if just_rejected { 1.0 } else { d.fac_max };
-                let fac = if err == 0.0 {
-                    fac_max
-                } else {
-                    (d.safety * err.powf(-0.2)).clamp(d.fac_min, fac_max)
-                };
+                let fac =
+                    if err == 0.0 { fac_max } else { (d.safety * err.powf(-0.2)).clamp(d.fac_min, fac_max) };
                 let h_next = h * fac;
                 h_prop = if clipped && h < h_prop {
                     // a step shortened to reach the grid says little about the step size,
                     // unless its error shows the proposal itself is too long
-                    let admissible = if err == 0.0 {
-                        f64::INFINITY
-                    } else {
-                        h * d.safety * err.powf(-0.2)
-                    };
+                    let admissible = if err == 0.0 { f64::INFINITY } else { h * d.safety * err.powf(-0.2) };
                     h_prop.max(h_next).min(admissible)
                 } else {
                     h_next

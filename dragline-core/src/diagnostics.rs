@@ -54,12 +54,7 @@ pub struct DiagOptions {
 
 impl Default for DiagOptions {
     fn default() -> Self {
-        DiagOptions {
-            rank_tol: 1e-8,
-            zero_row: 1e-14,
-            null_threshold: 1e-8,
-            lsq: LsqOptions::default(),
-        }
+        DiagOptions { rank_tol: 1e-8, zero_row: 1e-14, null_threshold: 1e-8, lsq: LsqOptions::default() }
     }
 }
 
@@ -168,10 +163,7 @@ impl Diagnosis {
 
     /// Names of the undetermined coordinates, in order.
     pub fn undetermined_names(&self) -> Vec<&str> {
-        self.undetermined
-            .iter()
-            .map(|&j| self.coord_names[j].as_str())
-            .collect()
+        self.undetermined.iter().map(|&j| self.coord_names[j].as_str()).collect()
     }
 }
 
@@ -187,24 +179,12 @@ impl fmt::Display for Diagnosis {
             self.max_residual
         )?;
         if let Some(s) = &self.solve {
-            writeln!(
-                f,
-                "  configuration reached by least-squares Newton in {} iterations",
-                s.iterations
-            )?;
+            writeln!(f, "  configuration reached by least-squares Newton in {} iterations", s.iterations)?;
         }
-        let q: Vec<String> = self
-            .coord_names
-            .iter()
-            .zip(&self.q)
-            .map(|(n, v)| format!("{n} = {v:.10}"))
-            .collect();
+        let q: Vec<String> =
+            self.coord_names.iter().zip(&self.q).map(|(n, v)| format!("{n} = {v:.10}")).collect();
         writeln!(f, "  q: {}", q.join(", "))?;
-        let sv: Vec<String> = self
-            .singular_values
-            .iter()
-            .map(|s| format!("{s:.3e}"))
-            .collect();
+        let sv: Vec<String> = self.singular_values.iter().map(|s| format!("{s:.3e}")).collect();
         writeln!(
             f,
             "  rank {} of {} (tolerance {:e} * sigma_max); condition number {:.3e}; \
@@ -225,34 +205,18 @@ impl fmt::Display for Diagnosis {
                     writeln!(f, "    {}: zero row (depends on nothing)", d.name)?;
                     continue;
                 }
-                let terms: Vec<String> = d
-                    .combination
-                    .iter()
-                    .map(|t| format!("{:+.6} * {}", t.coefficient, t.name))
-                    .collect();
-                writeln!(
-                    f,
-                    "    {} = {}   (fit residual {:.2e})",
-                    d.name,
-                    terms.join(" "),
-                    d.fit_residual
-                )?;
+                let terms: Vec<String> =
+                    d.combination.iter().map(|t| format!("{:+.6} * {}", t.coefficient, t.name)).collect();
+                writeln!(f, "    {} = {}   (fit residual {:.2e})", d.name, terms.join(" "), d.fit_residual)?;
             }
         }
         if self.undetermined.is_empty() {
             write!(f, "  undetermined coordinates: none")?;
         } else {
-            write!(
-                f,
-                "  undetermined coordinates: {}",
-                self.undetermined_names().join(", ")
-            )?;
+            write!(f, "  undetermined coordinates: {}", self.undetermined_names().join(", "))?;
             for (k, v) in self.null_space.iter().enumerate() {
-                let comps: Vec<String> = v
-                    .components
-                    .iter()
-                    .map(|c| format!("{} {:+.6}", c.name, c.value))
-                    .collect();
+                let comps: Vec<String> =
+                    v.components.iter().map(|c| format!("{} {:+.6}", c.name, c.value)).collect();
                 write!(
                     f,
                     "\n    null vector {} (singular value {:.2e}): {}",
@@ -301,18 +265,10 @@ pub fn diagnose<M: Mechanism + ?Sized>(
     let dims = mech.dims();
     let (m, n) = (dims.m, dims.n);
     if q.len() != n {
-        return Err(DiagError::Dimension {
-            what: "q",
-            expected: n,
-            got: q.len(),
-        });
+        return Err(DiagError::Dimension { what: "q", expected: n, got: q.len() });
     }
     if u.len() != dims.supplied {
-        return Err(DiagError::Dimension {
-            what: "u",
-            expected: dims.supplied,
-            got: u.len(),
-        });
+        return Err(DiagError::Dimension { what: "u", expected: dims.supplied, got: u.len() });
     }
     let mut g = vec![0.0; m];
     let mut jac = vec![0.0; m * n];
@@ -321,9 +277,7 @@ pub fn diagnose<M: Mechanism + ?Sized>(
         return Err(DiagError::NonFinite);
     }
     let coord_names: Vec<String> = (0..n).map(|j| mech.coord_name(j).to_string()).collect();
-    let constraint_names: Vec<String> = (0..m)
-        .map(|i| mech.constraint_name(i).to_string())
-        .collect();
+    let constraint_names: Vec<String> = (0..m).map(|i| mech.constraint_name(i).to_string()).collect();
 
     let svd = FullSvd::new(&jac, m, n).ok_or(DiagError::Svd)?;
     let rank = svd.rank(opts.rank_tol);
@@ -383,9 +337,7 @@ fn dependencies(
     opts: &DiagOptions,
 ) -> Result<Vec<Dependency>, DiagError> {
     let row = |i: usize| &jac[i * n..(i + 1) * n];
-    let norms: Vec<f64> = (0..m)
-        .map(|i| row(i).iter().map(|x| x * x).sum::<f64>().sqrt())
-        .collect();
+    let norms: Vec<f64> = (0..m).map(|i| row(i).iter().map(|x| x * x).sum::<f64>().sqrt()).collect();
     let largest = norms.iter().copied().fold(0.0, f64::max);
     let mut independent: Vec<usize> = Vec::new();
     // equilibrated rows of the independent set, row-major, plus room for the candidate
@@ -418,18 +370,10 @@ fn dependencies(
         }
         let target = &stacked[k * n..(k + 1) * n];
         let (d, _) = crate::lsq::min_norm_solve(&et, n, k, target, 1e-14).ok_or(DiagError::Svd)?;
-        let coefs: Vec<f64> = independent
-            .iter()
-            .zip(&d)
-            .map(|(&r, &dk)| norms[i] * dk / norms[r])
-            .collect();
+        let coefs: Vec<f64> = independent.iter().zip(&d).map(|(&r, &dk)| norms[i] * dk / norms[r]).collect();
         let fit_residual = (0..n)
             .map(|j| {
-                let fit: f64 = independent
-                    .iter()
-                    .zip(&coefs)
-                    .map(|(&r, &c)| c * jac[r * n + j])
-                    .sum();
+                let fit: f64 = independent.iter().zip(&coefs).map(|(&r, &c)| c * jac[r * n + j]).sum();
                 (row(i)[j] - fit).powi(2)
             })
             .sum::<f64>()
@@ -440,11 +384,7 @@ fn dependencies(
             combination: independent
                 .iter()
                 .zip(&coefs)
-                .map(|(&r, &c)| Term {
-                    index: r,
-                    name: names[r].clone(),
-                    coefficient: c,
-                })
+                .map(|(&r, &c)| Term { index: r, name: names[r].clone(), coefficient: c })
                 .collect(),
             fit_residual,
         });
@@ -453,11 +393,7 @@ fn dependencies(
 }
 
 /// Null-space basis by name, and the undetermined coordinates.
-fn null_space(
-    svd: &FullSvd,
-    names: &[String],
-    opts: &DiagOptions,
-) -> (Vec<NullVector>, Vec<usize>) {
+fn null_space(svd: &FullSvd, names: &[String], opts: &DiagOptions) -> (Vec<NullVector>, Vec<usize>) {
     let n = names.len();
     let thr = svd.threshold(opts.rank_tol);
     let mut sigmas: Vec<f64> = svd.sigma.iter().copied().filter(|&s| s <= thr).collect();
@@ -470,10 +406,7 @@ fn null_space(
         .map(|(mut v, s)| {
             let norm = v.iter().map(|x| x * x).sum::<f64>().sqrt();
             // sign convention: the largest component is positive
-            let big = v
-                .iter()
-                .copied()
-                .fold(0.0, |a: f64, x| if x.abs() > a.abs() { x } else { a });
+            let big = v.iter().copied().fold(0.0, |a: f64, x| if x.abs() > a.abs() { x } else { a });
             let sign = if big < 0.0 { -1.0 } else { 1.0 };
             v.iter_mut().for_each(|x| *x *= sign / norm);
             for (p, x) in proj.iter_mut().zip(&v) {
@@ -485,17 +418,11 @@ fn null_space(
                     .iter()
                     .enumerate()
                     .filter(|(_, x)| x.abs() > opts.null_threshold)
-                    .map(|(j, &x)| Component {
-                        index: j,
-                        name: names[j].clone(),
-                        value: x,
-                    })
+                    .map(|(j, &x)| Component { index: j, name: names[j].clone(), value: x })
                     .collect(),
             }
         })
         .collect();
-    let undetermined = (0..n)
-        .filter(|&j| proj[j].sqrt() > opts.null_threshold)
-        .collect();
+    let undetermined = (0..n).filter(|&j| proj[j].sqrt() > opts.null_threshold).collect();
     (vectors, undetermined)
 }

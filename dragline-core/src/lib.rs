@@ -12,7 +12,7 @@ pub mod lsq;
 mod mechanism;
 pub mod verify;
 
-pub use mechanism::{BoundInfo, Dims, Mechanism, __private};
+pub use mechanism::{__private, BoundInfo, Dims, Mechanism};
 
 pub use baumgarte::{BaumgarteError, BaumgarteOptions, BaumgarteRun};
 pub use diagnostics::{diagnose, diagnose_solved, DiagError, DiagOptions, Diagnosis};

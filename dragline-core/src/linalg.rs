@@ -26,12 +26,7 @@ pub struct SingularPivot {
 impl Lu {
     /// Storage for n x n systems.
     pub fn new(n: usize) -> Self {
-        Lu {
-            n,
-            lu: vec![0.0; n * n],
-            perm: (0..n).collect(),
-            norm_inf: 0.0,
-        }
+        Lu { n, lu: vec![0.0; n * n], perm: (0..n).collect(), norm_inf: 0.0 }
     }
 
     /// The system size.
@@ -48,9 +43,8 @@ impl Lu {
         for (i, p) in self.perm.iter_mut().enumerate() {
             *p = i;
         }
-        self.norm_inf = (0..n)
-            .map(|i| a[i * n..(i + 1) * n].iter().map(|x| x.abs()).sum::<f64>())
-            .fold(0.0, f64::max);
+        self.norm_inf =
+            (0..n).map(|i| a[i * n..(i + 1) * n].iter().map(|x| x.abs()).sum::<f64>()).fold(0.0, f64::max);
         let threshold = tiny * self.norm_inf.max(f64::MIN_POSITIVE);
         let lu = &mut self.lu;
         for k in 0..n {
@@ -63,10 +57,7 @@ impl Lu {
                 }
             }
             if !best_abs.is_finite() || best_abs <= threshold {
-                return Err(SingularPivot {
-                    col: k,
-                    pivot: best_abs,
-                });
+                return Err(SingularPivot { col: k, pivot: best_abs });
             }
             if best != k {
                 for j in 0..n {
@@ -116,9 +107,7 @@ impl Lu {
     /// pivot magnitude. Within a modest factor of the truth for the small systems here.
     pub fn condition_estimate(&self) -> f64 {
         let n = self.n;
-        let min_pivot = (0..n)
-            .map(|k| self.lu[k * n + k].abs())
-            .fold(f64::INFINITY, f64::min);
+        let min_pivot = (0..n).map(|k| self.lu[k * n + k].abs()).fold(f64::INFINITY, f64::min);
         if n == 0 {
             1.0
         } else {

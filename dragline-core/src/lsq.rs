@@ -58,12 +58,7 @@ pub struct LsqOptions {
 
 impl Default for LsqOptions {
     fn default() -> Self {
-        LsqOptions {
-            tol: 1e-10,
-            max_iter: 100,
-            rcond: 1e-10,
-            max_halvings: 40,
-        }
+        LsqOptions { tol: 1e-10, max_iter: 100, rcond: 1e-10, max_halvings: 40 }
     }
 }
 
@@ -220,14 +215,10 @@ impl FullSvd {
     pub fn null_space(&self, rcond: f64) -> Vec<Vec<f64>> {
         let thr = self.threshold(rcond);
         let n = self.v.nrows();
-        let mut idx: Vec<usize> = (0..self.sigma.len())
-            .filter(|&k| self.sigma[k] <= thr)
-            .collect();
+        let mut idx: Vec<usize> = (0..self.sigma.len()).filter(|&k| self.sigma[k] <= thr).collect();
         // smallest singular value first: the "most null" direction leads
         idx.sort_by(|&a, &b| self.sigma[a].total_cmp(&self.sigma[b]));
-        idx.into_iter()
-            .map(|k| (0..n).map(|j| self.v[(j, k)]).collect())
-            .collect()
+        idx.into_iter().map(|k| (0..n).map(|j| self.v[(j, k)]).collect()).collect()
     }
 }
 
@@ -243,13 +234,7 @@ impl FullSvd {
 /// assert_eq!(rank, 1);
 /// assert!((x[0] - 1.0).abs() < 1e-15 && (x[1] - 1.0).abs() < 1e-15);
 /// ```
-pub fn min_norm_solve(
-    a: &[f64],
-    m: usize,
-    n: usize,
-    b: &[f64],
-    rcond: f64,
-) -> Option<(Vec<f64>, usize)> {
+pub fn min_norm_solve(a: &[f64], m: usize, n: usize, b: &[f64], rcond: f64) -> Option<(Vec<f64>, usize)> {
     assert_eq!(a.len(), m * n, "min_norm_solve: A must be m x n");
     assert_eq!(b.len(), m, "min_norm_solve: b must have length m");
     let svd = FullSvd::new(a, m, n)?;
@@ -282,18 +267,10 @@ pub fn solve_lsq<M: Mechanism + ?Sized>(
     let dims = mech.dims();
     let (m, n) = (dims.m, dims.n);
     if q.len() != n {
-        return Err(LsqError::Dimension {
-            what: "q",
-            expected: n,
-            got: q.len(),
-        });
+        return Err(LsqError::Dimension { what: "q", expected: n, got: q.len() });
     }
     if u.len() != dims.supplied {
-        return Err(LsqError::Dimension {
-            what: "u",
-            expected: dims.supplied,
-            got: u.len(),
-        });
+        return Err(LsqError::Dimension { what: "u", expected: dims.supplied, got: u.len() });
     }
     let mut g = vec![0.0; m];
     let mut jac = vec![0.0; m * n];
@@ -320,11 +297,7 @@ pub fn solve_lsq<M: Mechanism + ?Sized>(
             });
         }
         if iter >= opts.max_iter {
-            return Err(LsqError::NoConvergence {
-                iterations: iter,
-                residual,
-                rank,
-            });
+            return Err(LsqError::NoConvergence { iterations: iter, residual, rank });
         }
         // dq = -J^+ G
         svd.pinv_solve(&g, opts.rcond, &mut dq);
@@ -350,11 +323,7 @@ pub fn solve_lsq<M: Mechanism + ?Sized>(
         }
         iter += 1;
         if !accepted {
-            return Err(LsqError::Stalled {
-                iterations: iter,
-                residual,
-                rank,
-            });
+            return Err(LsqError::Stalled { iterations: iter, residual, rank });
         }
         q.copy_from_slice(&trial);
         mech.residual_jacobian(q, t, u, &mut g, &mut jac);

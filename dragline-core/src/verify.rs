@@ -79,10 +79,7 @@ impl fmt::Display for VerifyReport {
         writeln!(
             f,
             "{}: {} of {} derivative comparisons at {} points disagree with finite differences:",
-            self.name,
-            self.failed,
-            self.compared,
-            self.evaluated
+            self.name, self.failed, self.compared, self.evaluated
         )?;
         for m in &self.mismatches {
             writeln!(
@@ -134,7 +131,15 @@ impl<M: Mechanism + ?Sized> Checker<'_, M> {
         if !ok {
             self.report.failed += 1;
             if self.report.mismatches.len() < 20 {
-                self.report.mismatches.push(Mismatch { quantity, row, col, analytic: a, numeric: b, q: q.to_vec(), t });
+                self.report.mismatches.push(Mismatch {
+                    quantity,
+                    row,
+                    col,
+                    analytic: a,
+                    numeric: b,
+                    q: q.to_vec(),
+                    t,
+                });
             }
         }
     }
@@ -213,7 +218,8 @@ impl<M: Mechanism + ?Sized> Checker<'_, M> {
         for r in 0..m {
             let mut expected = -gtt[r];
             for c in 0..n {
-                expected -= (jqp[r * n + c] - jqm[r * n + c]) / (2.0 * hq) * qd[c] + 2.0 * jt[r * n + c] * qd[c];
+                expected -=
+                    (jqp[r * n + c] - jqm[r * n + c]) / (2.0 * hq) * qd[c] + 2.0 * jt[r * n + c] * qd[c];
             }
             self.compare("gamma", r, 0, gamma[r], expected, q, t);
         }
@@ -240,7 +246,8 @@ pub fn check_derivatives<M: Mechanism + ?Sized>(m: &M, opts: &VerifyOptions) -> 
     let mut rng = Rng(opts.seed);
     let mut guess = vec![0.0; d.n];
     m.initial_guess(&mut guess);
-    let mut checker = Checker { m, opts, report: VerifyReport { name: m.name().to_string(), ..Default::default() } };
+    let mut checker =
+        Checker { m, opts, report: VerifyReport { name: m.name().to_string(), ..Default::default() } };
     for _ in 0..opts.points * 4 {
         if checker.report.evaluated == opts.points {
             break;
@@ -248,7 +255,8 @@ pub fn check_derivatives<M: Mechanism + ?Sized>(m: &M, opts: &VerifyOptions) -> 
         let q: Vec<f64> = guess.iter().map(|g| g + opts.spread * rng.symmetric()).collect();
         let qd: Vec<f64> = (0..d.n).map(|_| rng.symmetric()).collect();
         let t = opts.time.0 + (opts.time.1 - opts.time.0) * rng.next_f64();
-        let u: Vec<[f64; 3]> = (0..d.supplied).map(|_| [1.0 + rng.next_f64(), rng.symmetric(), rng.symmetric()]).collect();
+        let u: Vec<[f64; 3]> =
+            (0..d.supplied).map(|_| [1.0 + rng.next_f64(), rng.symmetric(), rng.symmetric()]).collect();
         if checker.residual(&q, t, &u).iter().any(|g| !g.is_finite()) {
             continue;
         }

@@ -22,10 +22,7 @@ fn opts(alpha: f64, beta: f64, dt: f64, t_end: f64, method: Method) -> Baumgarte
         dt,
         t_end,
         method,
-        start_lsq: LsqOptions {
-            tol: 1e-13,
-            ..LsqOptions::default()
-        },
+        start_lsq: LsqOptions { tol: 1e-13, ..LsqOptions::default() },
         ..BaumgarteOptions::default()
     }
 }
@@ -49,13 +46,7 @@ fn closed_form_error(m: &FourBar, run: &BaumgarteRun) -> f64 {
 #[test]
 fn consistent_start_is_on_the_manifold() {
     let m = paper_fourbar();
-    let run = integrate(
-        &m,
-        |_, _| {},
-        &Start::Consistent,
-        &opts(6.0, 9.0, 1e-3, 0.0, Method::Rk4),
-    )
-    .unwrap();
+    let run = integrate(&m, |_, _| {}, &Start::Consistent, &opts(6.0, 9.0, 1e-3, 0.0, Method::Rk4)).unwrap();
     assert_eq!(run.len(), 1);
     assert!(run.max_g[0] < 1e-12 && run.max_gdot[0] < 1e-12, "{run:?}");
     let want = m.closed_form(0.0);
@@ -67,39 +58,21 @@ fn consistent_start_is_on_the_manifold() {
 #[test]
 fn consistent_start_drift_stays_small() {
     let m = paper_fourbar();
-    let rk4 = integrate(
-        &m,
-        |_, _| {},
-        &Start::Consistent,
-        &opts(6.0, 9.0, 1e-3, 10.0, Method::Rk4),
-    )
-    .unwrap();
+    let rk4 = integrate(&m, |_, _| {}, &Start::Consistent, &opts(6.0, 9.0, 1e-3, 10.0, Method::Rk4)).unwrap();
     assert_eq!(rk4.len(), 10_001);
     assert!((rk4.t[10_000] - 10.0).abs() < 1e-12);
     assert!(rk4.warnings.is_empty(), "{:?}", rk4.warnings);
     let rk4_pos = closed_form_error(&m, &rk4);
     assert!(rk4.max_drift() < 1e-8, "RK4 drift {:e}", rk4.max_drift());
-    assert!(
-        rk4.max_velocity_drift() < 1e-8,
-        "{:e}",
-        rk4.max_velocity_drift()
-    );
+    assert!(rk4.max_velocity_drift() < 1e-8, "{:e}", rk4.max_velocity_drift());
     assert!(rk4_pos < 1e-8, "{rk4_pos:e}");
 
-    let dp = DopriOptions {
-        rtol: 1e-10,
-        atol: 1e-12,
-        ..DopriOptions::default()
-    };
+    let dp = DopriOptions { rtol: 1e-10, atol: 1e-12, ..DopriOptions::default() };
     let m2 = opts(6.0, 9.0, 0.01, 10.0, Method::DormandPrince(dp));
     let dopri = integrate(&m, |_, _| {}, &Start::Consistent, &m2).unwrap();
     assert_eq!(dopri.len(), 1001);
     let dopri_pos = closed_form_error(&m, &dopri);
-    assert!(
-        dopri.max_drift() < 1e-8,
-        "DOPRI drift {:e}",
-        dopri.max_drift()
-    );
+    assert!(dopri.max_drift() < 1e-8, "DOPRI drift {:e}", dopri.max_drift());
     assert!(dopri_pos < 1e-8, "{dopri_pos:e}");
     eprintln!(
         "(i) RK4: drift {:.2e}, velocity drift {:.2e}, closed-form error {rk4_pos:.2e}; \
@@ -125,18 +98,11 @@ fn inconsistent_start_decays_as_critically_damped() {
     let (mut g0, mut j, mut gt) = ([0.0; 2], [0.0; 4], [0.0; 2]);
     m.residual_jacobian(&q0, 0.0, &[], &mut g0, &mut j);
     m.g_t(&q0, 0.0, &[], &mut gt);
-    let gd0 = [
-        j[0] * qd0[0] + j[1] * qd0[1] + gt[0],
-        j[2] * qd0[0] + j[3] * qd0[1] + gt[1],
-    ];
+    let gd0 = [j[0] * qd0[0] + j[1] * qd0[1] + gt[0], j[2] * qd0[0] + j[3] * qd0[1] + gt[1]];
     let start = Start::AsGiven { q0, qd0 };
     let mut worst: f64 = 0.0;
     let mut decay_methods = Vec::new();
-    let dp = DopriOptions {
-        rtol: 1e-11,
-        atol: 1e-13,
-        ..DopriOptions::default()
-    };
+    let dp = DopriOptions { rtol: 1e-11, atol: 1e-13, ..DopriOptions::default() };
     for method in [Method::Rk4, Method::DormandPrince(dp)] {
         let run = integrate(&m, |_, _| {}, &start, &opts(alpha, beta, 1e-3, 3.0, method)).unwrap();
         let mut err: f64 = 0.0;
@@ -166,20 +132,10 @@ fn inconsistent_start_decays_as_critically_damped() {
 #[test]
 fn stabilization_reduces_coarse_step_drift() {
     let m = paper_fourbar();
-    let plain = integrate(
-        &m,
-        |_, _| {},
-        &Start::Consistent,
-        &opts(0.0, 0.0, 0.05, 10.0, Method::Rk4),
-    )
-    .unwrap();
-    let stab = integrate(
-        &m,
-        |_, _| {},
-        &Start::Consistent,
-        &opts(1.0, 0.25, 0.05, 10.0, Method::Rk4),
-    )
-    .unwrap();
+    let plain =
+        integrate(&m, |_, _| {}, &Start::Consistent, &opts(0.0, 0.0, 0.05, 10.0, Method::Rk4)).unwrap();
+    let stab =
+        integrate(&m, |_, _| {}, &Start::Consistent, &opts(1.0, 0.25, 0.05, 10.0, Method::Rk4)).unwrap();
     let ratio = plain.max_drift() / stab.max_drift();
     eprintln!(
         "(iii) dt = 0.05: drift (0, 0) {:.3e}, (1, 0.25) {:.3e}, ratio {ratio:.1}; \
@@ -197,27 +153,9 @@ fn stabilization_reduces_coarse_step_drift() {
 #[test]
 fn warnings_follow_the_rules() {
     let m = paper_fourbar();
-    let run = integrate(
-        &m,
-        |_, _| {},
-        &Start::Consistent,
-        &opts(1.0, 1.0, 1e-3, 0.01, Method::Rk4),
-    )
-    .unwrap();
-    assert_eq!(
-        run.warnings,
-        [Warning::NotCriticallyDamped {
-            alpha: 1.0,
-            beta: 1.0
-        }]
-    );
-    let run = integrate(
-        &m,
-        |_, _| {},
-        &Start::Consistent,
-        &opts(6.0, 9.0, 1e-3, 0.01, Method::Rk4),
-    )
-    .unwrap();
+    let run = integrate(&m, |_, _| {}, &Start::Consistent, &opts(1.0, 1.0, 1e-3, 0.01, Method::Rk4)).unwrap();
+    assert_eq!(run.warnings, [Warning::NotCriticallyDamped { alpha: 1.0, beta: 1.0 }]);
+    let run = integrate(&m, |_, _| {}, &Start::Consistent, &opts(6.0, 9.0, 1e-3, 0.01, Method::Rk4)).unwrap();
     assert!(run.warnings.is_empty());
     assert!(check_gains(1.0, 0.25, 0.05, &Method::Rk4).is_empty());
     assert!(check_gains(0.0, 0.0, 0.05, &Method::Rk4).is_empty());
@@ -228,13 +166,7 @@ fn warnings_follow_the_rules() {
             if (rho_dt - 0.3).abs() < 1e-12 && limit == RK4_RHO_DT_LIMIT),
         "{w:?}"
     );
-    assert!(check_gains(
-        24.0,
-        144.0,
-        0.025,
-        &Method::DormandPrince(DopriOptions::default())
-    )
-    .is_empty());
+    assert!(check_gains(24.0, 144.0, 0.025, &Method::DormandPrince(DopriOptions::default())).is_empty());
     assert!(check_gains(20.0, 100.0, 0.025, &Method::Rk4).is_empty());
     let w = check_gains(-1.0, 0.25, 1e-3, &Method::Rk4);
     assert!(matches!(w[..], [Warning::NegativeGain { .. }]), "{w:?}");
@@ -254,20 +186,10 @@ fn singular_jacobian_names_the_time() {
         extra: Extra::ScaledX(2.0),
         guess: vec![0.5, 0.3, 1.2],
     };
-    let start = Start::AsGiven {
-        q0: vec![0.5, 0.3, 1.2],
-        qd0: vec![0.0; 3],
-    };
-    let o = BaumgarteOptions {
-        t0: 0.25,
-        t_end: 1.0,
-        ..opts(6.0, 9.0, 1e-3, 1.0, Method::Rk4)
-    };
+    let start = Start::AsGiven { q0: vec![0.5, 0.3, 1.2], qd0: vec![0.0; 3] };
+    let o = BaumgarteOptions { t0: 0.25, t_end: 1.0, ..opts(6.0, 9.0, 1e-3, 1.0, Method::Rk4) };
     let err = integrate(&m, |_, _| {}, &start, &o).unwrap_err();
-    assert!(
-        matches!(err, BaumgarteError::Singular { t, .. } if t == 0.25),
-        "{err}"
-    );
+    assert!(matches!(err, BaumgarteError::Singular { t, .. } if t == 0.25), "{err}");
     assert!(err.to_string().contains("t = 0.25"), "{err}");
 
     // a non-square mechanism is refused

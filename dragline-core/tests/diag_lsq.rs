@@ -9,22 +9,11 @@ use dragline_core::linalg::Lu;
 use dragline_core::{solve_lsq, LsqError, LsqOptions, Mechanism};
 
 fn free_fourbar(extra: Extra) -> FourBar {
-    FourBar {
-        a: 0.05,
-        b: 0.20,
-        c: 0.15,
-        d: 0.18,
-        crank: Crank::Free,
-        extra,
-        guess: vec![],
-    }
+    FourBar { a: 0.05, b: 0.20, c: 0.15, d: 0.18, crank: Crank::Free, extra, guess: vec![] }
 }
 
 fn tight() -> LsqOptions {
-    LsqOptions {
-        tol: 1e-13,
-        ..LsqOptions::default()
-    }
+    LsqOptions { tol: 1e-13, ..LsqOptions::default() }
 }
 
 fn max_abs(v: &[f64]) -> f64 {
@@ -41,12 +30,8 @@ fn plain_newton<M: Mechanism>(m: &M, q: &mut [f64], iters: usize) -> Result<f64,
         if max_abs(&g) < 1e-13 {
             return Ok(max_abs(&g));
         }
-        lu.factor(&j, 1e-12).map_err(|e| {
-            format!(
-                "singular at iteration {k}: {e:?}, max|G| = {:e}",
-                max_abs(&g)
-            )
-        })?;
+        lu.factor(&j, 1e-12)
+            .map_err(|e| format!("singular at iteration {k}: {e:?}, max|G| = {:e}", max_abs(&g)))?;
         lu.solve_in_place(&mut g, &mut s);
         for i in 0..n {
             q[i] -= g[i];
@@ -80,7 +65,9 @@ fn converges_where_lu_is_singular() {
     assert!(err < 1e-10, "{err:e}");
     eprintln!(
         "duplicate: {} iterations, max|G| = {:.2e}, closed-form error {err:.2e}, q = {q:?}, closed form {:?}",
-        r.iterations, r.residual, [t3, t4]
+        r.iterations,
+        r.residual,
+        [t3, t4]
     );
 }
 
@@ -121,18 +108,11 @@ fn minimum_norm_step_on_an_underdetermined_linear_system() {
     // A A^T and its inverse, by hand
     let row = |i: usize| &a[i * 4..(i + 1) * 4];
     let dot = |x: &[f64], y: &[f64]| x.iter().zip(y).map(|(p, q)| p * q).sum::<f64>();
-    let (s00, s01, s11) = (
-        dot(row(0), row(0)),
-        dot(row(0), row(1)),
-        dot(row(1), row(1)),
-    );
+    let (s00, s01, s11) = (dot(row(0), row(0)), dot(row(0), row(1)), dot(row(1), row(1)));
     let det = s00 * s11 - s01 * s01;
     let nearest = |q0: [f64; 4]| -> [f64; 4] {
         let r = [dot(row(0), &q0) - b[0], dot(row(1), &q0) - b[1]];
-        let y = [
-            (s11 * r[0] - s01 * r[1]) / det,
-            (s00 * r[1] - s01 * r[0]) / det,
-        ];
+        let y = [(s11 * r[0] - s01 * r[1]) / det, (s00 * r[1] - s01 * r[0]) / det];
         let mut x = q0;
         for j in 0..4 {
             x[j] -= row(0)[j] * y[0] + row(1)[j] * y[1];
@@ -165,10 +145,7 @@ fn minimum_norm_on_a_rank_deficient_linear_system() {
     let dot = |x: &[f64], y: &[f64]| x.iter().zip(y).map(|(p, q)| p * q).sum::<f64>();
     let (s00, s01, s11) = (dot(&r0, &r0), dot(&r0, &r1), dot(&r1, &r1));
     let det = s00 * s11 - s01 * s01;
-    let y = [
-        (s11 * b[0] - s01 * b[1]) / det,
-        (s00 * b[1] - s01 * b[0]) / det,
-    ];
+    let y = [(s11 * b[0] - s01 * b[1]) / det, (s00 * b[1] - s01 * b[0]) / det];
     let want: Vec<f64> = (0..3).map(|j| r0[j] * y[0] + r1[j] * y[1]).collect();
     let mut q = [0.0; 3];
     let r = solve_lsq(&lin, &mut q, 0.0, &[], &tight()).unwrap();
@@ -194,12 +171,5 @@ fn inconsistent_system_stalls_with_its_residual() {
     }
     assert!((q[0] - 1.5).abs() < 1e-15);
     let e = solve_lsq(&lin, &mut [0.0, 0.0], 0.0, &[], &tight()).unwrap_err();
-    assert!(matches!(
-        e,
-        LsqError::Dimension {
-            what: "q",
-            expected: 1,
-            got: 2
-        }
-    ));
+    assert!(matches!(e, LsqError::Dimension { what: "q", expected: 1, got: 2 }));
 }

@@ -9,27 +9,9 @@ use dragline_core::Mechanism;
 
 fn fourbars() -> Vec<FourBar> {
     let mut out = Vec::new();
-    for crank in [
-        Crank::Driven {
-            omega: 2.0 * std::f64::consts::PI,
-        },
-        Crank::Free,
-    ] {
-        for extra in [
-            Extra::None,
-            Extra::ScaledX(2.0),
-            Extra::LawOfCosines,
-            Extra::UnusedCoord,
-        ] {
-            out.push(FourBar {
-                a: 0.05,
-                b: 0.20,
-                c: 0.15,
-                d: 0.18,
-                crank,
-                extra,
-                guess: vec![],
-            });
+    for crank in [Crank::Driven { omega: 2.0 * std::f64::consts::PI }, Crank::Free] {
+        for extra in [Extra::None, Extra::ScaledX(2.0), Extra::LawOfCosines, Extra::UnusedCoord] {
+            out.push(FourBar { a: 0.05, b: 0.20, c: 0.15, d: 0.18, crank, extra, guess: vec![] });
         }
     }
     out
@@ -37,9 +19,7 @@ fn fourbars() -> Vec<FourBar> {
 
 /// Deterministic, irregular test values.
 fn values(n: usize, seed: f64) -> Vec<f64> {
-    (0..n)
-        .map(|k| (seed * (k as f64 + 1.3)).sin() * 1.7 + 0.1 * k as f64)
-        .collect()
+    (0..n).map(|k| (seed * (k as f64 + 1.3)).sin() * 1.7 + 0.1 * k as f64).collect()
 }
 
 fn check<M: Mechanism>(mech: &M, label: &str) -> f64 {

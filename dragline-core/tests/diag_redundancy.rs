@@ -8,20 +8,10 @@ use diag_models::{Circle, Crank, Extra, FourBar, Linear};
 use dragline_core::{diagnose, diagnose_solved, DiagOptions, LsqOptions, Mechanism};
 
 fn fourbar(crank: Crank, extra: Extra) -> FourBar {
-    FourBar {
-        a: 0.05,
-        b: 0.20,
-        c: 0.15,
-        d: 0.18,
-        crank,
-        extra,
-        guess: vec![],
-    }
+    FourBar { a: 0.05, b: 0.20, c: 0.15, d: 0.18, crank, extra, guess: vec![] }
 }
 
-const DRIVEN: Crank = Crank::Driven {
-    omega: 2.0 * std::f64::consts::PI,
-};
+const DRIVEN: Crank = Crank::Driven { omega: 2.0 * std::f64::consts::PI };
 
 /// (a) loop.x repeated, scaled by 2, as a third constraint: named, with coefficient 2, at any
 /// configuration (on or off the manifold), no solve needed.
@@ -57,9 +47,7 @@ fn scaled_duplicate_is_found_at_any_configuration() {
     assert!(count > 30);
     assert!(worst_coef < 1e-12, "coefficient error {worst_coef:e}");
     assert!(worst_fit < 1e-14, "fit residual {worst_fit:e}");
-    eprintln!(
-        "(a) {count} configurations: coefficient error {worst_coef:.2e}, fit {worst_fit:.2e}"
-    );
+    eprintln!("(a) {count} configurations: coefficient error {worst_coef:.2e}, fit {worst_fit:.2e}");
 }
 
 /// A general combination and a zero row on a linear model: r2 = 3 r0 - 2 r1 is named with
@@ -104,13 +92,8 @@ fn cosine_model() -> (FourBar, [f64; 3], [f64; 3]) {
 #[test]
 fn law_of_cosines_is_dependent_on_the_manifold_only() {
     let (m, _, guess) = cosine_model();
-    let opts = DiagOptions {
-        lsq: LsqOptions {
-            tol: 1e-13,
-            ..LsqOptions::default()
-        },
-        ..DiagOptions::default()
-    };
+    let opts =
+        DiagOptions { lsq: LsqOptions { tol: 1e-13, ..LsqOptions::default() }, ..DiagOptions::default() };
     let off = diagnose(&m, &guess, 0.0, &[], &opts).unwrap();
     assert_eq!(off.rank, 3, "{off}");
     assert!(off.dependent.is_empty(), "{off}");
@@ -126,9 +109,7 @@ fn law_of_cosines_is_dependent_on_the_manifold_only() {
     let th3 = on.q[1];
     let c = &on.dependent[0].combination;
     let want = [-2.0 * m.b * th3.cos(), -2.0 * m.b * th3.sin()];
-    let coef_err = (c[0].coefficient - want[0])
-        .abs()
-        .max((c[1].coefficient - want[1]).abs());
+    let coef_err = (c[0].coefficient - want[0]).abs().max((c[1].coefficient - want[1]).abs());
     assert!(coef_err < 1e-10, "{coef_err:e}\n{on}");
     assert!(on.dependent[0].fit_residual < 1e-12, "{on}");
     // the solved configuration closes the loop (closed form at the solved crank angle)
@@ -142,19 +123,14 @@ fn law_of_cosines_is_dependent_on_the_manifold_only() {
     let w4 = m.a * (t3 - t2).sin() / (m.c * (t3 - t4).sin());
     let norm = (1.0 + w3 * w3 + w4 * w4).sqrt();
     let mut motion = [1.0 / norm, w3 / norm, w4 / norm];
-    let big = motion
-        .iter()
-        .copied()
-        .fold(0.0, |a: f64, x| if x.abs() > a.abs() { x } else { a });
+    let big = motion.iter().copied().fold(0.0, |a: f64, x| if x.abs() > a.abs() { x } else { a });
     if big < 0.0 {
         motion.iter_mut().for_each(|x| *x = -*x);
     }
     assert_eq!(on.undetermined_names(), ["theta2", "theta3", "theta4"]);
     assert_eq!(on.null_space.len(), 1);
     let v = &on.null_space[0].components;
-    let null_err = (0..3)
-        .map(|j| (v[j].value - motion[j]).abs())
-        .fold(0.0, f64::max);
+    let null_err = (0..3).map(|j| (v[j].value - motion[j]).abs()).fold(0.0, f64::max);
     assert!(null_err < 1e-9, "{null_err:e}\n{on}");
     eprintln!(
         "(b) off: sigma_min/sigma_max = {off_ratio:.2e}; on after {} iterations: max|G| = {:.2e}, \
@@ -163,10 +139,7 @@ fn law_of_cosines_is_dependent_on_the_manifold_only() {
     );
     let text = on.to_string();
     assert!(text.contains("closure = "), "{text}");
-    assert!(
-        text.contains("undetermined coordinates: theta2, theta3, theta4"),
-        "{text}"
-    );
+    assert!(text.contains("undetermined coordinates: theta2, theta3, theta4"), "{text}");
     eprintln!("{text}");
 }
 
@@ -181,10 +154,7 @@ fn underdetermined_circle_names_both_coordinates() {
     assert_eq!(d.null_space.len(), 1);
     let v = &d.null_space[0].components;
     // tangent (-y, x) = (-0.8, 0.6), sign chosen so the largest component is positive
-    assert!(
-        (v[0].value - 0.8).abs() < 1e-15 && (v[1].value + 0.6).abs() < 1e-15,
-        "{d}"
-    );
+    assert!((v[0].value - 0.8).abs() < 1e-15 && (v[1].value + 0.6).abs() < 1e-15, "{d}");
     // 1 x 2: the only singular value is |J| = 2
     assert!((d.singular_values[0] - 2.0).abs() < 1e-15);
 }

@@ -24,14 +24,7 @@ macro_rules! no_extras {
             None
         }
         fn points(&self, _q: &[f64], _t: f64, _u: &[[f64; 3]], _out: &mut [[f64; 3]]) {}
-        fn point_velocities(
-            &self,
-            _q: &[f64],
-            _qd: &[f64],
-            _t: f64,
-            _u: &[[f64; 3]],
-            _out: &mut [[f64; 3]],
-        ) {
+        fn point_velocities(&self, _q: &[f64], _qd: &[f64], _t: f64, _u: &[[f64; 3]], _out: &mut [[f64; 3]]) {
         }
         fn outputs(&self, _q: &[f64], _t: f64, _u: &[[f64; 3]], _out: &mut [f64]) {}
         fn bound_values(&self, _q: &[f64], _t: f64, _u: &[[f64; 3]], _out: &mut [f64]) {}
@@ -91,9 +84,7 @@ pub fn paper_fourbar() -> FourBar {
         b: 0.20,
         c: 0.15,
         d: 0.18,
-        crank: Crank::Driven {
-            omega: 2.0 * std::f64::consts::PI,
-        },
+        crank: Crank::Driven { omega: 2.0 * std::f64::consts::PI },
         extra: Extra::None,
         guess: vec![],
     };
@@ -128,11 +119,7 @@ impl FourBar {
     /// The angle index (0 = theta2, 1 = theta3, 2 = theta4) of coordinate `col`, or None for
     /// the unused coordinate.
     fn angle_of(&self, col: usize) -> Option<usize> {
-        let k = if self.driven().is_some() {
-            col + 1
-        } else {
-            col
-        };
+        let k = if self.driven().is_some() { col + 1 } else { col };
         (k < 3).then_some(k)
     }
 
@@ -177,14 +164,8 @@ impl FourBar {
             }
             Extra::LawOfCosines => {
                 let (sm, cm) = (phi[0] - phi[2]).sin_cos();
-                g[2] = a * a + c * c + d * d - b * b + 2.0 * c * d * c4
-                    - 2.0 * a * d * c2
-                    - 2.0 * a * c * cm;
-                grad[2] = [
-                    2.0 * a * d * s2 + 2.0 * a * c * sm,
-                    0.0,
-                    -2.0 * c * d * s4 - 2.0 * a * c * sm,
-                ];
+                g[2] = a * a + c * c + d * d - b * b + 2.0 * c * d * c4 - 2.0 * a * d * c2 - 2.0 * a * c * cm;
+                grad[2] = [2.0 * a * d * s2 + 2.0 * a * c * sm, 0.0, -2.0 * c * d * s4 - 2.0 * a * c * sm];
                 let h22 = 2.0 * a * d * c2 + 2.0 * a * c * cm;
                 let h24 = -2.0 * a * c * cm;
                 let h44 = -2.0 * c * d * c4 + 2.0 * a * c * cm;
@@ -217,12 +198,7 @@ impl Mechanism for FourBar {
             Extra::ScaledX(_) | Extra::LawOfCosines => 3,
             _ => 2,
         };
-        Dims {
-            n,
-            m,
-            inputs: usize::from(self.driven().is_some()),
-            ..Dims::default()
-        }
+        Dims { n, m, inputs: usize::from(self.driven().is_some()), ..Dims::default() }
     }
     fn name(&self) -> &str {
         "fourbar"
@@ -321,11 +297,7 @@ pub struct Circle {
 
 impl Mechanism for Circle {
     fn dims(&self) -> Dims {
-        Dims {
-            n: 2,
-            m: 1,
-            ..Dims::default()
-        }
+        Dims { n: 2, m: 1, ..Dims::default() }
     }
     fn name(&self) -> &str {
         "circle"
@@ -398,11 +370,7 @@ impl Linear {
 
 impl Mechanism for Linear {
     fn dims(&self) -> Dims {
-        Dims {
-            n: self.n,
-            m: self.m,
-            ..Dims::default()
-        }
+        Dims { n: self.n, m: self.m, ..Dims::default() }
     }
     fn name(&self) -> &str {
         "linear"
@@ -464,23 +432,14 @@ pub struct FdErrors {
 impl FdErrors {
     /// The largest of all.
     pub fn max(&self) -> f64 {
-        [
-            self.jacobian,
-            self.g_t,
-            self.g_tt,
-            self.j_t,
-            self.gamma,
-            self.second_derivative,
-        ]
-        .into_iter()
-        .fold(0.0, f64::max)
+        [self.jacobian, self.g_t, self.g_tt, self.j_t, self.gamma, self.second_derivative]
+            .into_iter()
+            .fold(0.0, f64::max)
     }
 }
 
 fn max_diff(a: &[f64], b: &[f64]) -> f64 {
-    a.iter()
-        .zip(b)
-        .fold(0.0, |acc, (x, y)| acc.max((x - y).abs()))
+    a.iter().zip(b).fold(0.0, |acc, (x, y)| acc.max((x - y).abs()))
 }
 
 /// Compares every hand-derived derivative of `mech` at (q, qd, qdd, t) with central finite
@@ -511,8 +470,7 @@ pub fn fd_check<M: Mechanism>(
         mech.g_t(q, t, u, &mut g);
         g
     };
-    let shifted =
-        |dir: &[f64], s: f64| -> Vec<f64> { q.iter().zip(dir).map(|(x, d)| x + s * d).collect() };
+    let shifted = |dir: &[f64], s: f64| -> Vec<f64> { q.iter().zip(dir).map(|(x, d)| x + s * d).collect() };
     let mut e = FdErrors::default();
 
     // J
@@ -560,22 +518,11 @@ pub fn fd_check<M: Mechanism>(
     e.gamma = max_diff(&gamma, &gamma_fd);
 
     // the whole acceleration equation along a path
-    let path = |s: f64| -> Vec<f64> {
-        (0..n)
-            .map(|j| q[j] + qd[j] * s + 0.5 * qdd[j] * s * s)
-            .collect()
-    };
-    let (gp, g0, gm) = (
-        g_at(&path(h2), t + h2),
-        g_at(q, t),
-        g_at(&path(-h2), t - h2),
-    );
-    let second: Vec<f64> = (0..m)
-        .map(|i| (gp[i] - 2.0 * g0[i] + gm[i]) / (h2 * h2))
-        .collect();
-    let predicted: Vec<f64> = (0..m)
-        .map(|i| (0..n).map(|j| jac[i * n + j] * qdd[j]).sum::<f64>() - gamma[i])
-        .collect();
+    let path = |s: f64| -> Vec<f64> { (0..n).map(|j| q[j] + qd[j] * s + 0.5 * qdd[j] * s * s).collect() };
+    let (gp, g0, gm) = (g_at(&path(h2), t + h2), g_at(q, t), g_at(&path(-h2), t - h2));
+    let second: Vec<f64> = (0..m).map(|i| (gp[i] - 2.0 * g0[i] + gm[i]) / (h2 * h2)).collect();
+    let predicted: Vec<f64> =
+        (0..m).map(|i| (0..n).map(|j| jac[i * n + j] * qdd[j]).sum::<f64>() - gamma[i]).collect();
     e.second_derivative = max_diff(&second, &predicted);
     e
 }
