@@ -3,6 +3,19 @@
 //! Why hand-written: the per-step solves are n = 2..6 and must not allocate; nalgebra's dynamic
 //! LU allocates on every factorization and its fixed-size one needs n at compile time, which the
 //! solvers (generic over any `Mechanism`) do not have.
+//!
+//! [`Lu`] factors `P A = L U` with partial (row) pivoting. Columns are never permuted, so a
+//! failing column index is a coordinate index. Besides solves with `A` and `A^T` it offers
+//!
+//! - `det A = sign(P) * prod u_kk` ([`Lu::determinant`]), continuous along a solution branch,
+//!   whose sign change between two configurations means a singular one lies between;
+//! - two cheap condition estimates: `||A||_inf / min |u_kk|` ([`Lu::condition_estimate`]) and
+//!   Hager's 1-norm estimator as refined by Higham (LAPACK's `xLACON`),
+//!   `kappa_1 ~ ||A||_1 ||A^-1||_1` ([`Lu::condition_estimate_1norm`]), a few O(n^2) solves and
+//!   usually exact.
+//!
+//! [`singular_summary`] gives the exact 2-norm condition number through nalgebra's SVD. It
+//! allocates and is meant for error paths and diagnostics, not for the per-step hot path.
 
 /// An LU factorization with partial pivoting, `P A = L U`, reusing its storage.
 #[derive(Clone, Debug)]
@@ -12,6 +25,14 @@ pub struct Lu {
     perm: Vec<usize>,
     /// Max-norm of the factored matrix's rows, for the cheap condition estimate.
     norm_inf: f64,
+    /// Max column sum of the factored matrix (its 1-norm).
+    norm_1: f64,
+    /// Sign of the row permutation (+1 or -1).
+    perm_sign: f64,
+    /// Whether `lu` holds a complete factorization (a failed `factor` leaves it partial).
+    valid: bool,
+    /// Work space of the condition estimator (4 n).
+    work: Vec<f64>,
 }
 
 /// The factored matrix had no usable pivot in column `col`.
@@ -31,6 +52,10 @@ impl Lu {
             lu: vec![0.0; n * n],
             perm: (0..n).collect(),
             norm_inf: 0.0,
+            norm_1: 0.0,
+            perm_sign: 1.0,
+            valid: false,
+            work: vec![0.0; 4 * n],
         }
     }
 
@@ -40,16 +65,22 @@ impl Lu {
     }
 
     /// Factors the row-major n x n matrix `a`. A pivot below `tiny * ||A||_inf` (or a
-    /// non-finite one) counts as singular.
+    /// non-finite one) counts as singular; the factorization is then unusable
+    /// ([`Lu::is_factored`] is false) until the next successful call.
     pub fn factor(&mut self, a: &[f64], tiny: f64) -> Result<(), SingularPivot> {
         let n = self.n;
         debug_assert_eq!(a.len(), n * n);
+        self.valid = false;
         self.lu.copy_from_slice(&a[..n * n]);
         for (i, p) in self.perm.iter_mut().enumerate() {
             *p = i;
         }
+        self.perm_sign = 1.0;
         self.norm_inf = (0..n)
             .map(|i| a[i * n..(i + 1) * n].iter().map(|x| x.abs()).sum::<f64>())
+            .fold(0.0, f64::max);
+        self.norm_1 = (0..n)
+            .map(|j| (0..n).map(|i| a[i * n + j].abs()).sum::<f64>())
             .fold(0.0, f64::max);
         let threshold = tiny * self.norm_inf.max(f64::MIN_POSITIVE);
         let lu = &mut self.lu;
@@ -73,6 +104,7 @@ impl Lu {
                     lu.swap(k * n + j, best * n + j);
                 }
                 self.perm.swap(k, best);
+                self.perm_sign = -self.perm_sign;
             }
             let pivot = lu[k * n + k];
             for i in k + 1..n {
@@ -85,31 +117,117 @@ impl Lu {
                 }
             }
         }
+        self.valid = true;
         Ok(())
     }
 
-    /// Solves `A x = b` in place (b becomes x), using the last successful factorization.
-    /// `scratch` must have length n.
+    /// Whether the last call to [`Lu::factor`] succeeded (solves and estimates need it).
+    pub fn is_factored(&self) -> bool {
+        self.valid
+    }
+
+    /// Solves `A x = b` in place (b becomes x) with the current factorization (which must
+    /// exist: [`Lu::is_factored`]). `scratch` must have length n.
     pub fn solve_in_place(&self, b: &mut [f64], scratch: &mut [f64]) {
+        debug_assert!(
+            self.valid,
+            "Lu::solve_in_place without a successful factorization"
+        );
+        lu_solve(self.n, &self.lu, &self.perm, b, scratch);
+    }
+
+    /// Solves `A^T x = b` in place (b becomes x) with the current factorization.
+    /// `scratch` must have length n.
+    pub fn solve_transpose_in_place(&self, b: &mut [f64], scratch: &mut [f64]) {
+        debug_assert!(
+            self.valid,
+            "Lu::solve_transpose_in_place without a factorization"
+        );
+        lu_solve_transpose(self.n, &self.lu, &self.perm, b, scratch);
+    }
+
+    /// `det A = sign(P) * prod u_kk` of the last successful factorization (1 for n = 0).
+    pub fn determinant(&self) -> f64 {
         let n = self.n;
-        for i in 0..n {
-            scratch[i] = b[self.perm[i]];
+        (0..n).map(|k| self.lu[k * n + k]).product::<f64>() * self.perm_sign
+    }
+
+    /// The smallest pivot magnitude `min |u_kk|` and its column (`(inf, 0)` for n = 0).
+    pub fn min_pivot(&self) -> (f64, usize) {
+        let n = self.n;
+        (0..n)
+            .map(|k| (self.lu[k * n + k].abs(), k))
+            .fold((f64::INFINITY, 0), |a, b| if b.0 < a.0 { b } else { a })
+    }
+
+    /// `||A||_1`, the largest column sum of the last factored matrix.
+    pub fn norm_1(&self) -> f64 {
+        self.norm_1
+    }
+
+    /// Estimate of the 1-norm condition number `||A||_1 ||A^-1||_1` by Hager's method with
+    /// Higham's refinements (at most five iterations plus one extra test vector, each a pair
+    /// of triangular solves). The inverse norm estimate is a lower bound, almost always exact.
+    /// Allocation-free (uses the factorization's own work space).
+    pub fn condition_estimate_1norm(&mut self) -> f64 {
+        debug_assert!(
+            self.valid,
+            "Lu::condition_estimate_1norm without a factorization"
+        );
+        let n = self.n;
+        if n == 0 {
+            return 1.0;
         }
-        for i in 0..n {
-            let mut s = scratch[i];
-            for j in 0..i {
-                s -= self.lu[i * n + j] * scratch[j];
+        let (x, rest) = self.work.split_at_mut(n);
+        let (y, rest) = rest.split_at_mut(n);
+        let (z, scratch) = rest.split_at_mut(n);
+        let (lu, perm) = (&self.lu[..], &self.perm[..]);
+        let norm1 = |v: &[f64]| v.iter().map(|a| a.abs()).sum::<f64>();
+
+        x.fill(1.0 / n as f64);
+        let mut est = 0.0_f64;
+        let mut last_j = usize::MAX;
+        for iter in 0..5 {
+            y.copy_from_slice(x);
+            lu_solve(n, lu, perm, y, scratch);
+            let ny = norm1(y);
+            if iter > 0 && ny <= est {
+                break;
             }
-            scratch[i] = s;
-        }
-        for i in (0..n).rev() {
-            let mut s = scratch[i];
-            for j in i + 1..n {
-                s -= self.lu[i * n + j] * scratch[j];
+            est = ny;
+            for (zi, yi) in z.iter_mut().zip(y.iter()) {
+                *zi = if *yi >= 0.0 { 1.0 } else { -1.0 };
             }
-            scratch[i] = s / self.lu[i * n + i];
+            lu_solve_transpose(n, lu, perm, z, scratch);
+            let (mut j, mut zmax) = (0, z[0].abs());
+            for (i, zi) in z.iter().enumerate().skip(1) {
+                if zi.abs() > zmax {
+                    j = i;
+                    zmax = zi.abs();
+                }
+            }
+            let ztx: f64 = z.iter().zip(x.iter()).map(|(a, b)| a * b).sum();
+            if iter > 0 && (zmax <= ztx || j == last_j) {
+                break;
+            }
+            last_j = j;
+            x.fill(0.0);
+            x[j] = 1.0;
         }
-        b[..n].copy_from_slice(&scratch[..n]);
+        // Higham's extra vector guards against the estimator's known blind spots.
+        if n > 1 {
+            for (i, xi) in x.iter_mut().enumerate() {
+                let s = if i % 2 == 0 { 1.0 } else { -1.0 };
+                *xi = s * (1.0 + i as f64 / (n - 1) as f64);
+            }
+            lu_solve(n, lu, perm, x, scratch);
+            est = est.max(2.0 * norm1(x) / (3.0 * n as f64));
+        }
+        if est.is_finite() {
+            self.norm_1 * est
+        } else {
+            f64::INFINITY
+        }
     }
 
     /// A cheap estimate of the infinity-norm condition number: ||A|| over the smallest
@@ -124,6 +242,112 @@ impl Lu {
         } else {
             self.norm_inf / min_pivot
         }
+    }
+}
+
+/// Forward and back substitution with `P A = L U` stored compactly in `lu`.
+fn lu_solve(n: usize, lu: &[f64], perm: &[usize], b: &mut [f64], scratch: &mut [f64]) {
+    for i in 0..n {
+        scratch[i] = b[perm[i]];
+    }
+    for i in 0..n {
+        let mut s = scratch[i];
+        for j in 0..i {
+            s -= lu[i * n + j] * scratch[j];
+        }
+        scratch[i] = s;
+    }
+    for i in (0..n).rev() {
+        let mut s = scratch[i];
+        for j in i + 1..n {
+            s -= lu[i * n + j] * scratch[j];
+        }
+        scratch[i] = s / lu[i * n + i];
+    }
+    b[..n].copy_from_slice(&scratch[..n]);
+}
+
+/// `A^T x = b` with `A = P^T L U`: solve `U^T w = b`, then `L^T v = w`, then `x = P^T v`.
+fn lu_solve_transpose(n: usize, lu: &[f64], perm: &[usize], b: &mut [f64], scratch: &mut [f64]) {
+    for i in 0..n {
+        let mut s = b[i];
+        for j in 0..i {
+            s -= lu[j * n + i] * scratch[j];
+        }
+        scratch[i] = s / lu[i * n + i];
+    }
+    for i in (0..n).rev() {
+        let mut s = scratch[i];
+        for j in i + 1..n {
+            s -= lu[j * n + i] * scratch[j];
+        }
+        scratch[i] = s;
+    }
+    for i in 0..n {
+        b[perm[i]] = scratch[i];
+    }
+}
+
+/// What an SVD says about a (possibly singular) matrix: see [`singular_summary`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SingularSummary {
+    /// Exact 2-norm condition number `sigma_max / sigma_min` (infinite when `sigma_min = 0`,
+    /// NaN when the matrix is not finite or the SVD did not converge).
+    pub cond: f64,
+    /// Largest singular value.
+    pub sigma_max: f64,
+    /// Smallest singular value.
+    pub sigma_min: f64,
+    /// The column (coordinate) with the largest weight in the right singular vector of
+    /// `sigma_min`: the direction the matrix loses first.
+    pub weakest_column: usize,
+}
+
+/// SVD summary of the row-major m x n matrix `a` (nalgebra; allocates, off the hot path).
+pub fn singular_summary(a: &[f64], m: usize, n: usize) -> SingularSummary {
+    let nan = SingularSummary {
+        cond: f64::NAN,
+        sigma_max: f64::NAN,
+        sigma_min: f64::NAN,
+        weakest_column: 0,
+    };
+    if m == 0 || n == 0 || a.len() < m * n || a[..m * n].iter().any(|x| !x.is_finite()) {
+        return nan;
+    }
+    let mat = nalgebra::DMatrix::from_row_slice(m, n, &a[..m * n]);
+    let Some(svd) = mat.try_svd(false, true, f64::EPSILON, 10_000) else {
+        return nan;
+    };
+    let s = &svd.singular_values;
+    let (mut imin, mut imax) = (0, 0);
+    for i in 0..s.len() {
+        if s[i] < s[imin] {
+            imin = i;
+        }
+        if s[i] > s[imax] {
+            imax = i;
+        }
+    }
+    let (sigma_min, sigma_max) = if m < n {
+        (0.0, s[imax])
+    } else {
+        (s[imin], s[imax])
+    };
+    let weakest_column = match &svd.v_t {
+        Some(vt) if m >= n => (0..n)
+            .max_by(|&i, &j| vt[(imin, i)].abs().total_cmp(&vt[(imin, j)].abs()))
+            .unwrap_or(0),
+        _ => 0,
+    };
+    SingularSummary {
+        cond: if sigma_min > 0.0 {
+            sigma_max / sigma_min
+        } else {
+            f64::INFINITY
+        },
+        sigma_max,
+        sigma_min,
+        weakest_column,
     }
 }
 
@@ -147,6 +371,103 @@ mod tests {
         for i in 0..3 {
             assert!((b[i] - x[i]).abs() < 1e-14, "{b:?}");
         }
+    }
+
+    /// 1-norm of the inverse by explicit inversion (columns solved one by one).
+    fn inverse_norm_1(lu: &Lu) -> f64 {
+        let n = lu.n();
+        let mut scratch = vec![0.0; n];
+        (0..n)
+            .map(|j| {
+                let mut e = vec![0.0; n];
+                e[j] = 1.0;
+                lu.solve_in_place(&mut e, &mut scratch);
+                e.iter().map(|x| x.abs()).sum::<f64>()
+            })
+            .fold(0.0, f64::max)
+    }
+
+    #[test]
+    fn transpose_solve_determinant_and_condition() {
+        let a = [
+            0.0, 2.0, 1.0, 4.0, //
+            1.0, 1.0, 1.0, -1.0, //
+            2.0, 1.0, 3.0, 0.5, //
+            -1.0, 0.3, 0.0, 2.0,
+        ];
+        let n = 4;
+        let mut lu = Lu::new(n);
+        lu.factor(&a, 1e-14).unwrap();
+        assert!(lu.is_factored());
+        // A^T x = b
+        let x = [0.5, -1.0, 2.0, 0.25];
+        let mut b: Vec<f64> = (0..n)
+            .map(|i| (0..n).map(|j| a[j * n + i] * x[j]).sum())
+            .collect();
+        let mut scratch = [0.0; 4];
+        lu.solve_transpose_in_place(&mut b, &mut scratch);
+        for i in 0..n {
+            assert!((b[i] - x[i]).abs() < 1e-13, "{b:?}");
+        }
+        // determinant against cofactor expansion (computed independently with nalgebra)
+        let det = nalgebra::DMatrix::from_row_slice(n, n, &a).determinant();
+        assert!(
+            (lu.determinant() - det).abs() < 1e-12 * det.abs(),
+            "{} {det}",
+            lu.determinant()
+        );
+        // the 1-norm estimate is a lower bound, exact here
+        let exact = lu.norm_1() * inverse_norm_1(&lu);
+        let est = lu.condition_estimate_1norm();
+        assert!(
+            est <= exact * (1.0 + 1e-12) && est >= 0.3 * exact,
+            "{est} {exact}"
+        );
+        // 2-norm condition brackets: kappa_2 within a factor n of kappa_1
+        let s = singular_summary(&a, n, n);
+        assert!(
+            s.cond <= exact * n as f64 && s.cond >= exact / n as f64,
+            "{s:?}"
+        );
+    }
+
+    #[test]
+    fn condition_estimate_tracks_near_singularity() {
+        for eps in [1e-2, 1e-5, 1e-9] {
+            // rows nearly dependent: kappa ~ 1 / eps
+            let a = [1.0, 2.0, 1.0 + eps, 2.0];
+            let mut lu = Lu::new(2);
+            lu.factor(&a, 1e-15).unwrap();
+            let exact = lu.norm_1() * inverse_norm_1(&lu);
+            let est = lu.condition_estimate_1norm();
+            assert!((est - exact).abs() <= 1e-9 * exact, "{eps}: {est} {exact}");
+            let s = singular_summary(&a, 2, 2);
+            assert!(s.cond > 0.5 / eps && s.cond < 50.0 / eps, "{s:?}");
+        }
+    }
+
+    #[test]
+    fn svd_names_the_weakest_column() {
+        // column 1 is twice column 0 plus a tiny bit: the null vector is ~ (2, -1) / sqrt 5
+        let a = [1.0, 2.0, 3.0, 6.0 + 1e-10];
+        let s = singular_summary(&a, 2, 2);
+        assert_eq!(s.weakest_column, 0);
+        assert!(s.cond > 1e10);
+        let exact_singular = singular_summary(&[1.0, 0.0, 0.0, 0.0], 2, 2);
+        assert!(exact_singular.cond.is_infinite());
+        assert_eq!(exact_singular.weakest_column, 1);
+        assert!(singular_summary(&[f64::NAN, 0.0, 0.0, 1.0], 2, 2)
+            .cond
+            .is_nan());
+    }
+
+    #[test]
+    fn failed_factorization_is_not_usable() {
+        let mut lu = Lu::new(2);
+        lu.factor(&[1.0, 0.0, 0.0, 1.0], 1e-14).unwrap();
+        assert!(lu.is_factored());
+        assert!(lu.factor(&[1.0, 2.0, 2.0, 4.0], 1e-12).is_err());
+        assert!(!lu.is_factored());
     }
 
     #[test]

@@ -1,0 +1,220 @@
+//! Operational bounds `lower <= b_i(q, t) <= upper` checked along a tracked trajectory.
+//!
+//! After each accepted step the bounded expressions are evaluated at the new grid point. The
+//! first time a bound is found violated, the crossing is located between the two grid points:
+//! q(t) is the cubic Hermite interpolant of the step (it matches q and qd at both ends, see
+//! [`crate::trajectory`]), inputs come from the [`InputSource`] at each trial time, and the
+//! signed excess `b_i - upper` (or `lower - b_i`) is bisected to the location tolerance. The
+//! reported time is the first one found violated, so the reported value lies on the violating
+//! side of the limit. Each bound is reported once per run (its first violation).
+//!
+//! Checking allocates nothing: names are shared `Arc<str>`s made once in
+//! [`BoundMonitor::new`], and the violation list has room for every bound.
+
+use std::fmt;
+use std::sync::Arc;
+
+use crate::track::InputSource;
+use crate::trajectory::{hermite, Knot};
+use crate::Mechanism;
+
+/// Which limit of a bound was crossed.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum BoundSide {
+    /// `expr >= lower` failed.
+    Lower,
+    /// `expr <= upper` failed.
+    Upper,
+}
+
+/// The first violation of one bound.
+#[derive(Clone, Debug, PartialEq)]
+pub struct BoundViolation {
+    /// Bound index (as in [`Mechanism::bound_info`]).
+    pub index: usize,
+    /// The bound's name.
+    pub name: Arc<str>,
+    /// The bounded expression's source text.
+    pub expr: Arc<str>,
+    /// The limit crossed.
+    pub side: BoundSide,
+    /// Its value.
+    pub limit: f64,
+    /// Located time of the crossing (the first time found on the violating side).
+    pub t: f64,
+    /// The expression's value at `t`.
+    pub value: f64,
+    /// The grid time at which the violation was detected.
+    pub detected_at: f64,
+}
+
+impl fmt::Display for BoundViolation {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "bound ")?;
+        if self.name != self.expr {
+            write!(f, "{}: ", self.name)?;
+        }
+        let op = match self.side {
+            BoundSide::Lower => ">=",
+            BoundSide::Upper => "<=",
+        };
+        write!(
+            f,
+            "{} {op} {} violated at t = {:.4} s ({} = {:.4})",
+            self.expr, self.limit, self.t, self.expr, self.value
+        )
+    }
+}
+
+impl std::error::Error for BoundViolation {}
+
+/// Checks every bound of a mechanism along a trajectory and keeps the first violations.
+#[derive(Clone, Debug)]
+pub struct BoundMonitor {
+    names: Vec<Arc<str>>,
+    exprs: Vec<Arc<str>>,
+    lower: Vec<Option<f64>>,
+    upper: Vec<Option<f64>>,
+    values: Vec<f64>,
+    trial_values: Vec<f64>,
+    q: Vec<f64>,
+    qd: Vec<f64>,
+    reported: Vec<bool>,
+    violations: Vec<BoundViolation>,
+}
+
+impl BoundMonitor {
+    /// A monitor for `mech`'s bounds.
+    pub fn new<M: Mechanism + ?Sized>(mech: &M) -> Self {
+        let d = mech.dims();
+        let infos: Vec<_> = (0..d.bounds).map(|i| mech.bound_info(i)).collect();
+        BoundMonitor {
+            names: infos.iter().map(|b| Arc::from(b.name)).collect(),
+            exprs: infos.iter().map(|b| Arc::from(b.expr)).collect(),
+            lower: infos.iter().map(|b| b.lower).collect(),
+            upper: infos.iter().map(|b| b.upper).collect(),
+            values: vec![0.0; d.bounds],
+            trial_values: vec![0.0; d.bounds],
+            q: vec![0.0; d.n],
+            qd: vec![0.0; d.n],
+            reported: vec![false; d.bounds],
+            violations: Vec::with_capacity(d.bounds),
+        }
+    }
+
+    /// Forgets every reported violation (a new run).
+    pub fn reset(&mut self) {
+        self.reported.fill(false);
+        self.violations.clear();
+    }
+
+    /// The violations found so far, in order of detection (and of time within a step).
+    pub fn violations(&self) -> &[BoundViolation] {
+        &self.violations
+    }
+
+    /// The bound values at the last checked point.
+    pub fn values(&self) -> &[f64] {
+        &self.values
+    }
+
+    /// The excess of bound i's value `v` over its limits (positive: violated) and the side.
+    fn excess(&self, i: usize, v: f64) -> Option<(BoundSide, f64, f64)> {
+        if let Some(hi) = self.upper[i] {
+            if v > hi {
+                return Some((BoundSide::Upper, hi, v - hi));
+            }
+        }
+        if let Some(lo) = self.lower[i] {
+            if v < lo {
+                return Some((BoundSide::Lower, lo, lo - v));
+            }
+        }
+        None
+    }
+
+    /// Checks the first point of a run; violations there are located at `a.t`. Returns how
+    /// many new violations were recorded.
+    pub fn check_start<M: Mechanism + ?Sized, I: InputSource + ?Sized>(
+        &mut self,
+        mech: &M,
+        inputs: &mut I,
+        u: &mut [[f64; 3]],
+        a: Knot<'_>,
+    ) -> usize {
+        inputs.inputs_at(a.t, u);
+        mech.bound_values(a.q, a.t, u, &mut self.values);
+        let mut new = 0;
+        for i in 0..self.values.len() {
+            if self.reported[i] {
+                continue;
+            }
+            if let Some((side, limit, _)) = self.excess(i, self.values[i]) {
+                self.record(i, side, limit, a.t, self.values[i], a.t);
+                new += 1;
+            }
+        }
+        new
+    }
+
+    /// Checks the new grid point `b` after a step from `a`, locating each new violation
+    /// within `[a.t, b.t]` to `tol` along the Hermite interpolant (coordinates in `wrap`
+    /// unwrapped). Returns how many new violations were recorded.
+    #[allow(clippy::too_many_arguments)]
+    pub fn check_step<M: Mechanism + ?Sized, I: InputSource + ?Sized>(
+        &mut self,
+        mech: &M,
+        inputs: &mut I,
+        u: &mut [[f64; 3]],
+        a: Knot<'_>,
+        b: Knot<'_>,
+        wrap: &[(usize, f64, f64)],
+        tol: f64,
+    ) -> usize {
+        inputs.inputs_at(b.t, u);
+        mech.bound_values(b.q, b.t, u, &mut self.values);
+        let first_new = self.violations.len();
+        for i in 0..self.values.len() {
+            if self.reported[i] {
+                continue;
+            }
+            let Some((side, limit, _)) = self.excess(i, self.values[i]) else {
+                continue;
+            };
+            // bisect the excess of bound i: <= 0 at lo, > 0 at hi
+            let (mut lo, mut hi, mut v_hi) = (a.t, b.t, self.values[i]);
+            let mut guard = 0;
+            while hi - lo > tol && guard < 200 {
+                guard += 1;
+                let mid = 0.5 * (lo + hi);
+                hermite(a, b, mid, wrap, &mut self.q, &mut self.qd);
+                inputs.inputs_at(mid, u);
+                mech.bound_values(&self.q, mid, u, &mut self.trial_values);
+                let v = self.trial_values[i];
+                if self.excess(i, v).is_some_and(|(s, _, _)| s == side) {
+                    hi = mid;
+                    v_hi = v;
+                } else {
+                    lo = mid;
+                }
+            }
+            self.record(i, side, limit, hi, v_hi, b.t);
+        }
+        self.violations[first_new..].sort_unstable_by(|x, y| x.t.total_cmp(&y.t));
+        self.violations.len() - first_new
+    }
+
+    fn record(&mut self, i: usize, side: BoundSide, limit: f64, t: f64, value: f64, at: f64) {
+        self.reported[i] = true;
+        self.violations.push(BoundViolation {
+            index: i,
+            name: self.names[i].clone(),
+            expr: self.exprs[i].clone(),
+            side,
+            limit,
+            t,
+            value,
+            detected_at: at,
+        });
+    }
+}

@@ -1,0 +1,265 @@
+//! Typed errors of the solvers: what failed, where (coordinate or constraint by name) and when.
+//!
+//! Errors are built off the hot path: they own their names as `String`s and may run an SVD for
+//! an exact condition number. The success path of every solver stays allocation-free.
+
+use std::fmt;
+
+use crate::bounds::BoundViolation;
+use crate::linalg::singular_summary;
+use crate::Mechanism;
+
+/// A position, velocity or acceleration solve failed.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum SolveError {
+    /// The Jacobian has no usable pivot in column `col` (coordinate `coord`).
+    #[error("singular Jacobian at t = {t:.4} s (condition estimate {cond:.1e}) in column {coord}")]
+    Singular {
+        /// Time of the configuration.
+        t: f64,
+        /// 2-norm condition number of J there (SVD; infinite when exactly singular).
+        cond: f64,
+        /// 0-based column (coordinate index) where elimination found no pivot.
+        col: usize,
+        /// Name of that coordinate.
+        coord: String,
+    },
+    /// Newton-Raphson stopped (iteration limit or stalled line search) above the tolerance.
+    #[error(
+        "Newton did not converge at t = {t:.4} s: max|G| = {residual:.3e} after {iterations} \
+         iterations"
+    )]
+    NoConvergence {
+        /// Time of the solve.
+        t: f64,
+        /// Iterations performed.
+        iterations: usize,
+        /// Best max|G| reached.
+        residual: f64,
+    },
+    /// NaN or infinity in q, G, J or a right-hand side.
+    #[error("non-finite {what} at t = {t:.4} s (entry {index}: {name})")]
+    NonFinite {
+        /// Time of the evaluation.
+        t: f64,
+        /// Which quantity: `"q"`, `"residual"`, `"Jacobian"`, `"G_t"`, `"gamma"`, `"input"`, ...
+        what: &'static str,
+        /// Index of the first offending entry (row-major for matrices).
+        index: usize,
+        /// Its name: the coordinate, the constraint row, or `row/column` for J.
+        name: String,
+    },
+    /// The solver needs as many constraints as coordinates.
+    #[error(
+        "square system needed: {m} constraints for {n} coordinates (use the least-squares \
+         solver for non-square systems)"
+    )]
+    NotSquare {
+        /// Coordinates.
+        n: usize,
+        /// Constraint rows.
+        m: usize,
+    },
+}
+
+impl SolveError {
+    /// The time the error refers to, if any.
+    pub fn time(&self) -> Option<f64> {
+        match self {
+            SolveError::Singular { t, .. }
+            | SolveError::NoConvergence { t, .. }
+            | SolveError::NonFinite { t, .. } => Some(*t),
+            SolveError::NotSquare { .. } => None,
+        }
+    }
+
+    /// A `Singular` error for the row-major n x n Jacobian `j`: the condition number from an
+    /// SVD, the column from the failed pivot (or, if `None`, the weakest singular direction).
+    pub(crate) fn singular<M: Mechanism + ?Sized>(
+        mech: &M,
+        t: f64,
+        j: &[f64],
+        col: Option<usize>,
+    ) -> SolveError {
+        let n = mech.dims().n;
+        let s = singular_summary(j, n, n);
+        let col = col.unwrap_or(s.weakest_column);
+        SolveError::Singular {
+            t,
+            cond: if s.cond.is_nan() {
+                f64::INFINITY
+            } else {
+                s.cond
+            },
+            col,
+            coord: mech.coord_name(col).to_string(),
+        }
+    }
+
+    /// A `NonFinite` error if any entry of `v` is NaN or infinite.
+    pub(crate) fn check_finite<M: Mechanism + ?Sized>(
+        mech: &M,
+        t: f64,
+        what: &'static str,
+        v: &[f64],
+    ) -> Result<(), SolveError> {
+        match v.iter().position(|x| !x.is_finite()) {
+            None => Ok(()),
+            Some(index) => Err(SolveError::NonFinite {
+                t,
+                what,
+                index,
+                name: entry_name(mech, what, index),
+            }),
+        }
+    }
+}
+
+/// The name of entry `index` of quantity `what` (see [`SolveError::NonFinite`]).
+fn entry_name<M: Mechanism + ?Sized>(mech: &M, what: &str, index: usize) -> String {
+    let d = mech.dims();
+    match what {
+        "q" | "qd" | "qdd" | "step" => mech.coord_name(index).to_string(),
+        "Jacobian" | "J_t" if d.n > 0 => format!(
+            "{} / {}",
+            mech.constraint_name(index / d.n),
+            mech.coord_name(index % d.n)
+        ),
+        "input" => mech.input_name(mech.supplied_input(index)).to_string(),
+        _ if index < d.m => mech.constraint_name(index).to_string(),
+        _ => index.to_string(),
+    }
+}
+
+/// Why tracking located a singularity (see [`TrackError::Singular`]).
+#[derive(Clone, Debug, PartialEq)]
+#[non_exhaustive]
+pub enum SingularityKind {
+    /// No regular solution exists past the located time: the branch folds away (a limit
+    /// point, e.g. a dead centre) or J turns singular, so Newton failed.
+    BranchLost {
+        /// The grid time whose solve failed.
+        t_fail: f64,
+        /// How it failed there.
+        cause: Box<SolveError>,
+    },
+    /// Newton still converged at the next grid point, but `det J` changed sign there: the
+    /// branch passed through a singular configuration. (A condition estimate above the limit
+    /// counts as a singular J, hence as [`SingularityKind::BranchLost`].)
+    DetSignChange {
+        /// The grid time past the singularity.
+        t_after: f64,
+    },
+}
+
+impl fmt::Display for SingularityKind {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            SingularityKind::BranchLost { t_fail, cause } => write!(
+                f,
+                "no regular solution past this time (the solve at t = {t_fail:.4} s failed: \
+                 {cause})"
+            ),
+            SingularityKind::DetSignChange { t_after } => write!(
+                f,
+                "det(J) changes sign before t = {t_after:.4} s: the branch passes a singular \
+                 configuration"
+            ),
+        }
+    }
+}
+
+/// Why feedforward tracking stopped.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum TrackError {
+    /// A solve failed without a singularity to locate: at the start (no consistent initial
+    /// configuration, a non-square model) or on non-finite supplied inputs.
+    #[error("tracking stopped: {0}")]
+    Solve(SolveError),
+    /// The Jacobian becomes singular: `t` is the last time (to the location tolerance)
+    /// where a solution with a regular J exists.
+    #[error("singular Jacobian at t = {t:.4} s (condition estimate {cond:.1e}) in column {coord}: {kind}")]
+    Singular {
+        /// The located time (the last regular one, within the location tolerance).
+        t: f64,
+        /// 2-norm condition number of J at `t` (SVD).
+        cond: f64,
+        /// Coordinate with the largest weight in J's weakest singular direction at `t`.
+        col: usize,
+        /// Its name.
+        coord: String,
+        /// The final bracket `[regular, singular or past]` around the singularity.
+        bracket: (f64, f64),
+        /// The configuration at `t`.
+        q: Vec<f64>,
+        /// Branch lost or det sign change.
+        kind: SingularityKind,
+    },
+    /// The corrector lost the solution between two points, yet J stays regular up to the
+    /// located time `t` (its condition does not grow toward it, so no singularity is near):
+    /// a jump of the inputs, a step too large for the predictor, or Newton landing on
+    /// another assembly branch. A smaller step usually helps.
+    #[error(
+        "solution lost after t = {t:.4} s with J regular there (condition estimate \
+         {cond:.1e}); at t = {t_fail:.4} s {}",
+        lost_reason(.cause)
+    )]
+    Lost {
+        /// The last time (to the location tolerance) the solution was followed.
+        t: f64,
+        /// The grid time whose solve failed or jumped.
+        t_fail: f64,
+        /// 2-norm condition number of J at `t`.
+        cond: f64,
+        /// The failed solve, or `None` when Newton converged onto another branch
+        /// (`det J` changed sign without a singularity in between).
+        cause: Option<Box<SolveError>>,
+    },
+    /// A bound was violated and [`crate::TrackOptions::stop_on_bound`] is set.
+    #[error("tracking stopped: {0}")]
+    Bound(BoundViolation),
+    /// The time grid is empty or its step is not positive and finite.
+    #[error("invalid time grid: t0 = {t0}, t_end = {t_end}, dt = {dt}")]
+    Grid {
+        /// Start time.
+        t0: f64,
+        /// End time.
+        t_end: f64,
+        /// Step.
+        dt: f64,
+    },
+    /// [`crate::Tracker::step`] called before a successful [`crate::Tracker::start`].
+    #[error("Tracker::step called before a successful Tracker::start")]
+    NotStarted,
+}
+
+fn lost_reason(cause: &Option<Box<SolveError>>) -> String {
+    match cause {
+        Some(e) => format!("the solve failed: {e}"),
+        None => "Newton converged onto another branch (det J changed sign)".to_string(),
+    }
+}
+
+impl TrackError {
+    /// The located time of a singularity, if this is one.
+    pub fn singular_time(&self) -> Option<f64> {
+        match self {
+            TrackError::Singular { t, .. } => Some(*t),
+            _ => None,
+        }
+    }
+}
+
+/// [`crate::Trajectory::sample`] was asked for a time outside the stored span.
+#[derive(Clone, Copy, Debug, PartialEq, thiserror::Error)]
+#[error("t = {t} s lies outside the trajectory's span [{start}, {end}] s")]
+pub struct SampleError {
+    /// Requested time.
+    pub t: f64,
+    /// First stored time (NaN when empty).
+    pub start: f64,
+    /// Last stored time (NaN when empty).
+    pub end: f64,
+}

@@ -1,0 +1,188 @@
+//! Velocity and acceleration analysis at a solved configuration.
+//!
+//! Differentiating `G(q(t), t) = 0` once and twice in time (the paper's Eqs. (10), (11)):
+//!
+//! ```text
+//! J qd  = -G_t
+//! J qdd = gamma = -(d(J qd)/dq) qd - 2 J_t qd - G_tt
+//! ```
+//!
+//! Both systems share the matrix J(q, t), so [`Kinematics::velocity_acceleration`] factors it
+//! once; [`Kinematics::velocity_acceleration_with`] reuses a factorization already at hand
+//! (the one [`crate::Newton`] leaves at its solution). Everything is allocation-free after
+//! [`Kinematics::new`]; a singular J gives [`SolveError::Singular`] naming the column.
+
+use crate::error::SolveError;
+use crate::linalg::Lu;
+use crate::Mechanism;
+
+/// Workspace for velocity and acceleration solves of one mechanism.
+#[derive(Clone, Debug)]
+pub struct Kinematics {
+    n: usize,
+    j: Vec<f64>,
+    lu: Lu,
+    scratch: Vec<f64>,
+    singular_tol: f64,
+}
+
+/// Result of a solve that factored J itself.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct KinematicsReport {
+    /// Cheap 1-norm condition estimate of J ([`Lu::condition_estimate_1norm`]).
+    pub cond_estimate: f64,
+    /// `det J`, whose sign tells the assembly branch.
+    pub determinant: f64,
+}
+
+impl Kinematics {
+    /// A workspace sized for `mech`; fails with [`SolveError::NotSquare`] unless m = n.
+    pub fn new<M: Mechanism + ?Sized>(mech: &M) -> Result<Self, SolveError> {
+        let d = mech.dims();
+        if d.m != d.n {
+            return Err(SolveError::NotSquare { n: d.n, m: d.m });
+        }
+        Ok(Kinematics {
+            n: d.n,
+            j: vec![0.0; d.n * d.n],
+            lu: Lu::new(d.n),
+            scratch: vec![0.0; d.n],
+            singular_tol: 1e-13,
+        })
+    }
+
+    /// Sets the pivot threshold (relative to `||J||_inf`) below which J counts as singular.
+    pub fn with_singular_tol(mut self, tol: f64) -> Self {
+        self.singular_tol = tol;
+        self
+    }
+
+    /// Evaluates and factors J(q, t); the factorization is then used by the `*_factored`
+    /// solves. Returns the condition estimate and determinant.
+    pub fn factor<M: Mechanism + ?Sized>(
+        &mut self,
+        mech: &M,
+        q: &[f64],
+        t: f64,
+        u: &[[f64; 3]],
+    ) -> Result<KinematicsReport, SolveError> {
+        SolveError::check_finite(mech, t, "q", q)?;
+        mech.jacobian(q, t, u, &mut self.j);
+        SolveError::check_finite(mech, t, "Jacobian", &self.j)?;
+        if let Err(p) = self.lu.factor(&self.j, self.singular_tol) {
+            return Err(SolveError::singular(mech, t, &self.j, Some(p.col)));
+        }
+        Ok(KinematicsReport {
+            cond_estimate: self.lu.condition_estimate_1norm(),
+            determinant: self.lu.determinant(),
+        })
+    }
+
+    /// Velocities `qd` from `J qd = -G_t` at (q, t): factors J, then solves.
+    pub fn velocity<M: Mechanism + ?Sized>(
+        &mut self,
+        mech: &M,
+        q: &[f64],
+        t: f64,
+        u: &[[f64; 3]],
+        qd: &mut [f64],
+    ) -> Result<KinematicsReport, SolveError> {
+        let report = self.factor(mech, q, t, u)?;
+        velocity_with(&self.lu, &mut self.scratch, mech, q, t, u, qd)?;
+        Ok(report)
+    }
+
+    /// Accelerations `qdd` from `J qdd = gamma(q, qd, t)`: factors J, then solves.
+    pub fn acceleration<M: Mechanism + ?Sized>(
+        &mut self,
+        mech: &M,
+        q: &[f64],
+        qd: &[f64],
+        t: f64,
+        u: &[[f64; 3]],
+        qdd: &mut [f64],
+    ) -> Result<KinematicsReport, SolveError> {
+        let report = self.factor(mech, q, t, u)?;
+        acceleration_with(&self.lu, &mut self.scratch, mech, q, qd, t, u, qdd)?;
+        Ok(report)
+    }
+
+    /// Velocities and accelerations with one factorization of J.
+    pub fn velocity_acceleration<M: Mechanism + ?Sized>(
+        &mut self,
+        mech: &M,
+        q: &[f64],
+        t: f64,
+        u: &[[f64; 3]],
+        qd: &mut [f64],
+        qdd: &mut [f64],
+    ) -> Result<KinematicsReport, SolveError> {
+        let report = self.factor(mech, q, t, u)?;
+        velocity_with(&self.lu, &mut self.scratch, mech, q, t, u, qd)?;
+        acceleration_with(&self.lu, &mut self.scratch, mech, q, qd, t, u, qdd)?;
+        Ok(report)
+    }
+
+    /// Velocities and accelerations using `lu`, a factorization of J(q, t) the caller already
+    /// has (e.g. [`crate::Newton::lu`] after a position solve at the same q and t).
+    #[allow(clippy::too_many_arguments)]
+    pub fn velocity_acceleration_with<M: Mechanism + ?Sized>(
+        &mut self,
+        lu: &Lu,
+        mech: &M,
+        q: &[f64],
+        t: f64,
+        u: &[[f64; 3]],
+        qd: &mut [f64],
+        qdd: &mut [f64],
+    ) -> Result<(), SolveError> {
+        debug_assert_eq!(lu.n(), self.n);
+        velocity_with(lu, &mut self.scratch, mech, q, t, u, qd)?;
+        acceleration_with(lu, &mut self.scratch, mech, q, qd, t, u, qdd)
+    }
+
+    /// The factorization from the last successful [`Kinematics::factor`].
+    pub fn lu(&self) -> &Lu {
+        &self.lu
+    }
+
+    /// J from the last [`Kinematics::factor`].
+    pub fn jacobian(&self) -> &[f64] {
+        &self.j
+    }
+}
+
+fn velocity_with<M: Mechanism + ?Sized>(
+    lu: &Lu,
+    scratch: &mut [f64],
+    mech: &M,
+    q: &[f64],
+    t: f64,
+    u: &[[f64; 3]],
+    qd: &mut [f64],
+) -> Result<(), SolveError> {
+    mech.g_t(q, t, u, qd);
+    SolveError::check_finite(mech, t, "G_t", qd)?;
+    for v in qd.iter_mut() {
+        *v = -*v;
+    }
+    lu.solve_in_place(qd, scratch);
+    SolveError::check_finite(mech, t, "qd", qd)
+}
+
+#[allow(clippy::too_many_arguments)]
+fn acceleration_with<M: Mechanism + ?Sized>(
+    lu: &Lu,
+    scratch: &mut [f64],
+    mech: &M,
+    q: &[f64],
+    qd: &[f64],
+    t: f64,
+    u: &[[f64; 3]],
+    qdd: &mut [f64],
+) -> Result<(), SolveError> {
+    mech.gamma(q, qd, t, u, qdd);
+    SolveError::check_finite(mech, t, "gamma", qdd)?;
+    lu.solve_in_place(qdd, scratch);
+    SolveError::check_finite(mech, t, "qdd", qdd)
+}

@@ -1,0 +1,388 @@
+//! Position analysis: solve G(q, t) = 0 for q at a fixed time by Newton-Raphson.
+//!
+//! Each iteration solves `J(q) dq = -G(q)` by LU with partial pivoting and takes
+//! `q <- q + lambda dq`, where `lambda` comes from a backtracking (Armijo) line search on
+//! `f(q) = |G(q)|^2`: since `dq` is the Newton direction, `f'(0) = -2 f`, and a step is accepted
+//! when `f(q + lambda dq) <= (1 - 2 c lambda) f(q)` with `c = 1e-4`. Rejected steps shrink
+//! `lambda` by a safeguarded quadratic interpolation (to between 0.1 and 0.5 of itself); a trial
+//! point where the model is not finite (e.g. `sqrt` of a negative number past a dead centre)
+//! counts as rejected.
+//!
+//! Convergence: `max |G_i| <= tol_residual`, or a full Newton step with
+//! `|dq_i| <= tol_step (1 + |q_i|)` for every i (then `|G| <= ||J|| |dq|` is tiny too; the step
+//! is taken without line search, since at the rounding floor `f` need not decrease). When the
+//! residual test passes, the correction `-J^-1 G` at that point is nearly free (J is factored
+//! there anyway); if it is not negligible, one *polishing* step is taken, provided it
+//! decreases `f` sufficiently, so a residual just under the tolerance becomes one at rounding
+//! level. The factorization of J at the final point is kept ([`Newton::lu`]) for the
+//! velocity and acceleration solves of [`crate::Kinematics`], and its condition estimate goes
+//! into the report.
+//!
+//! Angles listed in [`NewtonOptions::wrap`] are wrapped into `[lo, hi)` after every step.
+//!
+//! [`Newton::solve`] does not allocate: every buffer lives in the [`Newton`] workspace, built
+//! once per mechanism. (Building an error allocates; errors are off the hot path.)
+//!
+//! A one-coordinate example, `x^2 - t = 0`:
+//!
+//! ```
+//! use dragline_core::{Mechanism, Newton, NewtonOptions};
+//! # use dragline_core::{BoundInfo, Dims};
+//! /// x^2 - t = 0: one coordinate, one constraint.
+//! struct Root;
+//! impl Mechanism for Root {
+//!     fn dims(&self) -> Dims { Dims { n: 1, m: 1, ..Dims::default() } }
+//!     fn name(&self) -> &str { "root" }
+//!     fn coord_name(&self, _: usize) -> &str { "x" }
+//!     fn constraint_name(&self, _: usize) -> &str { "square" }
+//!     fn input_name(&self, _: usize) -> &str { "" }
+//!     fn supplied_input(&self, _: usize) -> usize { 0 }
+//!     fn point_name(&self, _: usize) -> &str { "" }
+//!     fn output_name(&self, _: usize) -> &str { "" }
+//!     fn bound_info(&self, _: usize) -> BoundInfo<'_> { unreachable!() }
+//!     fn initial_guess(&self, q: &mut [f64]) { q[0] = 1.0 }
+//!     fn coord_range(&self, _: usize) -> Option<(f64, f64)> { None }
+//!     fn inputs(&self, _: f64, _: &[[f64; 3]], _: &mut [[f64; 3]]) {}
+//!     fn residual(&self, q: &[f64], t: f64, _: &[[f64; 3]], g: &mut [f64]) { g[0] = q[0] * q[0] - t }
+//!     fn jacobian(&self, q: &[f64], _: f64, _: &[[f64; 3]], j: &mut [f64]) { j[0] = 2.0 * q[0] }
+//!     fn g_t(&self, _: &[f64], _: f64, _: &[[f64; 3]], out: &mut [f64]) { out[0] = -1.0 }
+//!     fn g_tt(&self, _: &[f64], _: f64, _: &[[f64; 3]], out: &mut [f64]) { out[0] = 0.0 }
+//!     fn j_t(&self, _: &[f64], _: f64, _: &[[f64; 3]], out: &mut [f64]) { out[0] = 0.0 }
+//!     fn gamma(&self, _: &[f64], qd: &[f64], _: f64, _: &[[f64; 3]], out: &mut [f64]) {
+//!         out[0] = -2.0 * qd[0] * qd[0]
+//!     }
+//!     fn points(&self, _: &[f64], _: f64, _: &[[f64; 3]], _: &mut [[f64; 3]]) {}
+//!     fn point_velocities(&self, _: &[f64], _: &[f64], _: f64, _: &[[f64; 3]], _: &mut [[f64; 3]]) {}
+//!     fn outputs(&self, _: &[f64], _: f64, _: &[[f64; 3]], _: &mut [f64]) {}
+//!     fn bound_values(&self, _: &[f64], _: f64, _: &[[f64; 3]], _: &mut [f64]) {}
+//! }
+//!
+//! let mut newton = Newton::new(&Root).unwrap();
+//! let mut q = [1.0];
+//! let report = newton.solve(&Root, &mut q, 2.0, &[], &NewtonOptions::default()).unwrap();
+//! assert!((q[0] - 2f64.sqrt()).abs() < 1e-11 && report.iterations <= 5);
+//! ```
+
+use crate::error::SolveError;
+use crate::linalg::Lu;
+use crate::Mechanism;
+
+/// Armijo sufficient-decrease constant.
+const ARMIJO_C: f64 = 1e-4;
+/// Smallest line-search step before Newton gives up as stalled.
+const LAMBDA_MIN: f64 = 1e-10;
+
+/// Tolerances and switches for [`Newton::solve`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct NewtonOptions {
+    /// Converged when `max |G_i| <= tol_residual`.
+    pub tol_residual: f64,
+    /// Converged when a Newton step has `|dq_i| <= tol_step (1 + |q_i|)` for all i.
+    pub tol_step: f64,
+    /// Iteration limit.
+    pub max_iter: usize,
+    /// Backtracking line search on `|G|^2` (off: always take the full step).
+    pub line_search: bool,
+    /// Wrap coordinate `index` into `[lo, hi)` after each step: `(index, lo, hi)`.
+    pub wrap: Vec<(usize, f64, f64)>,
+    /// A pivot below `singular_tol * ||J||_inf` counts as singular.
+    pub singular_tol: f64,
+}
+
+impl Default for NewtonOptions {
+    fn default() -> Self {
+        NewtonOptions {
+            tol_residual: 1e-10,
+            tol_step: 1e-12,
+            max_iter: 50,
+            line_search: true,
+            wrap: Vec::new(),
+            singular_tol: 1e-13,
+        }
+    }
+}
+
+/// Outcome of a converged [`Newton::solve`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct NewtonReport {
+    /// Newton steps taken (0 when the guess already satisfied the tolerance).
+    pub iterations: usize,
+    /// `max |G_i|` at the solution.
+    pub residual: f64,
+    /// Cheap 1-norm condition estimate of J at the solution ([`Lu::condition_estimate_1norm`]);
+    /// infinite when J is singular there (a root was found but [`Newton::lu`] is `None`).
+    pub cond_estimate: f64,
+}
+
+/// Newton-Raphson workspace for one mechanism's sizes: residuals, Jacobians, step, LU.
+#[derive(Clone, Debug)]
+pub struct Newton {
+    n: usize,
+    g: Vec<f64>,
+    j: Vec<f64>,
+    g_trial: Vec<f64>,
+    j_trial: Vec<f64>,
+    q_trial: Vec<f64>,
+    dq: Vec<f64>,
+    scratch: Vec<f64>,
+    lu: Lu,
+    /// `lu` holds the factorization of J at the last solution.
+    at_solution: bool,
+}
+
+impl Newton {
+    /// A workspace sized for `mech`. Fails with [`SolveError::NotSquare`] unless m = n.
+    pub fn new<M: Mechanism + ?Sized>(mech: &M) -> Result<Self, SolveError> {
+        let d = mech.dims();
+        if d.m != d.n {
+            return Err(SolveError::NotSquare { n: d.n, m: d.m });
+        }
+        let n = d.n;
+        Ok(Newton {
+            n,
+            g: vec![0.0; n],
+            j: vec![0.0; n * n],
+            g_trial: vec![0.0; n],
+            j_trial: vec![0.0; n * n],
+            q_trial: vec![0.0; n],
+            dq: vec![0.0; n],
+            scratch: vec![0.0; n],
+            lu: Lu::new(n),
+            at_solution: false,
+        })
+    }
+
+    /// Solves `G(q, t) = 0` starting from `q` (overwritten with the solution; on error it
+    /// holds the last iterate). `u` are the supplied inputs at `t`. Allocation-free on success.
+    pub fn solve<M: Mechanism + ?Sized>(
+        &mut self,
+        mech: &M,
+        q: &mut [f64],
+        t: f64,
+        u: &[[f64; 3]],
+        opts: &NewtonOptions,
+    ) -> Result<NewtonReport, SolveError> {
+        assert_eq!(q.len(), self.n, "Newton::solve: q has the wrong length");
+        self.at_solution = false;
+        SolveError::check_finite(mech, t, "q", q)?;
+        wrap_coordinates(q, &opts.wrap);
+        mech.residual_jacobian(q, t, u, &mut self.g, &mut self.j);
+        SolveError::check_finite(mech, t, "residual", &self.g)?;
+        SolveError::check_finite(mech, t, "Jacobian", &self.j)?;
+        let mut res = max_abs(&self.g);
+        let mut f = sum_sq(&self.g);
+        let mut iterations = 0;
+        let mut step_converged = false;
+        let mut polished = false;
+        loop {
+            // J at the current q is needed both for a step and for the final report
+            let factored = self.lu.factor(&self.j, opts.singular_tol);
+            if res <= opts.tol_residual || step_converged {
+                if factored.is_err() {
+                    // a root, but J is singular there: no factorization to hand out
+                    return Ok(self.report(iterations, res, false));
+                }
+                if step_converged || polished {
+                    return Ok(self.report(iterations, res, true));
+                }
+                // One polishing step: the correction costs two triangular solves with the
+                // factorization already made, and Newton's quadratic convergence turns a
+                // residual just under the tolerance into one at rounding level. It is taken
+                // only when it is not negligible and decreases |G|^2 sufficiently (near a
+                // singular J it may be noise), without re-checking afterwards.
+                polished = true;
+                if self.newton_step(q, opts) || !self.dq.iter().all(|d| d.is_finite()) {
+                    return Ok(self.report(iterations, res, true));
+                }
+                let f_trial = self.trial_point(mech, q, 1.0, t, u, opts);
+                if f_trial > (1.0 - 2.0 * ARMIJO_C) * f {
+                    return Ok(self.report(iterations, res, true));
+                }
+                self.accept(q);
+                iterations += 1;
+                res = max_abs(&self.g);
+                f = sum_sq(&self.g);
+                continue;
+            }
+            if iterations >= opts.max_iter {
+                return Err(SolveError::NoConvergence {
+                    t,
+                    iterations,
+                    residual: res,
+                });
+            }
+            if let Err(p) = factored {
+                return Err(SolveError::singular(mech, t, &self.j, Some(p.col)));
+            }
+            let small = self.newton_step(q, opts);
+            SolveError::check_finite(mech, t, "step", &self.dq)?;
+
+            let mut lambda = 1.0;
+            loop {
+                let f_trial = self.trial_point(mech, q, lambda, t, u, opts);
+                if small || !opts.line_search {
+                    if !f_trial.is_finite() {
+                        self.check_trial(mech, t)?;
+                    }
+                    break;
+                }
+                if f_trial <= (1.0 - 2.0 * ARMIJO_C * lambda) * f {
+                    break;
+                }
+                // Minimizer of the quadratic through f(0), f'(0) = -2 f and f(lambda),
+                // kept within [0.1, 0.5] lambda.
+                let next = if f_trial.is_finite() {
+                    f * lambda * lambda / (f_trial - f + 2.0 * f * lambda)
+                } else {
+                    0.1 * lambda
+                };
+                lambda = next.clamp(0.1 * lambda, 0.5 * lambda);
+                if lambda < LAMBDA_MIN {
+                    if !f_trial.is_finite() {
+                        self.check_trial(mech, t)?;
+                    }
+                    return Err(SolveError::NoConvergence {
+                        t,
+                        iterations,
+                        residual: res,
+                    });
+                }
+            }
+            self.accept(q);
+            iterations += 1;
+            res = max_abs(&self.g);
+            f = sum_sq(&self.g);
+            step_converged = small;
+        }
+    }
+
+    /// The Newton direction `dq = -J^-1 G` from the current factorization; returns whether
+    /// it is below the step tolerance.
+    fn newton_step(&mut self, q: &[f64], opts: &NewtonOptions) -> bool {
+        for (d, g) in self.dq.iter_mut().zip(&self.g) {
+            *d = -g;
+        }
+        self.lu.solve_in_place(&mut self.dq, &mut self.scratch);
+        self.dq
+            .iter()
+            .zip(q)
+            .all(|(d, x)| d.abs() <= opts.tol_step * (1.0 + x.abs()))
+    }
+
+    /// Evaluates G and J at `q + lambda dq` (wrapped) into the trial buffers; returns
+    /// `|G|^2` there, infinite when G or J is not finite.
+    fn trial_point<M: Mechanism + ?Sized>(
+        &mut self,
+        mech: &M,
+        q: &[f64],
+        lambda: f64,
+        t: f64,
+        u: &[[f64; 3]],
+        opts: &NewtonOptions,
+    ) -> f64 {
+        for ((qt, x), d) in self.q_trial.iter_mut().zip(q).zip(&self.dq) {
+            *qt = x + lambda * d;
+        }
+        wrap_coordinates(&mut self.q_trial, &opts.wrap);
+        mech.residual_jacobian(&self.q_trial, t, u, &mut self.g_trial, &mut self.j_trial);
+        if self
+            .g_trial
+            .iter()
+            .chain(&self.j_trial)
+            .all(|x| x.is_finite())
+        {
+            sum_sq(&self.g_trial)
+        } else {
+            f64::INFINITY
+        }
+    }
+
+    /// The `NonFinite` error of a trial point.
+    fn check_trial<M: Mechanism + ?Sized>(&self, mech: &M, t: f64) -> Result<(), SolveError> {
+        SolveError::check_finite(mech, t, "residual", &self.g_trial)?;
+        SolveError::check_finite(mech, t, "Jacobian", &self.j_trial)
+    }
+
+    /// Moves to the trial point.
+    fn accept(&mut self, q: &mut [f64]) {
+        std::mem::swap(&mut self.g, &mut self.g_trial);
+        std::mem::swap(&mut self.j, &mut self.j_trial);
+        q.copy_from_slice(&self.q_trial);
+    }
+
+    /// The report of a converged solve; `regular`: `lu` holds J at the solution.
+    fn report(&mut self, iterations: usize, residual: f64, regular: bool) -> NewtonReport {
+        self.at_solution = regular;
+        let cond_estimate = if regular {
+            self.lu.condition_estimate_1norm()
+        } else {
+            f64::INFINITY
+        };
+        NewtonReport {
+            iterations,
+            residual,
+            cond_estimate,
+        }
+    }
+
+    /// The LU factorization of J at the last solution, when that solve succeeded and J was
+    /// regular there.
+    pub fn lu(&self) -> Option<&Lu> {
+        self.at_solution.then_some(&self.lu)
+    }
+
+    /// J (row-major) at the last evaluated iterate: the solution after a successful solve.
+    pub fn jacobian(&self) -> &[f64] {
+        &self.j
+    }
+
+    /// G at the last evaluated iterate.
+    pub fn residual(&self) -> &[f64] {
+        &self.g
+    }
+}
+
+/// Wraps `x` into `[lo, hi)` by whole periods `hi - lo`.
+pub fn wrap_angle(x: f64, lo: f64, hi: f64) -> f64 {
+    if x >= lo && x < hi {
+        return x;
+    }
+    let w = lo + (x - lo).rem_euclid(hi - lo);
+    if w >= hi {
+        lo
+    } else {
+        w
+    }
+}
+
+/// Applies [`wrap_angle`] to every `(index, lo, hi)` of `wrap`.
+pub fn wrap_coordinates(q: &mut [f64], wrap: &[(usize, f64, f64)]) {
+    for &(i, lo, hi) in wrap {
+        q[i] = wrap_angle(q[i], lo, hi);
+    }
+}
+
+/// `max |v_i|` (0 for an empty slice).
+pub(crate) fn max_abs(v: &[f64]) -> f64 {
+    v.iter().fold(0.0, |m, x| m.max(x.abs()))
+}
+
+fn sum_sq(v: &[f64]) -> f64 {
+    v.iter().map(|x| x * x).sum()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::f64::consts::PI;
+
+    #[test]
+    fn wraps_into_half_open_ranges() {
+        assert_eq!(wrap_angle(0.5, -PI, PI), 0.5);
+        assert!((wrap_angle(3.0 * PI + 0.25, -PI, PI) - (-PI + 0.25)).abs() < 1e-12);
+        assert!((wrap_angle(-7.0, 0.0, 2.0 * PI) - (-7.0 + 4.0 * PI)).abs() < 1e-12);
+        assert_eq!(wrap_angle(PI, -PI, PI), -PI);
+        let w = wrap_angle(-1e-18, 0.0, 2.0 * PI);
+        assert!((0.0..2.0 * PI).contains(&w));
+    }
+}

@@ -1,0 +1,618 @@
+//! Feedforward displacement tracking (the paper's section 4.2) with singularity location.
+//!
+//! On a uniform grid `t_k = t0 + k dt` each step goes from the last solved point
+//! `(q, qd, qdd)` at `t_k-1` to `t_k`:
+//!
+//! 1. predictor `q_pred = q + qd h + qdd h^2 / 2` (`h = t_k - t_k-1`);
+//! 2. corrector: [`Newton`] from `q_pred` (and, should that fail, once more from `q`);
+//! 3. velocity `J qd = -G_t` and acceleration `J qdd = gamma` with the factorization of J
+//!    Newton leaves at its solution ([`Kinematics`]);
+//! 4. bounds checked at `t_k`, first violations located between the grid points
+//!    ([`crate::bounds`]).
+//!
+//! Each point stores q, qd, qdd, `max|G|`, Newton iterations and a condition estimate of J
+//! (Hager's 1-norm estimate from the LU, or, with [`TrackOptions::exact_cond`], the 2-norm
+//! condition number from an SVD, which allocates).
+//!
+//! # Singularities
+//! A step *fails* when Newton fails, J is singular at the solution, or the condition estimate
+//! exceeds [`TrackOptions::cond_limit`]: the solution branch folds away (a limit point such as
+//! a dead centre) or J loses rank. Tracking then bisects `[t_k-1, t_k]`, re-solving from the
+//! last good point (predictor from it, Newton corrector), down to [`TrackOptions::locate_tol`],
+//! and stops with [`TrackError::Singular`] at the last time where a solution with a regular J
+//! exists, reporting J's condition number there. To tell a singularity from a solution merely
+//! lost by the corrector (a jump, a predictor overshoot), the condition number at the located
+//! time is compared with the one a thousand tolerances earlier: toward a singularity it grows
+//! (like `1/sqrt(t* - t)` at a fold, `1/|t* - t|` at a crossing), otherwise the error is
+//! [`TrackError::Lost`].
+//!
+//! Accuracy of the located time: the bracket shrinks to `locate_tol`, but near a fold Newton
+//! also "converges" slightly past it, where `min_q |G|` is still below `tol_residual`; the
+//! located time is thus good to about `max(locate_tol, tol_residual / |dG/dt|)`.
+//!
+//! Even when Newton converges, `det J = sign(P) prod u_kk` changing sign between two points
+//! means the branch passed through a singular configuration (a bifurcation, where Newton
+//! may carry on along either branch). Tracking then bisects on the sign of `det J` and stops
+//! with [`TrackError::Singular`] of kind [`SingularityKind::DetSignChange`].
+//!
+//! # Allocation
+//! [`Tracker::new`] allocates every buffer; [`Tracker::step`] and the stepping loop of
+//! [`Tracker::run`] into a [`Trajectory`] with enough capacity allocate nothing on the success
+//! path. Errors (off the hot path) allocate their messages.
+
+use crate::bounds::{BoundMonitor, BoundViolation};
+use crate::error::{SingularityKind, SolveError, TrackError};
+use crate::kinematics::Kinematics;
+use crate::linalg::{singular_summary, SingularSummary};
+use crate::newton::{Newton, NewtonOptions};
+use crate::trajectory::{Knot, StepRecord, TimeGrid, Trajectory};
+use crate::Mechanism;
+
+/// Values of the supplied inputs over time (field-recorded rope lengths, a controller, ...).
+pub trait InputSource {
+    /// Writes `u(t)`: `[value, first derivative, second derivative]` per supplied input.
+    /// `u` has one entry per supplied input (empty for models without any). Called often,
+    /// also between grid points and at repeated times: it should not allocate.
+    fn inputs_at(&mut self, t: f64, u: &mut [[f64; 3]]);
+}
+
+/// The input source of models without supplied inputs.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct NoInputs;
+
+impl InputSource for NoInputs {
+    fn inputs_at(&mut self, _t: f64, _u: &mut [[f64; 3]]) {}
+}
+
+impl<F: FnMut(f64, &mut [[f64; 3]])> InputSource for F {
+    fn inputs_at(&mut self, t: f64, u: &mut [[f64; 3]]) {
+        self(t, u)
+    }
+}
+
+/// Options of [`Tracker`] and [`track`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct TrackOptions {
+    /// The corrector's options (tolerances, wrapped angles, singular pivot threshold).
+    pub newton: NewtonOptions,
+    /// A solution whose condition estimate exceeds this counts as singular (default 1e12).
+    pub cond_limit: f64,
+    /// Store the exact 2-norm condition number (SVD, allocates) instead of the cheap
+    /// 1-norm estimate (default false).
+    pub exact_cond: bool,
+    /// Tolerance on located singularity and bound-crossing times (default 1e-9 s).
+    pub locate_tol: f64,
+    /// Stop when `det J` changes sign between steps (default true).
+    pub monitor_det: bool,
+    /// Check bounds at every step (default true).
+    pub check_bounds: bool,
+    /// Stop at the step that first violates a bound (default false: report and go on).
+    pub stop_on_bound: bool,
+}
+
+impl Default for TrackOptions {
+    fn default() -> Self {
+        TrackOptions {
+            newton: NewtonOptions::default(),
+            cond_limit: 1e12,
+            exact_cond: false,
+            locate_tol: 1e-9,
+            monitor_det: true,
+            check_bounds: true,
+            stop_on_bound: false,
+        }
+    }
+}
+
+/// What one accepted step produced.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StepReport {
+    /// The step's time.
+    pub t: f64,
+    /// `max |G|` at the solution.
+    pub residual: f64,
+    /// Newton iterations.
+    pub iterations: usize,
+    /// Condition estimate of J (see [`TrackOptions::exact_cond`]).
+    pub cond: f64,
+    /// Bounds found violated for the first time in this step.
+    pub new_violations: usize,
+}
+
+/// A tracking run's result: the trajectory up to the end or to the failure.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TrackOutcome {
+    /// Every accepted grid point.
+    pub trajectory: Trajectory,
+    /// Why the run stopped early, if it did.
+    pub error: Option<TrackError>,
+    /// The first violation of each violated bound, in order of detection.
+    pub bound_violations: Vec<BoundViolation>,
+}
+
+impl TrackOutcome {
+    /// The run reached the end of the grid.
+    pub fn is_complete(&self) -> bool {
+        self.error.is_none()
+    }
+
+    /// The trajectory, or the error that stopped the run (dropping the partial trajectory).
+    pub fn into_result(self) -> Result<Trajectory, TrackError> {
+        match self.error {
+            None => Ok(self.trajectory),
+            Some(e) => Err(e),
+        }
+    }
+}
+
+/// A solved point.
+#[derive(Clone, Debug)]
+struct State {
+    t: f64,
+    q: Vec<f64>,
+    qd: Vec<f64>,
+    qdd: Vec<f64>,
+    det_sign: f64,
+    residual: f64,
+    iterations: usize,
+    cond: f64,
+}
+
+impl State {
+    fn new(n: usize) -> Self {
+        State {
+            t: 0.0,
+            q: vec![0.0; n],
+            qd: vec![0.0; n],
+            qdd: vec![0.0; n],
+            det_sign: 1.0,
+            residual: 0.0,
+            iterations: 0,
+            cond: 1.0,
+        }
+    }
+
+    fn copy_from(&mut self, o: &State) {
+        self.t = o.t;
+        self.q.copy_from_slice(&o.q);
+        self.qd.copy_from_slice(&o.qd);
+        self.qdd.copy_from_slice(&o.qdd);
+        self.det_sign = o.det_sign;
+        self.residual = o.residual;
+        self.iterations = o.iterations;
+        self.cond = o.cond;
+    }
+
+    fn knot(&self) -> Knot<'_> {
+        Knot {
+            t: self.t,
+            q: &self.q,
+            qd: &self.qd,
+        }
+    }
+}
+
+/// Predictor, Newton corrector and kinematics: one solved point from a neighbouring one.
+#[derive(Clone, Debug)]
+struct Corrector {
+    newton: Newton,
+    kin: Kinematics,
+    u: Vec<[f64; 3]>,
+    opts: TrackOptions,
+}
+
+impl Corrector {
+    /// Solves the point at `t` into `out`, predicting from `base`.
+    fn attempt<M: Mechanism + ?Sized, I: InputSource + ?Sized>(
+        &mut self,
+        mech: &M,
+        inputs: &mut I,
+        base: &State,
+        out: &mut State,
+        t: f64,
+    ) -> Result<(), SolveError> {
+        let h = t - base.t;
+        for i in 0..out.q.len() {
+            out.q[i] = base.q[i] + h * (base.qd[i] + 0.5 * h * base.qdd[i]);
+        }
+        inputs.inputs_at(t, &mut self.u);
+        let newton_opts = &self.opts.newton;
+        let report = match self.newton.solve(mech, &mut out.q, t, &self.u, newton_opts) {
+            Ok(r) => r,
+            Err(first) if h != 0.0 => {
+                out.q.copy_from_slice(&base.q);
+                self.newton
+                    .solve(mech, &mut out.q, t, &self.u, newton_opts)
+                    .map_err(|_| first)?
+            }
+            Err(first) => return Err(first),
+        };
+        let Some(lu) = self.newton.lu() else {
+            return Err(SolveError::singular(mech, t, self.newton.jacobian(), None));
+        };
+        if report.cond_estimate.is_nan() || report.cond_estimate > self.opts.cond_limit {
+            return Err(SolveError::singular(mech, t, self.newton.jacobian(), None));
+        }
+        self.kin.velocity_acceleration_with(
+            lu,
+            mech,
+            &out.q,
+            t,
+            &self.u,
+            &mut out.qd,
+            &mut out.qdd,
+        )?;
+        out.t = t;
+        out.det_sign = lu.determinant().signum();
+        out.residual = report.residual;
+        out.iterations = report.iterations;
+        out.cond = if self.opts.exact_cond {
+            let n = out.q.len();
+            singular_summary(self.newton.jacobian(), n, n).cond
+        } else {
+            report.cond_estimate
+        };
+        Ok(())
+    }
+}
+
+/// Step-wise feedforward tracker: all buffers for one mechanism, allocated once.
+#[derive(Clone, Debug)]
+pub struct Tracker {
+    corrector: Corrector,
+    bounds: BoundMonitor,
+    /// The last accepted point.
+    cur: State,
+    /// The accepted point before it.
+    prev: State,
+    /// A point being solved.
+    trial: State,
+    /// The regular end of a bisection bracket.
+    lo: State,
+    started: bool,
+}
+
+impl Tracker {
+    /// A tracker for `mech` (fails with [`SolveError::NotSquare`] unless m = n).
+    pub fn new<M: Mechanism + ?Sized>(mech: &M, opts: &TrackOptions) -> Result<Self, SolveError> {
+        let d = mech.dims();
+        Ok(Tracker {
+            corrector: Corrector {
+                newton: Newton::new(mech)?,
+                kin: Kinematics::new(mech)?.with_singular_tol(opts.newton.singular_tol),
+                u: vec![[0.0; 3]; d.supplied],
+                opts: opts.clone(),
+            },
+            bounds: BoundMonitor::new(mech),
+            cur: State::new(d.n),
+            prev: State::new(d.n),
+            trial: State::new(d.n),
+            lo: State::new(d.n),
+            started: false,
+        })
+    }
+
+    /// The options in use.
+    pub fn options(&self) -> &TrackOptions {
+        &self.corrector.opts
+    }
+
+    /// Time of the last accepted point.
+    pub fn t(&self) -> f64 {
+        self.cur.t
+    }
+
+    /// Coordinates at the last accepted point.
+    pub fn q(&self) -> &[f64] {
+        &self.cur.q
+    }
+
+    /// Velocities at the last accepted point.
+    pub fn qd(&self) -> &[f64] {
+        &self.cur.qd
+    }
+
+    /// Accelerations at the last accepted point.
+    pub fn qdd(&self) -> &[f64] {
+        &self.cur.qdd
+    }
+
+    /// The last accepted point, ready for [`Trajectory::push`].
+    pub fn record(&self) -> StepRecord<'_> {
+        StepRecord {
+            t: self.cur.t,
+            q: &self.cur.q,
+            qd: &self.cur.qd,
+            qdd: &self.cur.qdd,
+            residual: self.cur.residual,
+            iterations: self.cur.iterations,
+            cond: self.cur.cond,
+        }
+    }
+
+    /// Bound violations found since the last [`Tracker::start`].
+    pub fn violations(&self) -> &[BoundViolation] {
+        self.bounds.violations()
+    }
+
+    /// Solves the first point at `t0` from the guess `q0` (Newton, then velocities and
+    /// accelerations) and checks bounds there. Resets the bound reports.
+    pub fn start<M: Mechanism + ?Sized, I: InputSource + ?Sized>(
+        &mut self,
+        mech: &M,
+        t0: f64,
+        q0: &[f64],
+        inputs: &mut I,
+    ) -> Result<StepReport, TrackError> {
+        assert_eq!(
+            q0.len(),
+            self.cur.q.len(),
+            "Tracker::start: q0 has the wrong length"
+        );
+        self.started = false;
+        self.bounds.reset();
+        self.check_inputs(mech, t0, inputs)?;
+        self.lo.t = t0;
+        self.lo.q.copy_from_slice(q0);
+        self.lo.qd.fill(0.0);
+        self.lo.qdd.fill(0.0);
+        self.corrector
+            .attempt(mech, inputs, &self.lo, &mut self.cur, t0)
+            .map_err(TrackError::Solve)?;
+        self.prev.copy_from(&self.cur);
+        self.started = true;
+        let new_violations = if self.corrector.opts.check_bounds {
+            self.bounds
+                .check_start(mech, inputs, &mut self.corrector.u, self.cur.knot())
+        } else {
+            0
+        };
+        Ok(self.report(new_violations))
+    }
+
+    /// Advances from the last accepted point to time `t` (normally one grid step later).
+    /// On a singularity the tracker stays at its last accepted point.
+    pub fn step<M: Mechanism + ?Sized, I: InputSource + ?Sized>(
+        &mut self,
+        mech: &M,
+        t: f64,
+        inputs: &mut I,
+    ) -> Result<StepReport, TrackError> {
+        if !self.started {
+            return Err(TrackError::NotStarted);
+        }
+        self.check_inputs(mech, t, inputs)?;
+        if let Err(cause) = self
+            .corrector
+            .attempt(mech, inputs, &self.cur, &mut self.trial, t)
+        {
+            let kind = SingularityKind::BranchLost {
+                t_fail: t,
+                cause: Box::new(cause),
+            };
+            return Err(self.locate(mech, inputs, t, kind));
+        }
+        if self.corrector.opts.monitor_det && self.trial.det_sign != self.cur.det_sign {
+            let kind = SingularityKind::DetSignChange { t_after: t };
+            return Err(self.locate(mech, inputs, t, kind));
+        }
+        std::mem::swap(&mut self.prev, &mut self.cur);
+        std::mem::swap(&mut self.cur, &mut self.trial);
+        let new_violations = if self.corrector.opts.check_bounds {
+            let opts = &self.corrector.opts;
+            self.bounds.check_step(
+                mech,
+                inputs,
+                &mut self.corrector.u,
+                self.prev.knot(),
+                self.cur.knot(),
+                &opts.newton.wrap,
+                opts.locate_tol,
+            )
+        } else {
+            0
+        };
+        Ok(self.report(new_violations))
+    }
+
+    /// Tracks `grid` from the guess `q0`, writing into `trajectory` (cleared first; with
+    /// capacity for the grid, the stepping loop allocates nothing).
+    pub fn run<M: Mechanism + ?Sized, I: InputSource + ?Sized>(
+        &mut self,
+        mech: &M,
+        grid: &TimeGrid,
+        q0: &[f64],
+        inputs: &mut I,
+        mut trajectory: Trajectory,
+    ) -> TrackOutcome {
+        assert_eq!(
+            trajectory.n(),
+            self.cur.q.len(),
+            "Tracker::run: trajectory size"
+        );
+        trajectory.clear();
+        trajectory.set_wrap(&self.corrector.opts.newton.wrap);
+        let error = match grid.validate() {
+            Err(e) => Some(e),
+            Ok(()) => {
+                trajectory.reserve_total(grid.len());
+                self.run_grid(mech, grid, q0, inputs, &mut trajectory).err()
+            }
+        };
+        TrackOutcome {
+            trajectory,
+            error,
+            bound_violations: self.bounds.violations().to_vec(),
+        }
+    }
+
+    fn run_grid<M: Mechanism + ?Sized, I: InputSource + ?Sized>(
+        &mut self,
+        mech: &M,
+        grid: &TimeGrid,
+        q0: &[f64],
+        inputs: &mut I,
+        trajectory: &mut Trajectory,
+    ) -> Result<(), TrackError> {
+        let report = self.start(mech, grid.t0, q0, inputs)?;
+        trajectory.push(&self.record());
+        self.check_stop(&report)?;
+        for i in 1..grid.len() {
+            let report = self.step(mech, grid.time(i), inputs)?;
+            trajectory.push(&self.record());
+            self.check_stop(&report)?;
+        }
+        Ok(())
+    }
+
+    fn check_stop(&self, report: &StepReport) -> Result<(), TrackError> {
+        if self.corrector.opts.stop_on_bound && report.new_violations > 0 {
+            let all = self.bounds.violations();
+            return Err(TrackError::Bound(
+                all[all.len() - report.new_violations].clone(),
+            ));
+        }
+        Ok(())
+    }
+
+    fn report(&self, new_violations: usize) -> StepReport {
+        StepReport {
+            t: self.cur.t,
+            residual: self.cur.residual,
+            iterations: self.cur.iterations,
+            cond: self.cur.cond,
+            new_violations,
+        }
+    }
+
+    fn check_inputs<M: Mechanism + ?Sized, I: InputSource + ?Sized>(
+        &mut self,
+        mech: &M,
+        t: f64,
+        inputs: &mut I,
+    ) -> Result<(), TrackError> {
+        let u = &mut self.corrector.u;
+        inputs.inputs_at(t, u);
+        if let Some(k) = u.iter().position(|v| v.iter().any(|x| !x.is_finite())) {
+            return Err(TrackError::Solve(SolveError::NonFinite {
+                t,
+                what: "input",
+                index: k,
+                name: mech.input_name(mech.supplied_input(k)).to_string(),
+            }));
+        }
+        Ok(())
+    }
+
+    /// Bisects `[cur.t, t_bad]` for the last regular time: for a lost branch, the last time
+    /// with a regular solution; for a sign change, the last with the sign of `cur`.
+    fn locate<M: Mechanism + ?Sized, I: InputSource + ?Sized>(
+        &mut self,
+        mech: &M,
+        inputs: &mut I,
+        t_bad: f64,
+        kind: SingularityKind,
+    ) -> TrackError {
+        let sign = self.cur.det_sign;
+        let same_sign_needed = matches!(kind, SingularityKind::DetSignChange { .. });
+        let tol = self.corrector.opts.locate_tol;
+        self.lo.copy_from(&self.cur);
+        let mut hi = t_bad;
+        let mut guard = 0;
+        while hi - self.lo.t > tol && guard < 200 {
+            guard += 1;
+            let mid = 0.5 * (self.lo.t + hi);
+            let ok = self
+                .corrector
+                .attempt(mech, inputs, &self.lo, &mut self.trial, mid)
+                .is_ok()
+                && (!same_sign_needed || self.trial.det_sign == sign);
+            if ok {
+                std::mem::swap(&mut self.lo, &mut self.trial);
+            } else {
+                hi = mid;
+            }
+        }
+        let at_lo = summary_at(mech, inputs, &mut self.corrector.u, &self.lo);
+        // Is it a singularity? Then sigma_min(J) -> 0 toward the located time, like
+        // sqrt(t* - t) at a fold or |t* - t| at a crossing, so the condition number a
+        // thousand tolerances earlier is far smaller. A lost solution with a regular J
+        // (a jump, a predictor overshoot) shows no such growth.
+        let probe = self.lo.t - 1000.0 * tol;
+        let at_probe = if probe > self.cur.t
+            && self
+                .corrector
+                .attempt(mech, inputs, &self.cur, &mut self.trial, probe)
+                .is_ok()
+        {
+            summary_at(mech, inputs, &mut self.corrector.u, &self.trial)
+        } else {
+            summary_at(mech, inputs, &mut self.corrector.u, &self.cur)
+        };
+        // a singular J (or one past the condition limit) at the failed point is evidence too
+        let failed_singular = matches!(
+            &kind,
+            SingularityKind::BranchLost { cause, .. } if matches!(**cause, SolveError::Singular { .. })
+        );
+        let singular = failed_singular || at_lo.cond.is_nan() || at_lo.cond > 10.0 * at_probe.cond;
+        if !singular {
+            let cause = match kind {
+                SingularityKind::BranchLost { cause, .. } => Some(cause),
+                SingularityKind::DetSignChange { .. } => None,
+            };
+            return TrackError::Lost {
+                t: self.lo.t,
+                t_fail: t_bad,
+                cond: at_lo.cond,
+                cause,
+            };
+        }
+        let n = self.lo.q.len();
+        TrackError::Singular {
+            t: self.lo.t,
+            cond: at_lo.cond,
+            col: at_lo.weakest_column,
+            coord: if n > 0 {
+                mech.coord_name(at_lo.weakest_column).to_string()
+            } else {
+                String::new()
+            },
+            bracket: (self.lo.t, hi),
+            q: self.lo.q.clone(),
+            kind,
+        }
+    }
+}
+
+/// SVD summary of J at a solved point (allocates; error path only).
+fn summary_at<M: Mechanism + ?Sized, I: InputSource + ?Sized>(
+    mech: &M,
+    inputs: &mut I,
+    u: &mut [[f64; 3]],
+    s: &State,
+) -> SingularSummary {
+    let n = s.q.len();
+    inputs.inputs_at(s.t, u);
+    let mut j = vec![0.0; n * n];
+    mech.jacobian(&s.q, s.t, u, &mut j);
+    singular_summary(&j, n, n)
+}
+
+/// Tracks `grid` for `mech` from the guess `q0` with fresh buffers: see [`Tracker::run`].
+pub fn track<M: Mechanism + ?Sized, I: InputSource + ?Sized>(
+    mech: &M,
+    grid: &TimeGrid,
+    q0: &[f64],
+    inputs: &mut I,
+    opts: &TrackOptions,
+) -> TrackOutcome {
+    let trajectory = Trajectory::with_capacity(mech.dims(), grid.len());
+    match Tracker::new(mech, opts) {
+        Ok(mut tracker) => tracker.run(mech, grid, q0, inputs, trajectory),
+        Err(e) => TrackOutcome {
+            trajectory,
+            error: Some(TrackError::Solve(e)),
+            bound_violations: Vec::new(),
+        },
+    }
+}
