@@ -1,19 +1,36 @@
 //! dragline runtime: the [`Mechanism`] trait that generated kinematics implement, and the
 //! solvers that run on any implementation.
+//!
+//! Notation (the paper's, Eqs. (8), (10)-(12)): constraints `G(q, t) = 0` (m equations in n
+//! unknowns), `J = dG/dq`, `G_t`, `G_tt`, `J_t = dJ/dt`. Velocity: `J qd = -G_t` ([`Kinematics`]).
+//! Acceleration: `J qdd = gamma` with `gamma = -(J qd)_q qd - 2 J_t qd - G_tt`. Position:
+//! Newton-Raphson with a line search ([`Newton`]), or least-squares minimum-norm Gauss-Newton for
+//! non-square and rank-deficient systems ([`solve_lsq`]). Feedforward tracking along a time grid
+//! ([`track`], the paper's section 4.2) and Baumgarte-stabilized integration
+//! `G'' + alpha G' + beta G = 0` ([`baumgarte`], section 4.1). Configuration diagnostics: rank,
+//! dependent constraints, undetermined coordinates ([`diagnose`]).
 #![warn(missing_docs)]
 
 pub mod baumgarte;
+pub mod bounds;
 pub mod diagnostics;
-// The lint fires on linalg.rs as committed in the skeleton (the core-solve branch owns that
-// file); drop this once it is fixed there.
-#[allow(clippy::needless_range_loop)]
+pub mod error;
+pub mod kinematics;
 pub mod linalg;
 pub mod lsq;
 mod mechanism;
+pub mod newton;
+pub mod track;
+pub mod trajectory;
 pub mod verify;
 
-pub use mechanism::{__private, BoundInfo, Dims, Mechanism};
-
 pub use baumgarte::{BaumgarteError, BaumgarteOptions, BaumgarteRun};
+pub use bounds::{BoundMonitor, BoundSide, BoundViolation};
 pub use diagnostics::{diagnose, diagnose_solved, DiagError, DiagOptions, Diagnosis};
+pub use error::{SampleError, SingularityKind, SolveError, TrackError};
+pub use kinematics::{Kinematics, KinematicsReport};
 pub use lsq::{solve_lsq, LsqError, LsqOptions, LsqReport};
+pub use mechanism::{__private, BoundInfo, Dims, Mechanism};
+pub use newton::{Newton, NewtonOptions, NewtonReport};
+pub use track::{track, InputSource, NoInputs, StepReport, TrackOptions, TrackOutcome, Tracker};
+pub use trajectory::{StepRecord, TimeGrid, Trajectory};
