@@ -28,13 +28,15 @@ fn slider_closed(r: f64, l: f64, th: f64) -> [f64; 2] {
 fn check_motion(model: &Model, q_of: &dyn Fn(f64) -> Vec<f64>, times: usize) {
     let d = model.dims();
     let (n, m) = (d.n, d.m);
-    let h = 1e-4;
+    // steps balancing truncation and rounding of first and second central differences
+    let (h1, h2) = (1e-5, 1e-4);
     for k in 0..times {
         let t = k as f64 / times as f64;
         let q = q_of(t);
-        let (qp, qm) = (q_of(t + h), q_of(t - h));
-        let qd: Vec<f64> = (0..n).map(|i| (qp[i] - qm[i]) / (2.0 * h)).collect();
-        let qdd: Vec<f64> = (0..n).map(|i| (qp[i] - 2.0 * q[i] + qm[i]) / (h * h)).collect();
+        let (qp, qm) = (q_of(t + h1), q_of(t - h1));
+        let qd: Vec<f64> = (0..n).map(|i| (qp[i] - qm[i]) / (2.0 * h1)).collect();
+        let (qp, qm) = (q_of(t + h2), q_of(t - h2));
+        let qdd: Vec<f64> = (0..n).map(|i| (qp[i] - 2.0 * q[i] + qm[i]) / (h2 * h2)).collect();
         let mut g = vec![0.0; m];
         let mut j = vec![0.0; m * n];
         let mut g_t = vec![0.0; m];

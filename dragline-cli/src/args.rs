@@ -57,3 +57,15 @@ pub fn apply_sets(model: &mut Model, sets: &[String]) -> Result<(), Failure> {
 pub fn coord_names(model: &Model) -> String {
     (0..model.dims().n).map(|i| model.coord_name(i)).collect::<Vec<_>>().join(", ")
 }
+
+/// Writes `text` to stdout. A closed pipe (`dragline expand f | head`) ends the output quietly;
+/// any other write error is exit code 3.
+pub fn print(text: &str) -> Result<(), Failure> {
+    use std::io::Write;
+    let mut out = std::io::stdout().lock();
+    match out.write_all(text.as_bytes()).and_then(|()| out.flush()) {
+        Ok(()) => Ok(()),
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(()),
+        Err(e) => Err(Failure { code: 3, message: format!("error: cannot write to stdout: {e}") }),
+    }
+}

@@ -4,6 +4,7 @@ use crate::{args, Failure};
 use dragline::Mechanism;
 use dragline_codegen::model::InputKind;
 use serde_json::json;
+use std::fmt::Write as _;
 use std::path::PathBuf;
 
 /// Arguments of `check`.
@@ -18,6 +19,7 @@ pub struct CheckArgs {
 
 /// Runs `check`.
 pub fn run(a: &CheckArgs) -> Result<(), Failure> {
+    let mut out = String::new();
     let model = args::load(&a.file)?;
     let m = &model.compiled().model;
     let d = model.dims();
@@ -32,7 +34,7 @@ pub fn run(a: &CheckArgs) -> Result<(), Failure> {
         .collect();
     let warnings = model.warnings();
     if a.json {
-        let out = json!({
+        let report = json!({
             "file": model.file(),
             "name": m.name,
             "description": m.description,
@@ -48,14 +50,14 @@ pub fn run(a: &CheckArgs) -> Result<(), Failure> {
             "dof": dof,
             "warnings": warnings,
         });
-        println!("{}", serde_json::to_string_pretty(&out).unwrap_or_default());
+        let _ = writeln!(out, "{}", serde_json::to_string_pretty(&report).unwrap_or_default());
     } else {
         let desc = m.description.as_deref().map(|s| format!(" ({s})")).unwrap_or_default();
-        println!("{}: mechanism `{}`{desc}", model.file(), m.name);
-        println!("  coordinates ({}): {}", d.n, args::coord_names(&model));
+        let _ = writeln!(out, "{}: mechanism `{}`{desc}", model.file(), m.name);
+        let _ = writeln!(out, "  coordinates ({}): {}", d.n, args::coord_names(&model));
         let names: Vec<&str> = m.constraints.iter().map(|c| c.name.as_str()).collect();
-        println!("  constraints ({}): {}", d.m, names.join(", "));
-        println!("  degrees of freedom left by the constraints: {dof}");
+        let _ = writeln!(out, "  constraints ({}): {}", d.m, names.join(", "));
+        let _ = writeln!(out, "  degrees of freedom left by the constraints: {dof}");
         let inputs: Vec<String> = m
             .inputs
             .iter()
@@ -64,13 +66,13 @@ pub fn run(a: &CheckArgs) -> Result<(), Failure> {
                 InputKind::Supplied { .. } => format!("{} (supplied)", i.name),
             })
             .collect();
-        println!("  inputs ({}): {}", inputs.len(), inputs.join(", "));
+        let _ = writeln!(out, "  inputs ({}): {}", inputs.len(), inputs.join(", "));
         let params: Vec<String> = m.params.iter().map(|p| format!("{} = {}", p.name, p.default)).collect();
-        println!("  parameters ({}): {}", params.len(), params.join(", "));
-        println!("  points: {}, outputs: {}, bounds: {}", d.points, d.outputs, d.bounds);
+        let _ = writeln!(out, "  parameters ({}): {}", params.len(), params.join(", "));
+        let _ = writeln!(out, "  points: {}, outputs: {}, bounds: {}", d.points, d.outputs, d.bounds);
         for w in &warnings {
             eprintln!("{w}");
         }
     }
-    Ok(())
+    args::print(&out)
 }

@@ -4,6 +4,7 @@
 use crate::{args, Failure};
 use dragline::{Mechanism, Model};
 use serde_json::{json, Value};
+use std::fmt::Write as _;
 use std::path::PathBuf;
 
 /// Arguments of `eval`.
@@ -96,6 +97,7 @@ pub fn supplied_inputs(model: &Model, flags: &[String]) -> Result<Vec<[f64; 3]>,
 
 /// Runs `eval`.
 pub fn run(a: &EvalArgs) -> Result<(), Failure> {
+    let mut out = String::new();
     let mut model = args::load(&a.file)?;
     args::apply_sets(&mut model, &a.sets)?;
     let n = model.dims().n;
@@ -124,24 +126,28 @@ pub fn run(a: &EvalArgs) -> Result<(), Failure> {
         for (name, values, cols) in &ev.entries {
             obj.insert(name.to_string(), shaped(values, *cols));
         }
-        println!("{}", serde_json::to_string_pretty(&Value::Object(obj)).unwrap_or_default());
+        let _ = writeln!(out, "{}", serde_json::to_string_pretty(&Value::Object(obj)).unwrap_or_default());
     } else {
         for (name, values, cols) in &ev.entries {
             match cols {
                 Some(c) if *c > 0 => {
-                    println!("{name} =");
+                    let _ = writeln!(out, "{name} =");
                     for row in values.chunks(*c) {
-                        println!("  {}", row.iter().map(|v| format!("{v:>22.15e}")).collect::<String>());
+                        let _ = writeln!(
+                            out,
+                            "  {}",
+                            row.iter().map(|v| format!("{v:>22.15e}")).collect::<String>()
+                        );
                     }
                 }
-                _ => println!(
-                    "{name} = {}",
-                    values.iter().map(|v| format!("{v:.15e}")).collect::<Vec<_>>().join(", ")
-                ),
+                _ => {
+                    let row: Vec<String> = values.iter().map(|v| format!("{v:.15e}")).collect();
+                    let _ = writeln!(out, "{name} = {}", row.join(", "));
+                }
             }
         }
     }
-    Ok(())
+    args::print(&out)
 }
 
 fn shaped(values: &[f64], cols: Option<usize>) -> Value {

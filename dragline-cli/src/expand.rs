@@ -3,6 +3,7 @@
 use crate::{args, Failure};
 use dragline_codegen::emit::{emit, EmitOptions};
 use dragline_codegen::print::{to_math, Names};
+use std::fmt::Write as _;
 use std::path::PathBuf;
 
 /// What to print.
@@ -44,6 +45,7 @@ impl Names for FileNames<'_> {
 
 /// Runs `expand`.
 pub fn run(a: &ExpandArgs) -> Result<(), Failure> {
+    let mut out = String::new();
     let model = args::load(&a.file)?;
     let c = model.compiled();
     match a.emit {
@@ -52,7 +54,7 @@ pub fn run(a: &ExpandArgs) -> Result<(), Failure> {
             let file = syn::parse2::<syn::File>(tokens).map_err(|e| {
                 Failure::stopped(format!("internal error: generated code does not parse: {e}"))
             })?;
-            print!("{}", prettyplease::unparse(&file));
+            out.push_str(&prettyplease::unparse(&file));
         }
         Emit::Math => {
             let names = FileNames(&c.model);
@@ -60,13 +62,14 @@ pub fn run(a: &ExpandArgs) -> Result<(), Failure> {
             let (n, m) = (c.model.n(), c.model.m());
             let coord = |k: usize| c.model.coords[k].name.as_str();
             let row = |i: usize| c.model.constraints[i].name.as_str();
-            println!("# {}: {m} equations in {n} unknowns", c.model.name);
+            let _ = writeln!(out, "# {}: {m} equations in {n} unknowns", c.model.name);
             for i in 0..m {
-                println!("G[{}] = {}", row(i), to_math(g, c.derived.residual[i], &names));
+                let _ = writeln!(out, "G[{}] = {}", row(i), to_math(g, c.derived.residual[i], &names));
             }
             for i in 0..m {
                 for k in 0..n {
-                    println!(
+                    let _ = writeln!(
+                        out,
                         "J[{}][{}] = {}",
                         row(i),
                         coord(k),
@@ -78,12 +81,13 @@ pub fn run(a: &ExpandArgs) -> Result<(), Failure> {
                 [("G_t", &c.derived.g_t), ("G_tt", &c.derived.g_tt), ("gamma", &c.derived.gamma)]
             {
                 for i in 0..m {
-                    println!("{label}[{}] = {}", row(i), to_math(g, roots[i], &names));
+                    let _ = writeln!(out, "{label}[{}] = {}", row(i), to_math(g, roots[i], &names));
                 }
             }
             for i in 0..m {
                 for k in 0..n {
-                    println!(
+                    let _ = writeln!(
+                        out,
                         "J_t[{}][{}] = {}",
                         row(i),
                         coord(k),
@@ -93,5 +97,5 @@ pub fn run(a: &ExpandArgs) -> Result<(), Failure> {
             }
         }
     }
-    Ok(())
+    args::print(&out)
 }

@@ -14,6 +14,9 @@ use std::collections::{HashMap, HashSet};
 
 /// Names with a fixed meaning, which declarations may not reuse.
 const BUILTIN_NAMES: [&str; 4] = ["t", "pi", "deg", "origin"];
+/// Coordinate-accessor functions whose names may also be declared (`coord x`): a call
+/// `x(P)` and a name `x` never look alike.
+const AXES: [&str; 3] = ["x", "y", "z"];
 /// Functions other than the unary ones of [`Func`].
 const OTHER_FUNCTIONS: [&str; 10] =
     ["atan2", "hypot", "polar", "x", "y", "z", "dist", "norm", "rotate", "shift"];
@@ -163,7 +166,7 @@ impl<'a> Checker<'a> {
         let n = name.name.as_str();
         if BUILTIN_NAMES.contains(&n) {
             self.error(name.span, format!("`{n}` is built in and cannot be declared"));
-        } else if Func::from_name(n).is_some() || OTHER_FUNCTIONS.contains(&n) {
+        } else if Func::from_name(n).is_some() || (OTHER_FUNCTIONS.contains(&n) && !AXES.contains(&n)) {
             self.error(name.span, format!("`{n}` is a built-in function and cannot be declared"));
         } else if let Some((_, first)) = self.names.get(n) {
             let (line, col) = crate::span::line_col(self.src, first.start);
@@ -642,7 +645,9 @@ impl<'a> Checker<'a> {
         }
         let Some(&(decl, _)) = self.names.get(name) else {
             let hint = self.suggest(name).map(|s| format!(" (did you mean `{s}`?)")).unwrap_or_default();
-            let builtin = if Func::from_name(name).is_some() || OTHER_FUNCTIONS.contains(&name) {
+            let builtin = if Func::from_name(name).is_some()
+                || OTHER_FUNCTIONS.contains(&name) && !AXES.contains(&name)
+            {
                 format!(" (`{name}` is a function: call it as `{name}(...)`)")
             } else {
                 String::new()
@@ -665,7 +670,10 @@ impl<'a> Checker<'a> {
         let mut best: Option<(usize, &String)> = None;
         for candidate in self.names.keys() {
             let d = edit_distance(name, candidate);
-            if d <= 2.max(name.len() / 3) && best.is_none_or(|(bd, bc)| (d, candidate) < (bd, bc)) {
+            if d <= (name.len() / 3).max(1)
+                && d < name.len()
+                && best.is_none_or(|(bd, bc)| (d, candidate) < (bd, bc))
+            {
                 best = Some((d, candidate));
             }
         }
