@@ -56,46 +56,45 @@ pub fn run(a: &ExpandArgs) -> Result<(), Failure> {
             })?;
             out.push_str(&prettyplease::unparse(&file));
         }
-        Emit::Math => {
-            let names = FileNames(&c.model);
-            let g = &c.model.graph;
-            let (n, m) = (c.model.n(), c.model.m());
-            let coord = |k: usize| c.model.coords[k].name.as_str();
-            let row = |i: usize| c.model.constraints[i].name.as_str();
-            let _ = writeln!(out, "# {}: {m} equations in {n} unknowns", c.model.name);
-            for i in 0..m {
-                let _ = writeln!(out, "G[{}] = {}", row(i), to_math(g, c.derived.residual[i], &names));
-            }
-            for i in 0..m {
-                for k in 0..n {
-                    let _ = writeln!(
-                        out,
-                        "J[{}][{}] = {}",
-                        row(i),
-                        coord(k),
-                        to_math(g, c.derived.jacobian[i * n + k], &names)
-                    );
-                }
-            }
-            for (label, roots) in
-                [("G_t", &c.derived.g_t), ("G_tt", &c.derived.g_tt), ("gamma", &c.derived.gamma)]
-            {
-                for i in 0..m {
-                    let _ = writeln!(out, "{label}[{}] = {}", row(i), to_math(g, roots[i], &names));
-                }
-            }
-            for i in 0..m {
-                for k in 0..n {
-                    let _ = writeln!(
-                        out,
-                        "J_t[{}][{}] = {}",
-                        row(i),
-                        coord(k),
-                        to_math(g, c.derived.j_t[i * n + k], &names)
-                    );
-                }
-            }
-        }
+        Emit::Math => math(&mut out, c),
     }
     args::print(&out)
+}
+
+/// G and its derivatives as equations, inputs by name (`q7'` is dq7/dt), then the inputs.
+fn math(out: &mut String, c: &dragline_codegen::Compiled) {
+    let names = FileNames(&c.model);
+    let g = &c.model.graph;
+    let w = &c.derived.with_inputs;
+    let (n, m) = (c.model.n(), c.model.m());
+    let coord = |k: usize| c.model.coords[k].name.as_str();
+    let row = |i: usize| c.model.constraints[i].name.as_str();
+    let _ = writeln!(out, "# {}: {m} equations in {n} unknowns", c.model.name);
+    for i in 0..m {
+        let _ = writeln!(out, "G[{}] = {}", row(i), to_math(g, w.residual[i], &names));
+    }
+    for i in 0..m {
+        for k in 0..n {
+            let _ = writeln!(out, "J[{}][{}] = {}", row(i), coord(k), to_math(g, w.jacobian[i * n + k], &names));
+        }
+    }
+    for (label, roots) in [("G_t", &w.g_t), ("G_tt", &w.g_tt), ("gamma", &w.gamma)] {
+        for i in 0..m {
+            let _ = writeln!(out, "{label}[{}] = {}", row(i), to_math(g, roots[i], &names));
+        }
+    }
+    for i in 0..m {
+        for k in 0..n {
+            let _ = writeln!(out, "J_t[{}][{}] = {}", row(i), coord(k), to_math(g, w.j_t[i * n + k], &names));
+        }
+    }
+    for (i, input) in c.model.inputs.iter().enumerate() {
+        if let dragline_codegen::model::InputKind::Symbolic(d) = input.kind {
+            for (k, id) in d.iter().enumerate() {
+                let _ = writeln!(out, "{}{} = {}", input.name, "'".repeat(k), to_math(g, *id, &names));
+            }
+        } else {
+            let _ = writeln!(out, "{} = supplied at run time (input {i})", input.name);
+        }
+    }
 }

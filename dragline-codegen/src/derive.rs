@@ -42,6 +42,26 @@ pub struct Derived {
     pub outputs: Vec<Id>,
     /// Bounded expressions.
     pub bounds: Vec<Id>,
+    /// G, J, G_t, G_tt, J_t and gamma before lowering: inputs appear as `Input{i, k}` leaves
+    /// (`q7`, `q7'`, `q7''`), the form to read next to hand derivations.
+    pub with_inputs: WithInputs,
+}
+
+/// The constraint derivatives with inputs kept symbolic (see [`Derived::with_inputs`]).
+#[derive(Clone, Debug, Default)]
+pub struct WithInputs {
+    /// G.
+    pub residual: Vec<Id>,
+    /// J, row-major.
+    pub jacobian: Vec<Id>,
+    /// G_t.
+    pub g_t: Vec<Id>,
+    /// G_tt.
+    pub g_tt: Vec<Id>,
+    /// J_t, row-major.
+    pub j_t: Vec<Id>,
+    /// gamma.
+    pub gamma: Vec<Id>,
 }
 
 /// Graph sizes of the derived quantities (distinct non-leaf nodes), to watch for swell.
@@ -125,6 +145,7 @@ pub fn derive(model: &mut Model) -> Derived {
         point_velocities: lower.all(g, &point_velocities),
         outputs: lower.all(g, &outputs),
         bounds: lower.all(g, &bounds),
+        with_inputs: WithInputs { residual, jacobian, g_t, g_tt, j_t, gamma },
     }
 }
 

@@ -412,11 +412,11 @@ mod tests {
         pow_general_chain: "(q0 + 2)^(q1*q0)", [Q0]
             => "(q0 + 2)^(q1*q0)*(q1*ln(q0 + 2) + q1*q0/(q0 + 2))";
         tan_second: "tan(q0)", [Q0, Q0] => "2*tan(q0)*(1 + tan(q0)^2)";
+        acos_chain: "acos(q0^2)", [Q0] => "-2*q0/sqrt(1 - q0^4)";
     }
 
     // Rows whose simplified form differs from the written one: compared by value.
     derivatives! { check_numeric:
-        num_acos_chain: "acos(q0^2)", [Q0] => "-2*q0/sqrt(1 - q0^4)";
         num_asin_chain: "asin(q0*q1)", [Q1] => "q0/sqrt(1 - q0^2*q1^2)";
         num_atan2_functions: "atan2(sin(q0), q1 + cos(q0))", [Q0]
             => "(1 + q1*cos(q0))/(1 + q1^2 + 2*q1*cos(q0))";

@@ -673,6 +673,21 @@ impl Graph {
             let q = self.div(a, y);
             return self.neg(q);
         }
+        // (c x) / y = c (x / y), and x / (c y) = (1/c) (x / y) for exact reciprocals: the
+        // constant factors meet and cancel (d sqrt(u) = 2 x x' / (2 sqrt(u)) loses its 2s)
+        if let Node::Mul(c, x) = self.node(a) {
+            if self.as_const(c).is_some() {
+                let q = self.div(x, b);
+                return self.mul(c, q);
+            }
+        }
+        if let Node::Mul(c, y) = self.node(b) {
+            if let Some(r) = self.as_const(c).and_then(exact_reciprocal) {
+                let q = self.div(a, y);
+                let r = self.constant(r);
+                return self.mul(r, q);
+            }
+        }
         self.intern(Node::Div(a, b))
     }
 
