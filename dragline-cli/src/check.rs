@@ -33,6 +33,8 @@ pub fn run(a: &CheckArgs) -> Result<(), Failure> {
         })
         .collect();
     let warnings = model.warnings();
+    let c = model.compiled();
+    let sizes = c.derived.sizes(&c.model.graph);
     if a.json {
         let report = json!({
             "file": model.file(),
@@ -49,6 +51,10 @@ pub fn run(a: &CheckArgs) -> Result<(), Failure> {
             "m": d.m,
             "dof": dof,
             "warnings": warnings,
+            "graph_sizes": {
+                "G": sizes.residual, "J": sizes.jacobian, "G_and_J": sizes.residual_jacobian,
+                "G_t": sizes.g_t, "G_tt": sizes.g_tt, "J_t": sizes.j_t, "gamma": sizes.gamma,
+            },
         });
         let _ = writeln!(out, "{}", serde_json::to_string_pretty(&report).unwrap_or_default());
     } else {
@@ -70,6 +76,11 @@ pub fn run(a: &CheckArgs) -> Result<(), Failure> {
         let params: Vec<String> = m.params.iter().map(|p| format!("{} = {}", p.name, p.default)).collect();
         let _ = writeln!(out, "  parameters ({}): {}", params.len(), params.join(", "));
         let _ = writeln!(out, "  points: {}, outputs: {}, bounds: {}", d.points, d.outputs, d.bounds);
+        let _ = writeln!(
+            out,
+            "  operations: G {}, J {}, G and J together {}, G_t {}, G_tt {}, J_t {}, gamma {}",
+            sizes.residual, sizes.jacobian, sizes.residual_jacobian, sizes.g_t, sizes.g_tt, sizes.j_t, sizes.gamma
+        );
         for w in &warnings {
             eprintln!("{w}");
         }
