@@ -293,16 +293,57 @@ impl<'a> Checker<'a> {
                         self.model.outputs.push(model::Output { name: name.name.clone(), expr, span });
                     }
                 }
-                ItemKind::Equilibrium { .. } => {
-                    self.error(
-                        item.span,
-                        "`equilibrium` closures are not supported by this version of dragline",
-                    );
-                }
                 _ => {}
             }
         }
+        // after every other constraint: the closure completes them
+        let mut first: Option<Span> = None;
+        for item in self.items {
+            if let ItemKind::Equilibrium { name, minimize, potential } = &item.kind {
+                if let Some(prev) = first {
+                    let (line, col) = crate::span::line_col(self.src, prev.start);
+                    self.error(item.span, format!("a model has one `equilibrium`; the first is at {line}:{col}"));
+                    continue;
+                }
+                first = Some(item.span);
+                self.build_equilibrium(item, name.as_ref(), *minimize, potential);
+            }
+        }
         self.check_counts();
+    }
+
+    fn build_equilibrium(&mut self, item: &Item, label: Option<&ast::Ident>, minimize: bool, potential: &Expr) {
+        let Some(v) = self.scalar(potential) else { return };
+        let (n, m) = (self.model.n(), self.model.m());
+        if m >= n {
+            self.error(
+                item.span,
+                format!("an equilibrium closes free degrees of freedom, but the {m} constraints leave none of the {n} coordinates free"),
+            );
+            return;
+        }
+        let name = label.map_or("equilibrium".to_string(), |l| l.name.clone());
+        let rows: Vec<Id> = self.model.constraints.iter().map(|c| c.expr).collect();
+        let form = match crate::equilibrium::closure(&mut self.model.graph, &rows, n, v) {
+            crate::equilibrium::Closure::Determinant(det) => {
+                self.push_constraint(name.clone(), det, item.span);
+                model::ClosureForm::Determinant
+            }
+            crate::equilibrium::Closure::Lagrange(eqs) => {
+                for i in 0..rows.len() {
+                    let cname = self.model.constraints[i].name.clone();
+                    let guess = self.g().constant(0.0);
+                    let span = item.span;
+                    self.model.coords.push(model::Coord { name: format!("lambda.{cname}"), guess, range: None, span });
+                }
+                for (j, eq) in eqs.into_iter().enumerate() {
+                    let cname = format!("{name}.{}", self.model.coords[j].name);
+                    self.push_constraint(cname, eq, item.span);
+                }
+                model::ClosureForm::Lagrange
+            }
+        };
+        self.model.equilibrium = Some(model::Equilibrium { name, potential: v, minimize, form, span: item.span });
     }
 
     fn push_constraint(&mut self, name: String, expr: Id, span: Span) {

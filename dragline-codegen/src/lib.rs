@@ -12,6 +12,7 @@ pub mod derive;
 pub mod diag;
 pub mod diff;
 pub mod emit;
+pub mod equilibrium;
 pub mod expand;
 pub mod graph;
 pub mod lexer;

@@ -30,6 +30,32 @@ pub struct Model {
     pub bounds: Vec<Bound>,
     /// Named outputs, file order.
     pub outputs: Vec<Output>,
+    /// The quasi-static closure, if the file has an `equilibrium` statement.
+    pub equilibrium: Option<Equilibrium>,
+}
+
+/// How an equilibrium closure was written into G.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ClosureForm {
+    /// One row `det [J ; grad V] = 0` (one free degree of freedom).
+    Determinant,
+    /// Rows `grad V + J^T lambda = 0` with multiplier coordinates `lambda.<constraint>`.
+    Lagrange,
+}
+
+/// `equilibrium minimize V`: V is stationary on the constraint manifold.
+#[derive(Clone, Debug)]
+pub struct Equilibrium {
+    /// The row name (`equilibrium` or the label).
+    pub name: String,
+    /// The potential V.
+    pub potential: Id,
+    /// `minimize` (true) or `maximize`.
+    pub minimize: bool,
+    /// The form of the added rows.
+    pub form: ClosureForm,
+    /// The statement.
+    pub span: Span,
 }
 
 /// A parameter: a constant with a default, overridable at run time.
