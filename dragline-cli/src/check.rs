@@ -35,6 +35,7 @@ pub fn run(a: &CheckArgs) -> Result<(), Failure> {
     let warnings = model.warnings();
     let c = model.compiled();
     let sizes = c.derived.sizes(&c.model.graph);
+    let rank = rank_report(&model);
     if a.json {
         let report = json!({
             "file": model.file(),
@@ -51,6 +52,10 @@ pub fn run(a: &CheckArgs) -> Result<(), Failure> {
             "m": d.m,
             "dof": dof,
             "warnings": warnings,
+            "rank": rank.rank,
+            "dependent": rank.dependent,
+            "undetermined": rank.undetermined,
+            "diagnosed_at": rank.at,
             "graph_sizes": {
                 "G": sizes.residual, "J": sizes.jacobian, "G_and_J": sizes.residual_jacobian,
                 "G_t": sizes.g_t, "G_tt": sizes.g_tt, "J_t": sizes.j_t, "gamma": sizes.gamma,
@@ -79,11 +84,88 @@ pub fn run(a: &CheckArgs) -> Result<(), Failure> {
         let _ = writeln!(
             out,
             "  operations: G {}, J {}, G and J together {}, G_t {}, G_tt {}, J_t {}, gamma {}",
-            sizes.residual, sizes.jacobian, sizes.residual_jacobian, sizes.g_t, sizes.g_tt, sizes.j_t, sizes.gamma
+            sizes.residual,
+            sizes.jacobian,
+            sizes.residual_jacobian,
+            sizes.g_t,
+            sizes.g_tt,
+            sizes.j_t,
+            sizes.gamma
         );
+        let _ = writeln!(out, "  {}", rank.text);
         for w in &warnings {
             eprintln!("{w}");
         }
     }
     args::print(&out)
+}
+
+/// Rank, dependent constraints and undetermined coordinates, at a configuration that
+/// satisfies the constraints (least-squares Newton from the file's guesses at t = 0), since a
+/// dependency that holds only on the constraint manifold shows only there.
+struct RankReport {
+    rank: Option<usize>,
+    dependent: Vec<String>,
+    undetermined: Vec<String>,
+    at: serde_json::Value,
+    text: String,
+}
+
+fn rank_report(model: &dragline::Model) -> RankReport {
+    let d = model.dims();
+    let mut guess = vec![0.0; d.n];
+    model.initial_guess(&mut guess);
+    let none = |why: String| RankReport {
+        rank: None,
+        dependent: Vec::new(),
+        undetermined: Vec::new(),
+        at: json!({ "solved": false, "why": why }),
+        text: format!("rank: not computed ({why})"),
+    };
+    if d.supplied > 0 {
+        return none("inputs are supplied at run time".into());
+    }
+    if d.m == 0 || d.n == 0 {
+        return none("no constraints or no coordinates".into());
+    }
+    let opts = dragline::DiagOptions::default();
+    // plain Newton first where it applies (it reaches further from a poor guess), the
+    // least-squares Newton otherwise or when Newton fails (it converges on rank-deficient sets)
+    let mut q = guess.clone();
+    let newton_ok = d.n == d.m
+        && dragline::Newton::new(model)
+            .and_then(|mut nw| nw.solve(model, &mut q, 0.0, &[], &dragline::NewtonOptions::default()))
+            .is_ok();
+    let diagnosed = if newton_ok {
+        dragline::diagnose(model, &q, 0.0, &[], &opts).map(|diag| (diag, true))
+    } else {
+        dragline::diagnose_solved(model, &guess, 0.0, &[], &opts)
+            .map(|diag| (diag, true))
+            .or_else(|_| dragline::diagnose(model, &guess, 0.0, &[], &opts).map(|diag| (diag, false)))
+    };
+    let (diagnosis, solved) = match diagnosed {
+        Ok(found) => found,
+        Err(e) => return none(e.to_string()),
+    };
+    let dependent: Vec<String> = diagnosis.dependent_names().iter().map(|s| s.to_string()).collect();
+    let undetermined: Vec<String> = diagnosis.undetermined_names().iter().map(|s| s.to_string()).collect();
+    let place = if solved {
+        format!("at a solved configuration, t = 0, max|G| = {:.1e}", diagnosis.max_residual)
+    } else {
+        format!("at the file's guesses, t = 0: no configuration satisfies the constraints nearby (max|G| = {:.3e})", diagnosis.max_residual)
+    };
+    let mut text = format!("rank {} of {} {place}", diagnosis.rank, d.m.min(d.n));
+    if !dependent.is_empty() {
+        text.push_str(&format!("; dependent: {}", dependent.join(", ")));
+    }
+    if !undetermined.is_empty() {
+        text.push_str(&format!("; undetermined: {}", undetermined.join(", ")));
+    }
+    RankReport {
+        rank: Some(diagnosis.rank),
+        dependent,
+        undetermined,
+        at: json!({ "solved": solved, "t": 0.0, "q": diagnosis.q, "max_residual": diagnosis.max_residual }),
+        text,
+    }
 }

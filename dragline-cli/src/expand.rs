@@ -75,7 +75,8 @@ fn math(out: &mut String, c: &dragline_codegen::Compiled) {
     }
     for i in 0..m {
         for k in 0..n {
-            let _ = writeln!(out, "J[{}][{}] = {}", row(i), coord(k), to_math(g, w.jacobian[i * n + k], &names));
+            let _ =
+                writeln!(out, "J[{}][{}] = {}", row(i), coord(k), to_math(g, w.jacobian[i * n + k], &names));
         }
     }
     for (label, roots) in [("G_t", &w.g_t), ("G_tt", &w.g_tt), ("gamma", &w.gamma)] {

@@ -1,12 +1,20 @@
 //! `dragline`: run any `.loop` file from the command line.
 //!
 //! Exit codes (see `docs/cli.md`): 0 success; 1 the run stopped (singular configuration, failed
-//! solve, non-finite values); 2 usage or model error; 3 an output could not be written.
+//! solve, non-finite values); 2 usage or model error; 3 an output could not be written; 4 the
+//! run stopped at a bound (`--stop-on-bound`).
 
 mod args;
 mod check;
 mod eval;
 mod expand;
+mod integrate;
+mod output;
+mod plot;
+mod run;
+mod solve;
+mod table;
+mod track;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -27,6 +35,12 @@ enum Command {
     Eval(eval::EvalArgs),
     /// Print the generated Rust code or the equations.
     Expand(expand::ExpandArgs),
+    /// Solve a consistent configuration (and its velocities and accelerations) at one time.
+    Solve(solve::SolveArgs),
+    /// Track the motion along a time grid (Newton at every step).
+    Track(track::TrackArgs),
+    /// Integrate with Baumgarte stabilization.
+    Integrate(integrate::IntegrateArgs),
 }
 
 /// A failure with its exit code; the message is printed to stderr.
@@ -56,6 +70,9 @@ fn main() -> ExitCode {
         Command::Check(a) => check::run(a),
         Command::Eval(a) => eval::run(a),
         Command::Expand(a) => expand::run(a),
+        Command::Solve(a) => solve::run(a),
+        Command::Track(a) => track::run(a),
+        Command::Integrate(a) => integrate::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -36,7 +36,15 @@ fn check_json_has_the_documented_keys() {
 
 #[test]
 fn eval_prints_g_and_every_derivative() {
-    let o = dragline(&["eval", "models/dragline_paper.loop", "--q", "-0.0437,0.2831,-0.4692", "--t", "0", "--json"]);
+    let o = dragline(&[
+        "eval",
+        "models/dragline_paper.loop",
+        "--q",
+        "-0.0437,0.2831,-0.4692",
+        "--t",
+        "0",
+        "--json",
+    ]);
     assert!(o.status.success(), "{}", stderr(&o));
     let v = json(&o);
     let g: Vec<f64> = v["G"].as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect();

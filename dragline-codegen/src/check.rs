@@ -302,7 +302,10 @@ impl<'a> Checker<'a> {
             if let ItemKind::Equilibrium { name, minimize, potential } = &item.kind {
                 if let Some(prev) = first {
                     let (line, col) = crate::span::line_col(self.src, prev.start);
-                    self.error(item.span, format!("a model has one `equilibrium`; the first is at {line}:{col}"));
+                    self.error(
+                        item.span,
+                        format!("a model has one `equilibrium`; the first is at {line}:{col}"),
+                    );
                     continue;
                 }
                 first = Some(item.span);
@@ -312,7 +315,13 @@ impl<'a> Checker<'a> {
         self.check_counts();
     }
 
-    fn build_equilibrium(&mut self, item: &Item, label: Option<&ast::Ident>, minimize: bool, potential: &Expr) {
+    fn build_equilibrium(
+        &mut self,
+        item: &Item,
+        label: Option<&ast::Ident>,
+        minimize: bool,
+        potential: &Expr,
+    ) {
         let Some(v) = self.scalar(potential) else { return };
         let (n, m) = (self.model.n(), self.model.m());
         if m >= n {
@@ -334,7 +343,12 @@ impl<'a> Checker<'a> {
                     let cname = self.model.constraints[i].name.clone();
                     let guess = self.g().constant(0.0);
                     let span = item.span;
-                    self.model.coords.push(model::Coord { name: format!("lambda.{cname}"), guess, range: None, span });
+                    self.model.coords.push(model::Coord {
+                        name: format!("lambda.{cname}"),
+                        guess,
+                        range: None,
+                        span,
+                    });
                 }
                 for (j, eq) in eqs.into_iter().enumerate() {
                     let cname = format!("{name}.{}", self.model.coords[j].name);
@@ -343,7 +357,8 @@ impl<'a> Checker<'a> {
                 model::ClosureForm::Lagrange
             }
         };
-        self.model.equilibrium = Some(model::Equilibrium { name, potential: v, minimize, form, span: item.span });
+        self.model.equilibrium =
+            Some(model::Equilibrium { name, potential: v, minimize, form, span: item.span });
     }
 
     fn push_constraint(&mut self, name: String, expr: Id, span: Span) {
@@ -417,10 +432,8 @@ impl<'a> Checker<'a> {
                 return;
             }
         };
-        let name = label.map_or_else(
-            || self.text(item.span).trim_start_matches("bound").trim().to_string(),
-            |l| l.name.clone(),
-        );
+        // unlabeled: named by what it bounds, so messages read `bound q8 <= 100.18 violated ...`
+        let name = label.map_or_else(|| expr_text.clone(), |l| l.name.clone());
         self.model.bounds.push(model::Bound { name, expr_text, expr, lower, upper, span: item.span });
     }
 

@@ -29,7 +29,8 @@ pub enum Closure {
 /// Builds the closure for constraints `g` in `n` coordinates (`g.len() < n`).
 pub fn closure(graph: &mut Graph, g: &[Id], n: usize, potential: Id) -> Closure {
     let mut differs: Vec<Differ> = (0..n).map(|k| Differ::new(Wrt::Coord(k))).collect();
-    let jacobian: Vec<Vec<Id>> = g.iter().map(|&r| differs.iter_mut().map(|d| d.diff(graph, r)).collect()).collect();
+    let jacobian: Vec<Vec<Id>> =
+        g.iter().map(|&r| differs.iter_mut().map(|d| d.diff(graph, r)).collect()).collect();
     let gradient: Vec<Id> = differs.iter_mut().map(|d| d.diff(graph, potential)).collect();
     if g.len() + 1 == n && n <= MAX_DETERMINANT {
         let mut rows = jacobian;

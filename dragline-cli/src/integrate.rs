@@ -1,0 +1,141 @@
+//! `dragline integrate FILE --alpha A --beta B --t-end T --dt DT [--method rk4|dopri]
+//! [--as-given] [...]`: Baumgarte-stabilized integration, G'' + alpha G' + beta G = 0.
+
+use crate::run::{self, GridArgs, ModelArgs, OutputArgs};
+use crate::table::{Row, Table};
+use crate::{args, Failure};
+use dragline::baumgarte::{integrate, DopriOptions, Method, Start};
+use dragline::{BaumgarteOptions, Mechanism};
+use serde_json::json;
+use std::fmt::Write as _;
+
+/// Integration methods.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum MethodArg {
+    /// Classic fixed-step Runge-Kutta 4 at the output step.
+    Rk4,
+    /// Adaptive Dormand-Prince 5(4) with error control.
+    Dopri,
+}
+
+/// Arguments of `integrate`.
+#[derive(clap::Args, Debug)]
+pub struct IntegrateArgs {
+    #[command(flatten)]
+    pub model: ModelArgs,
+    #[command(flatten)]
+    pub grid: GridArgs,
+    #[command(flatten)]
+    pub output: OutputArgs,
+    /// Baumgarte damping alpha.
+    #[arg(long, allow_hyphen_values = true)]
+    pub alpha: String,
+    /// Baumgarte stiffness beta.
+    #[arg(long, allow_hyphen_values = true)]
+    pub beta: String,
+    /// Integrator.
+    #[arg(long, value_enum, default_value = "rk4")]
+    pub method: MethodArg,
+    /// Start from the given q0 (default: the file's guesses) and qd0 (default: zero) without
+    /// making them consistent, as the paper does from its Table 2.
+    #[arg(long = "as-given")]
+    pub as_given: bool,
+    /// Start velocities for `--as-given`, comma-separated.
+    #[arg(long, allow_hyphen_values = true)]
+    pub qd0: Option<String>,
+    /// Print a JSON summary on stdout.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// Runs `integrate`.
+pub fn run(a: &IntegrateArgs) -> Result<(), Failure> {
+    let model = run::load(&a.model)?;
+    let (t0, t_end, dt) = a.grid.parse()?;
+    let alpha = args::number(&a.alpha, "--alpha")?;
+    let beta = args::number(&a.beta, "--beta")?;
+    let n = model.dims().n;
+    let q0 = run::start_guess(&model, &a.model)?;
+    let qd0 = match &a.qd0 {
+        Some(s) if a.as_given => args::list(s, n, "--qd0", &args::coord_names(&model))?,
+        Some(_) => {
+            return Err(Failure::usage(
+                "error: --qd0 goes with --as-given (a consistent start solves its own velocities)",
+            ))
+        }
+        None => vec![0.0; n],
+    };
+    let start = if a.as_given { Start::AsGiven { q0: q0.clone(), qd0 } } else { Start::Consistent };
+    let method = match a.method {
+        MethodArg::Rk4 => Method::Rk4,
+        MethodArg::Dopri => Method::DormandPrince(DopriOptions::default()),
+    };
+    let opts = BaumgarteOptions { alpha, beta, t0, t_end, dt, method, ..BaumgarteOptions::default() };
+    let run = integrate(&model, |_, _| {}, &start, &opts)
+        .map_err(|e| Failure::stopped(format!("{}: integration failed: {e}", model.file())))?;
+    for w in &run.warnings {
+        eprintln!("{}: warning: {w}", model.file());
+    }
+
+    let mut table = Table::for_model(&model);
+    let mut qdd = vec![0.0; n];
+    for k in 0..run.len() {
+        let (t, q, qd) = (run.t[k], run.q(k), run.qd(k));
+        stabilized_acceleration(&model, q, qd, t, alpha, beta, &mut qdd);
+        let row = Row { t, q, qd, qdd: &qdd, residual: run.max_g[k], cond: f64::NAN };
+        table.push(&model, &row, &[]);
+    }
+    table.add_column("velocity_residual", run.max_gdot.clone());
+    let mut extra = serde_json::Map::new();
+    extra.insert("file".into(), json!(model.file()));
+    extra.insert("alpha".into(), json!(alpha));
+    extra.insert("beta".into(), json!(beta));
+    extra.insert("warnings".into(), json!(run.warnings.iter().map(|w| w.to_string()).collect::<Vec<_>>()));
+    run::write_outputs(&model, &table, &a.output, extra, &format!("Baumgarte ({alpha}, {beta})"))?;
+
+    let mut out = String::new();
+    let summary = format!(
+        "{}: integrated {} points to t = {t_end} s; max|G| = {:.3e}, max|J qd + G_t| = {:.3e}",
+        model.file(),
+        run.len(),
+        run.max_drift(),
+        run.max_velocity_drift()
+    );
+    if a.json {
+        let v = json!({"file": model.file(), "points": run.len(), "max_residual": run.max_drift(),
+            "max_velocity_residual": run.max_velocity_drift(), "steps": run.stats.steps});
+        let _ = writeln!(out, "{}", serde_json::to_string_pretty(&v).unwrap_or_default());
+    } else {
+        let _ = writeln!(out, "{summary}");
+    }
+    args::print(&out)
+}
+
+/// qdd from the stabilized acceleration equation, for the output table (J is square and regular
+/// along a successful run; a singular one leaves qdd as NaN rather than a wrong number).
+fn stabilized_acceleration(
+    model: &dragline::Model,
+    q: &[f64],
+    qd: &[f64],
+    t: f64,
+    alpha: f64,
+    beta: f64,
+    qdd: &mut [f64],
+) {
+    let n = q.len();
+    let (mut j, mut g, mut gt, mut gamma) = (vec![0.0; n * n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+    model.residual_jacobian(q, t, &[], &mut g, &mut j);
+    model.g_t(q, t, &[], &mut gt);
+    model.gamma(q, qd, t, &[], &mut gamma);
+    for i in 0..n {
+        let jqd: f64 = (0..n).map(|k| j[i * n + k] * qd[k]).sum();
+        qdd[i] = gamma[i] - alpha * (jqd + gt[i]) - beta * g[i];
+    }
+    let mut lu = dragline::linalg::Lu::new(n);
+    let mut scratch = vec![0.0; n];
+    if lu.factor(&j, 1e-14).is_ok() {
+        lu.solve_in_place(qdd, &mut scratch);
+    } else {
+        qdd.fill(f64::NAN);
+    }
+}

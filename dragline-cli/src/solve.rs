@@ -1,0 +1,61 @@
+//! `dragline solve FILE [--t T] [--set NAME=VALUE].. [--q0 ..] [--json]`: a consistent
+//! configuration (Newton), with the velocities and accelerations there.
+
+use crate::run::{self, ModelArgs};
+use crate::{args, Failure};
+use dragline::{Kinematics, Mechanism, Newton, NewtonOptions};
+use serde_json::json;
+use std::fmt::Write as _;
+
+/// Arguments of `solve`.
+#[derive(clap::Args, Debug)]
+pub struct SolveArgs {
+    #[command(flatten)]
+    pub model: ModelArgs,
+    /// The time [s].
+    #[arg(long, default_value = "0", allow_hyphen_values = true)]
+    pub t: String,
+    /// Print a JSON object on stdout.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// Runs `solve`.
+pub fn run(a: &SolveArgs) -> Result<(), Failure> {
+    let mut out = String::new();
+    let model = run::load(&a.model)?;
+    let t = args::number(&a.t, "--t")?;
+    let mut q = run::start_guess(&model, &a.model)?;
+    let n = model.dims().n;
+    let stopped = |e: &dyn std::fmt::Display| Failure::stopped(format!("error: {}: {e}", model.file()));
+    let mut newton = Newton::new(&model).map_err(|e| stopped(&e))?;
+    let report = newton.solve(&model, &mut q, t, &[], &NewtonOptions::default()).map_err(|e| stopped(&e))?;
+    let (mut qd, mut qdd) = (vec![0.0; n], vec![0.0; n]);
+    let mut kin = Kinematics::new(&model).map_err(|e| stopped(&e))?;
+    kin.velocity_acceleration(&model, &q, t, &[], &mut qd, &mut qdd).map_err(|e| stopped(&e))?;
+    let names: Vec<&str> = (0..n).map(|i| model.coord_name(i)).collect();
+    if a.json {
+        let report = json!({
+            "file": model.file(), "t": t, "coords": names, "q": q, "qd": qd, "qdd": qdd,
+            "residual": report.residual, "iterations": report.iterations, "cond": report.cond_estimate,
+        });
+        let _ = writeln!(out, "{}", serde_json::to_string_pretty(&report).unwrap_or_default());
+    } else {
+        let _ = writeln!(
+            out,
+            "{}: consistent configuration at t = {t} s ({} Newton iterations, max|G| = {:.3e}, cond ~ {:.3e})",
+            model.file(),
+            report.iterations,
+            report.residual,
+            report.cond_estimate
+        );
+        for i in 0..n {
+            let _ = writeln!(
+                out,
+                "  {:<12} q = {:>20.12}  qd = {:>16.9e}  qdd = {:>16.9e}",
+                names[i], q[i], qd[i], qdd[i]
+            );
+        }
+    }
+    args::print(&out)
+}

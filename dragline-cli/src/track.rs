@@ -1,0 +1,99 @@
+//! `dragline track FILE --t-end T --dt DT [...]`: feedforward tracking (Newton at every grid
+//! time from a second-order predictor), with velocities, accelerations, bounds and
+//! singularities reported on stderr.
+
+use crate::run::{self, GridArgs, ModelArgs, OutputArgs};
+use crate::table::{Row, Table};
+use crate::{args, Failure};
+use dragline::{track, NoInputs, TimeGrid, TrackOptions};
+use serde_json::json;
+use std::fmt::Write as _;
+
+/// Arguments of `track`.
+#[derive(clap::Args, Debug)]
+pub struct TrackArgs {
+    #[command(flatten)]
+    pub model: ModelArgs,
+    #[command(flatten)]
+    pub grid: GridArgs,
+    #[command(flatten)]
+    pub output: OutputArgs,
+    /// Stop at the first bound violation (default: report it and go on).
+    #[arg(long = "stop-on-bound")]
+    pub stop_on_bound: bool,
+    /// Compute the exact 2-norm condition number at every step (slower).
+    #[arg(long = "exact-cond")]
+    pub exact_cond: bool,
+    /// Print a JSON summary on stdout.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// Runs `track`.
+pub fn run(a: &TrackArgs) -> Result<(), Failure> {
+    let model = run::load(&a.model)?;
+    let (t0, t_end, dt) = a.grid.parse()?;
+    let q0 = run::start_guess(&model, &a.model)?;
+    let opts =
+        TrackOptions { stop_on_bound: a.stop_on_bound, exact_cond: a.exact_cond, ..TrackOptions::default() };
+    let grid = TimeGrid::new(t0, t_end, dt);
+    let outcome = track(&model, &grid, &q0, &mut NoInputs, &opts);
+    let traj = &outcome.trajectory;
+
+    let mut table = Table::for_model(&model);
+    for i in 0..traj.len() {
+        let row = Row {
+            t: traj.time(i),
+            q: traj.q(i),
+            qd: traj.qd(i),
+            qdd: traj.qdd(i),
+            residual: traj.residual(i),
+            cond: traj.cond(i),
+        };
+        table.push(&model, &row, &[]);
+    }
+    let iterations: Vec<f64> = (0..traj.len()).map(|i| traj.iterations(i) as f64).collect();
+    table.add_column("iterations", iterations);
+
+    let violations: Vec<String> = outcome.bound_violations.iter().map(|v| v.to_string()).collect();
+    for v in &violations {
+        eprintln!("{}: {v}", model.file());
+    }
+    let error = outcome.error.as_ref().map(|e| e.to_string());
+    let last_t = if traj.is_empty() { t0 } else { traj.time(traj.len() - 1) };
+    let mut extra = serde_json::Map::new();
+    extra.insert("file".into(), json!(model.file()));
+    extra.insert("complete".into(), json!(error.is_none()));
+    extra.insert("stopped".into(), json!(error));
+    extra.insert("bound_violations".into(), json!(violations));
+    run::write_outputs(&model, &table, &a.output, extra, "tracked coordinates")?;
+
+    let mut out = String::new();
+    if a.json {
+        let summary = json!({
+            "file": model.file(), "points": traj.len(), "t_end": last_t, "complete": error.is_none(),
+            "stopped": error, "max_residual": traj.max_residual(), "bound_violations": violations,
+        });
+        let _ = writeln!(out, "{}", serde_json::to_string_pretty(&summary).unwrap_or_default());
+    } else {
+        let _ = writeln!(
+            out,
+            "{}: tracked {} points, t = {t0} .. {last_t:.4} s, max|G| = {:.3e}",
+            model.file(),
+            traj.len(),
+            traj.max_residual()
+        );
+    }
+    args::print(&out)?;
+    match (&outcome.error, a.stop_on_bound && !outcome.bound_violations.is_empty()) {
+        (Some(dragline::TrackError::Bound(v)), _) => {
+            Err(Failure { code: 4, message: format!("{}: run stopped at a bound: {v}", model.file()) })
+        }
+        (Some(e), _) => Err(Failure::stopped(format!(
+            "{}: run stopped early at t = {last_t:.4} s (output holds the {} points up to there): {e}",
+            model.file(),
+            traj.len()
+        ))),
+        (None, _) => Ok(()),
+    }
+}
