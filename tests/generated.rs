@@ -23,6 +23,9 @@ fn close(a: f64, b: f64) -> bool {
     a == b || (a - b).abs() <= 1e-12 * a.abs().max(b.abs()).max(1e-300) || (a - b).abs() < 1e-300
 }
 
+/// One quantity to compare: its name, length, and how to evaluate it.
+type Case<'a> = (&'static str, usize, Box<dyn Fn(&dyn Mechanism, &mut [f64]) + 'a>);
+
 /// Compares every trait method of `a` and `b` at 25 random states.
 fn agree(a: &dyn Mechanism, b: &dyn Mechanism) {
     let d = a.dims();
@@ -38,7 +41,7 @@ fn agree(a: &dyn Mechanism, b: &dyn Mechanism) {
         let qd: Vec<f64> = (0..d.n).map(|_| rand(&mut s)).collect();
         let t = 5.0 + 5.0 * rand(&mut s);
         let u: Vec<[f64; 3]> = (0..d.supplied).map(|_| [rand(&mut s), rand(&mut s), rand(&mut s)]).collect();
-        let cases: Vec<(&str, usize, Box<dyn Fn(&dyn Mechanism, &mut [f64])>)> = vec![
+        let cases: Vec<Case> = vec![
             ("G", d.m, Box::new(|m, o| m.residual(&q, t, &u, o))),
             ("J", d.m * d.n, Box::new(|m, o| m.jacobian(&q, t, &u, o))),
             ("G_t", d.m, Box::new(|m, o| m.g_t(&q, t, &u, o))),

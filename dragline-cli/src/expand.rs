@@ -70,8 +70,8 @@ fn math(out: &mut String, c: &dragline_codegen::Compiled) {
     let coord = |k: usize| c.model.coords[k].name.as_str();
     let row = |i: usize| c.model.constraints[i].name.as_str();
     let _ = writeln!(out, "# {}: {m} equations in {n} unknowns", c.model.name);
-    for i in 0..m {
-        let _ = writeln!(out, "G[{}] = {}", row(i), to_math(g, w.residual[i], &names));
+    for (i, &root) in w.residual.iter().enumerate() {
+        let _ = writeln!(out, "G[{}] = {}", row(i), to_math(g, root, &names));
     }
     for i in 0..m {
         for k in 0..n {
@@ -80,8 +80,8 @@ fn math(out: &mut String, c: &dragline_codegen::Compiled) {
         }
     }
     for (label, roots) in [("G_t", &w.g_t), ("G_tt", &w.g_tt), ("gamma", &w.gamma)] {
-        for i in 0..m {
-            let _ = writeln!(out, "{label}[{}] = {}", row(i), to_math(g, roots[i], &names));
+        for (i, &root) in roots.iter().enumerate() {
+            let _ = writeln!(out, "{label}[{}] = {}", row(i), to_math(g, root, &names));
         }
     }
     for i in 0..m {

@@ -469,7 +469,7 @@ impl<'a> Checker<'a> {
             let (item, _, _, _) = self.points[i];
             let ItemKind::Point { name, .. } = &item.kind else { continue };
             if let Some(Value::Vector(v, frame)) = self.point(i) {
-                let world = self.to_world(v, frame);
+                let world = self.in_world(v, frame);
                 self.model.points.push(model::Point { name: name.name.clone(), world, span: item.span });
             }
         }
@@ -610,7 +610,7 @@ impl<'a> Checker<'a> {
         }
     }
 
-    fn to_world(&mut self, v: [Id; 3], frame: Option<usize>) -> [Id; 3] {
+    fn in_world(&mut self, v: [Id; 3], frame: Option<usize>) -> [Id; 3] {
         match frame.and_then(|f| self.frame_transform(f)) {
             Some(f) => f.apply(&mut self.model.graph, v),
             None => v,
@@ -807,14 +807,14 @@ impl<'a> Checker<'a> {
                     _ => 2,
                 };
                 let (v, frame) = self.vector(&args[0])?;
-                Some(Value::Scalar(self.to_world(v, frame)[k]))
+                Some(Value::Scalar(self.in_world(v, frame)[k]))
             }
             "dist" | "norm" => {
                 let (v, fv) = self.vector(&args[0])?;
-                let v = self.to_world(v, fv);
+                let v = self.in_world(v, fv);
                 let d = if name == "dist" {
                     let (w, fw) = self.vector(&args[1])?;
-                    let w = self.to_world(w, fw);
+                    let w = self.in_world(w, fw);
                     std::array::from_fn::<Id, 3, _>(|k| self.model.graph.sub(v[k], w[k]))
                 } else {
                     v

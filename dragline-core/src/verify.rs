@@ -122,10 +122,13 @@ struct Checker<'a, M: ?Sized> {
     m: &'a M,
     opts: &'a VerifyOptions,
     report: VerifyReport,
+    /// The configuration being checked, for the report.
+    at_q: Vec<f64>,
+    at_t: f64,
 }
 
 impl<M: Mechanism + ?Sized> Checker<'_, M> {
-    fn compare(&mut self, quantity: &'static str, row: usize, col: usize, a: f64, b: f64, q: &[f64], t: f64) {
+    fn compare(&mut self, quantity: &'static str, row: usize, col: usize, a: f64, b: f64) {
         self.report.compared += 1;
         let ok = (a - b).abs() <= self.opts.tol * a.abs().max(1.0);
         if !ok {
@@ -137,8 +140,8 @@ impl<M: Mechanism + ?Sized> Checker<'_, M> {
                     col,
                     analytic: a,
                     numeric: b,
-                    q: q.to_vec(),
-                    t,
+                    q: self.at_q.clone(),
+                    t: self.at_t,
                 });
             }
         }
@@ -171,6 +174,8 @@ impl<M: Mechanism + ?Sized> Checker<'_, M> {
 
     /// Every comparison at one configuration.
     fn at(&mut self, q: &[f64], qd: &[f64], t: f64, u: &[[f64; 3]]) {
+        self.at_q = q.to_vec();
+        self.at_t = t;
         let d = self.m.dims();
         let (n, m) = (d.n, d.m);
         let ht = self.opts.step * t.abs().max(1.0);
@@ -184,28 +189,28 @@ impl<M: Mechanism + ?Sized> Checker<'_, M> {
             qm[c] -= h;
             let (gp, gm) = (self.residual(&qp, t, u), self.residual(&qm, t, u));
             for r in 0..m {
-                self.compare("J", r, c, j[r * n + c], (gp[r] - gm[r]) / (2.0 * h), q, t);
+                self.compare("J", r, c, j[r * n + c], (gp[r] - gm[r]) / (2.0 * h));
             }
         }
 
         let gt = self.g_t(q, t, u);
         let (gp, gm) = (self.residual(q, t + ht, &u_plus), self.residual(q, t - ht, &u_minus));
         for r in 0..m {
-            self.compare("G_t", r, 0, gt[r], (gp[r] - gm[r]) / (2.0 * ht), q, t);
+            self.compare("G_t", r, 0, gt[r], (gp[r] - gm[r]) / (2.0 * ht));
         }
 
         let mut gtt = vec![0.0; m];
         self.m.g_tt(q, t, u, &mut gtt);
         let (gtp, gtm) = (self.g_t(q, t + ht, &u_plus), self.g_t(q, t - ht, &u_minus));
         for r in 0..m {
-            self.compare("G_tt", r, 0, gtt[r], (gtp[r] - gtm[r]) / (2.0 * ht), q, t);
+            self.compare("G_tt", r, 0, gtt[r], (gtp[r] - gtm[r]) / (2.0 * ht));
         }
 
         let mut jt = vec![0.0; m * n];
         self.m.j_t(q, t, u, &mut jt);
         let (jp, jm) = (self.jacobian(q, t + ht, &u_plus), self.jacobian(q, t - ht, &u_minus));
         for k in 0..m * n {
-            self.compare("J_t", k / n.max(1), k % n.max(1), jt[k], (jp[k] - jm[k]) / (2.0 * ht), q, t);
+            self.compare("J_t", k / n.max(1), k % n.max(1), jt[k], (jp[k] - jm[k]) / (2.0 * ht));
         }
 
         // gamma = -(d(J qd)/dq) qd - 2 J_t qd - G_tt, the first term along qd
@@ -221,7 +226,7 @@ impl<M: Mechanism + ?Sized> Checker<'_, M> {
                 expected -=
                     (jqp[r * n + c] - jqm[r * n + c]) / (2.0 * hq) * qd[c] + 2.0 * jt[r * n + c] * qd[c];
             }
-            self.compare("gamma", r, 0, gamma[r], expected, q, t);
+            self.compare("gamma", r, 0, gamma[r], expected);
         }
 
         // point velocities: total difference along (qd, 1)
@@ -233,7 +238,7 @@ impl<M: Mechanism + ?Sized> Checker<'_, M> {
         self.m.point_velocities(q, qd, t, u, &mut vel);
         for (i, v) in vel.iter().enumerate() {
             for k in 0..3 {
-                self.compare("point velocity", i, k, v[k], (pp[i][k] - pm[i][k]) / (2.0 * h), q, t);
+                self.compare("point velocity", i, k, v[k], (pp[i][k] - pm[i][k]) / (2.0 * h));
             }
         }
     }
@@ -246,8 +251,13 @@ pub fn check_derivatives<M: Mechanism + ?Sized>(m: &M, opts: &VerifyOptions) -> 
     let mut rng = Rng(opts.seed);
     let mut guess = vec![0.0; d.n];
     m.initial_guess(&mut guess);
-    let mut checker =
-        Checker { m, opts, report: VerifyReport { name: m.name().to_string(), ..Default::default() } };
+    let mut checker = Checker {
+        m,
+        opts,
+        report: VerifyReport { name: m.name().to_string(), ..Default::default() },
+        at_q: Vec::new(),
+        at_t: 0.0,
+    };
     for _ in 0..opts.points * 4 {
         if checker.report.evaluated == opts.points {
             break;
