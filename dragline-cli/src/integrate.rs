@@ -5,7 +5,7 @@ use crate::run::{self, GridArgs, ModelArgs, OutputArgs};
 use crate::table::{Row, Table};
 use crate::{args, Failure};
 use dragline::baumgarte::{integrate, DopriOptions, Method, Start};
-use dragline::{BaumgarteOptions, Mechanism};
+use dragline::{BaumgarteOptions, InputSource, Mechanism};
 use serde_json::json;
 use std::fmt::Write as _;
 
@@ -50,8 +50,9 @@ pub struct IntegrateArgs {
 
 /// Runs `integrate`.
 pub fn run(a: &IntegrateArgs) -> Result<(), Failure> {
-    let model = run::load(&a.model)?;
+    let (model, mut inputs) = run::load(&a.model)?;
     let (t0, t_end, dt) = a.grid.parse()?;
+    run::check_coverage(&model, &inputs, t0, t_end)?;
     let alpha = args::number(&a.alpha, "--alpha")?;
     let beta = args::number(&a.beta, "--beta")?;
     let n = model.dims().n;
@@ -71,7 +72,7 @@ pub fn run(a: &IntegrateArgs) -> Result<(), Failure> {
         MethodArg::Dopri => Method::DormandPrince(DopriOptions::default()),
     };
     let opts = BaumgarteOptions { alpha, beta, t0, t_end, dt, method, ..BaumgarteOptions::default() };
-    let run = integrate(&model, |_, _| {}, &start, &opts)
+    let run = integrate(&model, |t: f64, u: &mut [[f64; 3]]| inputs.inputs_at(t, u), &start, &opts)
         .map_err(|e| Failure::stopped(format!("{}: integration failed: {e}", model.file())))?;
     for w in &run.warnings {
         eprintln!("{}: warning: {w}", model.file());
@@ -79,11 +80,13 @@ pub fn run(a: &IntegrateArgs) -> Result<(), Failure> {
 
     let mut table = Table::for_model(&model);
     let mut qdd = vec![0.0; n];
+    let mut u = vec![[0.0; 3]; model.dims().supplied];
     for k in 0..run.len() {
         let (t, q, qd) = (run.t[k], run.q(k), run.qd(k));
-        stabilized_acceleration(&model, q, qd, t, alpha, beta, &mut qdd);
+        inputs.inputs_at(t, &mut u);
+        stabilized_acceleration(&model, q, qd, t, &u, (alpha, beta), &mut qdd);
         let row = Row { t, q, qd, qdd: &qdd, residual: run.max_g[k], cond: f64::NAN };
-        table.push(&model, &row, &[]);
+        table.push(&model, &row, &u);
     }
     table.add_column("velocity_residual", run.max_gdot.clone());
     let mut extra = serde_json::Map::new();
@@ -118,15 +121,15 @@ fn stabilized_acceleration(
     q: &[f64],
     qd: &[f64],
     t: f64,
-    alpha: f64,
-    beta: f64,
+    u: &[[f64; 3]],
+    (alpha, beta): (f64, f64),
     qdd: &mut [f64],
 ) {
     let n = q.len();
     let (mut j, mut g, mut gt, mut gamma) = (vec![0.0; n * n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
-    model.residual_jacobian(q, t, &[], &mut g, &mut j);
-    model.g_t(q, t, &[], &mut gt);
-    model.gamma(q, qd, t, &[], &mut gamma);
+    model.residual_jacobian(q, t, u, &mut g, &mut j);
+    model.g_t(q, t, u, &mut gt);
+    model.gamma(q, qd, t, u, &mut gamma);
     for i in 0..n {
         let jqd: f64 = (0..n).map(|k| j[i * n + k] * qd[k]).sum();
         qdd[i] = gamma[i] - alpha * (jqd + gt[i]) - beta * g[i];

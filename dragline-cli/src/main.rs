@@ -8,6 +8,7 @@ mod args;
 mod check;
 mod eval;
 mod expand;
+mod field_data;
 mod integrate;
 mod output;
 mod plot;

@@ -3,9 +3,9 @@
 
 use crate::plot::{Figure, Series};
 use crate::table::Table;
-use crate::{args, output, Failure};
-use dragline::{Mechanism, Model};
-use std::path::PathBuf;
+use crate::{args, field_data, output, Failure};
+use dragline::{CubicSpline, Mechanism, Model, SplineInputs};
+use std::path::{Path, PathBuf};
 
 /// The model and start options every run takes.
 #[derive(clap::Args, Debug)]
@@ -18,6 +18,9 @@ pub struct ModelArgs {
     /// Start guess for the coordinates (default: the file's guesses), comma-separated.
     #[arg(long, allow_hyphen_values = true)]
     pub q0: Option<String>,
+    /// Tabulated values of a supplied input (CSV with columns `t`, `value`; repeatable).
+    #[arg(long = "input", value_name = "NAME=FILE.csv")]
+    pub inputs: Vec<String>,
 }
 
 /// Output files of a run.
@@ -67,18 +70,12 @@ impl GridArgs {
     }
 }
 
-/// Loads the model, applies `--set`, and checks it can be run.
-pub fn load(a: &ModelArgs) -> Result<Model, Failure> {
+/// Loads the model, applies `--set`, reads `--input` data, and checks it can be run.
+pub fn load(a: &ModelArgs) -> Result<(Model, SplineInputs), Failure> {
     let mut model = args::load(&a.file)?;
     args::apply_sets(&mut model, &a.sets)?;
+    let inputs = supplied_inputs(&model, &a.inputs)?;
     let d = model.dims();
-    if d.supplied > 0 {
-        let names: Vec<&str> = (0..d.supplied).map(|k| model.input_name(model.supplied_input(k))).collect();
-        return Err(Failure::usage(format!(
-            "error: the model's inputs {} are supplied at run time; this command has no source for them",
-            names.join(", ")
-        )));
-    }
     if d.n != d.m {
         return Err(Failure::usage(format!(
             "error: {} has {} coordinates and {} constraints; solving and tracking need as many of each (`dragline check` shows which)",
@@ -87,7 +84,51 @@ pub fn load(a: &ModelArgs) -> Result<Model, Failure> {
             d.m
         )));
     }
-    Ok(model)
+    Ok((model, inputs))
+}
+
+/// One spline per supplied input, from `--input NAME=FILE.csv`; every supplied input needs one.
+fn supplied_inputs(model: &Model, flags: &[String]) -> Result<SplineInputs, Failure> {
+    let d = model.dims();
+    let mut splines: Vec<Option<CubicSpline>> = vec![None; d.supplied];
+    for f in flags {
+        let (name, file) = f
+            .split_once('=')
+            .ok_or_else(|| Failure::usage(format!("error: --input expects NAME=FILE.csv, found `{f}`")))?;
+        let slot = (0..d.supplied)
+            .find(|&k| model.input_name(model.supplied_input(k)) == name.trim())
+            .ok_or_else(|| {
+                Failure::usage(format!(
+                    "error: --input: `{name}` is not an input the model declares `supplied`"
+                ))
+            })?;
+        splines[slot] = Some(field_data::read(Path::new(file.trim()))?);
+    }
+    let missing: Vec<&str> = (0..d.supplied)
+        .filter(|&k| splines[k].is_none())
+        .map(|k| model.input_name(model.supplied_input(k)))
+        .collect();
+    if !missing.is_empty() {
+        return Err(Failure::usage(format!(
+            "error: the model's inputs {} are supplied at run time: give their data with --input NAME=FILE.csv",
+            missing.join(", ")
+        )));
+    }
+    Ok(SplineInputs { splines: splines.into_iter().flatten().collect() })
+}
+
+/// Every tabulated input must cover the run's time span.
+pub fn check_coverage(model: &Model, inputs: &SplineInputs, t0: f64, t_end: f64) -> Result<(), Failure> {
+    for (k, s) in inputs.splines.iter().enumerate() {
+        let (lo, hi) = s.range();
+        if t0 < lo || t_end > hi {
+            return Err(Failure::usage(format!(
+                "error: the data of input `{}` covers t = {lo} .. {hi} s; the run needs {t0} .. {t_end} s",
+                model.input_name(model.supplied_input(k))
+            )));
+        }
+    }
+    Ok(())
 }
 
 /// The start guess: `--q0` or the file's.

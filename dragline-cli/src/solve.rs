@@ -3,7 +3,7 @@
 
 use crate::run::{self, ModelArgs};
 use crate::{args, Failure};
-use dragline::{Kinematics, Mechanism, Newton, NewtonOptions};
+use dragline::{InputSource, Kinematics, Mechanism, Newton, NewtonOptions};
 use serde_json::json;
 use std::fmt::Write as _;
 
@@ -23,16 +23,19 @@ pub struct SolveArgs {
 /// Runs `solve`.
 pub fn run(a: &SolveArgs) -> Result<(), Failure> {
     let mut out = String::new();
-    let model = run::load(&a.model)?;
+    let (model, mut inputs) = run::load(&a.model)?;
     let t = args::number(&a.t, "--t")?;
+    run::check_coverage(&model, &inputs, t, t)?;
+    let mut u = vec![[0.0; 3]; model.dims().supplied];
+    inputs.inputs_at(t, &mut u);
     let mut q = run::start_guess(&model, &a.model)?;
     let n = model.dims().n;
     let stopped = |e: &dyn std::fmt::Display| Failure::stopped(format!("error: {}: {e}", model.file()));
     let mut newton = Newton::new(&model).map_err(|e| stopped(&e))?;
-    let report = newton.solve(&model, &mut q, t, &[], &NewtonOptions::default()).map_err(|e| stopped(&e))?;
+    let report = newton.solve(&model, &mut q, t, &u, &NewtonOptions::default()).map_err(|e| stopped(&e))?;
     let (mut qd, mut qdd) = (vec![0.0; n], vec![0.0; n]);
     let mut kin = Kinematics::new(&model).map_err(|e| stopped(&e))?;
-    kin.velocity_acceleration(&model, &q, t, &[], &mut qd, &mut qdd).map_err(|e| stopped(&e))?;
+    kin.velocity_acceleration(&model, &q, t, &u, &mut qd, &mut qdd).map_err(|e| stopped(&e))?;
     let names: Vec<&str> = (0..n).map(|i| model.coord_name(i)).collect();
     if a.json {
         let report = json!({

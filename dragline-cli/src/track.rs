@@ -5,7 +5,7 @@
 use crate::run::{self, GridArgs, ModelArgs, OutputArgs};
 use crate::table::{Row, Table};
 use crate::{args, Failure};
-use dragline::{track, NoInputs, TimeGrid, TrackOptions};
+use dragline::{track, InputSource, Mechanism, TimeGrid, TrackOptions};
 use serde_json::json;
 use std::fmt::Write as _;
 
@@ -31,17 +31,20 @@ pub struct TrackArgs {
 
 /// Runs `track`.
 pub fn run(a: &TrackArgs) -> Result<(), Failure> {
-    let model = run::load(&a.model)?;
+    let (model, mut inputs) = run::load(&a.model)?;
     let (t0, t_end, dt) = a.grid.parse()?;
+    run::check_coverage(&model, &inputs, t0, t_end)?;
     let q0 = run::start_guess(&model, &a.model)?;
     let opts =
         TrackOptions { stop_on_bound: a.stop_on_bound, exact_cond: a.exact_cond, ..TrackOptions::default() };
     let grid = TimeGrid::new(t0, t_end, dt);
-    let outcome = track(&model, &grid, &q0, &mut NoInputs, &opts);
+    let outcome = track(&model, &grid, &q0, &mut inputs, &opts);
     let traj = &outcome.trajectory;
 
     let mut table = Table::for_model(&model);
+    let mut u = vec![[0.0; 3]; model.dims().supplied];
     for i in 0..traj.len() {
+        inputs.inputs_at(traj.time(i), &mut u);
         let row = Row {
             t: traj.time(i),
             q: traj.q(i),
@@ -50,7 +53,7 @@ pub fn run(a: &TrackArgs) -> Result<(), Failure> {
             residual: traj.residual(i),
             cond: traj.cond(i),
         };
-        table.push(&model, &row, &[]);
+        table.push(&model, &row, &u);
     }
     let iterations: Vec<f64> = (0..traj.len()).map(|i| traj.iterations(i) as f64).collect();
     table.add_column("iterations", iterations);

@@ -43,7 +43,8 @@ fn main() {
             continue;
         }
         times.sort_by(f64::total_cmp);
-        let name = std::path::Path::new(&file).file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or(file);
+        let name =
+            std::path::Path::new(&file).file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or(file);
         println!("{name:<28} {:>12.3} {:>14} {:>10}", times[times.len() / 2], size.0, size.1);
     }
 }
