@@ -91,7 +91,77 @@ impl fmt::Debug for Model {
     }
 }
 
+/// A domain error found by [`Model::check_domain`]: which operation, with which argument, where
+/// in the `.loop` file, and the state it was evaluated at.
+#[derive(Clone, Debug, PartialEq)]
+pub struct DomainFailure {
+    /// The quantity being evaluated: `G`, `J`, `G_t`, `G_tt`, `gamma`, `points`, `outputs`.
+    pub quantity: &'static str,
+    /// The failing operation (`sqrt`, `ln`, `asin`, `acos`, `div`, `powf`, ...).
+    pub op: &'static str,
+    /// Its offending operand (for a division, the divisor).
+    pub arg: f64,
+    /// `FILE:LINE:COL` of the source expression the operation came from, and its text.
+    pub location: Option<(String, String)>,
+    /// Time.
+    pub t: f64,
+    /// Coordinates.
+    pub q: Vec<f64>,
+}
+
+impl fmt::Display for DomainFailure {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let what = match self.op {
+            "div" => format!("division by {}", self.arg),
+            "powf" | "powi" => format!("power of {}", self.arg),
+            op => format!("{op} of {}", self.arg),
+        };
+        match &self.location {
+            Some((at, text)) => write!(f, "{at}: error: {what} in `{text}`")?,
+            None => write!(f, "error: {what}")?,
+        }
+        write!(f, " (evaluating {} at t = {} s, q = {:?})", self.quantity, self.t, self.q)
+    }
+}
+
 impl Model {
+    /// Evaluates G, J, G_t, G_tt, gamma, points and outputs at one state with every operation
+    /// checked, and reports the first that leaves its domain (square root of a negative,
+    /// logarithm of a non-positive number, division by zero, overflow), located in the file.
+    /// The fast path ([`Mechanism`] methods) does not check; callers run this when a result
+    /// was not finite, to say why.
+    pub fn check_domain(&self, q: &[f64], qd: &[f64], t: f64, u: &[[f64; 3]]) -> Option<DomainFailure> {
+        let tapes = [
+            ("G", &self.tapes.residual),
+            ("J", &self.tapes.jacobian),
+            ("G_t", &self.tapes.g_t),
+            ("G_tt", &self.tapes.g_tt),
+            ("gamma", &self.tapes.gamma),
+            ("points", &self.tapes.points),
+            ("outputs", &self.tapes.outputs),
+        ];
+        let mut inputs = vec![[0.0; 3]; self.compiled.model.inputs.len()];
+        for (slot, &i) in self.supplied.iter().enumerate() {
+            if let Some(v) = u.get(slot) {
+                inputs[i] = *v;
+            }
+        }
+        let env = Env { q, qd, t, params: &self.params, inputs: &inputs };
+        let mut regs = Vec::new();
+        for (quantity, tape) in tapes {
+            let mut out = vec![0.0; tape.num_outputs()];
+            if let Err(e) = tape.eval_checked(&env, &mut regs, &mut out) {
+                let location = self.compiled.model.graph.origin(e.node).map(|span| {
+                    let (line, col) = dragline_codegen::span::line_col(&self.source, span.start);
+                    let text = self.source.get(span.start..span.end).unwrap_or("").trim().to_string();
+                    (format!("{}:{line}:{col}", self.file), text)
+                });
+                return Some(DomainFailure { quantity, op: e.op, arg: e.arg, location, t, q: q.to_vec() });
+            }
+        }
+        None
+    }
+
     /// Loads and compiles a `.loop` file.
     pub fn load(path: impl AsRef<Path>) -> Result<Model, LoadError> {
         let path = path.as_ref();

@@ -110,6 +110,9 @@ pub fn run(a: &EvalArgs) -> Result<(), Failure> {
     let t = args::number(&a.t, "--t")?;
     let u = supplied_inputs(&model, &a.supplied)?;
     let ev = evaluate(&model, &q, &qd, t, &u);
+    if let Some(failure) = model.check_domain(&q, &qd, t, &u) {
+        return Err(Failure::stopped(failure.to_string()));
+    }
     for (name, values, cols) in &ev.entries {
         if let Some(k) = values.iter().position(|v| !v.is_finite()) {
             let at = match cols {

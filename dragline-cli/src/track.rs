@@ -92,11 +92,32 @@ pub fn run(a: &TrackArgs) -> Result<(), Failure> {
         (Some(dragline::TrackError::Bound(v)), _) => {
             Err(Failure { code: 4, message: format!("{}: run stopped at a bound: {v}", model.file()) })
         }
-        (Some(e), _) => Err(Failure::stopped(format!(
-            "{}: run stopped early at t = {last_t:.4} s (output holds the {} points up to there): {e}",
-            model.file(),
-            traj.len()
-        ))),
+        (Some(e), _) => {
+            // a non-finite value has a place in the file: look for it just past the last good point
+            let non_finite = |s: &dragline::SolveError| matches!(s, dragline::SolveError::NonFinite { .. });
+            let from_non_finite = match e {
+                dragline::TrackError::Solve(s) => non_finite(s),
+                dragline::TrackError::Lost { cause: Some(s), .. } => non_finite(s),
+                _ => false,
+            };
+            let cause = (from_non_finite && !traj.is_empty())
+                .then(|| {
+                    let (q, qd) = (traj.q(traj.len() - 1), traj.qd(traj.len() - 1));
+                    let mut u = vec![[0.0; 3]; model.dims().supplied];
+                    [last_t + dt, last_t].into_iter().find_map(|t| {
+                        inputs.inputs_at(t, &mut u);
+                        model.check_domain(q, qd, t, &u)
+                    })
+                })
+                .flatten()
+                .map(|f| format!("\n{f}"))
+                .unwrap_or_default();
+            Err(Failure::stopped(format!(
+                "{}: run stopped early at t = {last_t:.4} s (output holds the {} points up to there): {e}{cause}",
+                model.file(),
+                traj.len()
+            )))
+        }
         (None, _) => Ok(()),
     }
 }

@@ -276,6 +276,7 @@ impl<'a> Checker<'a> {
 
     fn build_statements(&mut self) {
         for item in self.items {
+            let first = self.model.graph.len();
             match &item.kind {
                 ItemKind::Constraint { name, lhs, rhs } => {
                     if let (Some(a), Some(b)) = (self.scalar(lhs), self.scalar(rhs)) {
@@ -295,6 +296,7 @@ impl<'a> Checker<'a> {
                 }
                 _ => {}
             }
+            self.model.graph.mark_origin(first, item.span);
         }
         // after every other constraint: the closure completes them
         let mut first: Option<Span> = None;
@@ -309,7 +311,9 @@ impl<'a> Checker<'a> {
                     continue;
                 }
                 first = Some(item.span);
+                let before = self.model.graph.len();
                 self.build_equilibrium(item, name.as_ref(), *minimize, potential);
+                self.model.graph.mark_origin(before, item.span);
             }
         }
         self.check_counts();
@@ -469,7 +473,9 @@ impl<'a> Checker<'a> {
             let (item, _, _, _) = self.points[i];
             let ItemKind::Point { name, .. } = &item.kind else { continue };
             if let Some(Value::Vector(v, frame)) = self.point(i) {
+                let first = self.model.graph.len();
                 let world = self.in_world(v, frame);
+                self.model.graph.mark_origin(first, item.span);
                 self.model.points.push(model::Point { name: name.name.clone(), world, span: item.span });
             }
         }
@@ -639,7 +645,16 @@ impl<'a> Checker<'a> {
         }
     }
 
+    /// The value of `e`; every node it creates remembers `e`'s span (inner expressions first,
+    /// so a node points at the smallest expression that built it).
     fn value(&mut self, e: &Expr) -> Option<Value> {
+        let first = self.model.graph.len();
+        let v = self.value_inner(e);
+        self.model.graph.mark_origin(first, e.span);
+        v
+    }
+
+    fn value_inner(&mut self, e: &Expr) -> Option<Value> {
         match &e.kind {
             ExprKind::Number(x) => {
                 if !x.is_finite() {

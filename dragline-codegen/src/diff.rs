@@ -56,7 +56,9 @@ impl Differ {
     /// same `Differ` must only be used with the same graph.
     pub fn diff(&mut self, g: &mut Graph, root: Id) -> Id {
         for id in pending(g, root, &self.memo) {
+            let first = g.len();
             let d = self.rule(g, id);
+            g.inherit_origin(first, id);
             self.memo.insert(id, d);
         }
         self.memo[&root]

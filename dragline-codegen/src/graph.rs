@@ -37,6 +37,7 @@
 //! simplified on purpose: `sqrt(x^2)` (it is `|x|`), `(x^0.5)^2` (undefined for `x < 0`),
 //! `x^0.5` to `sqrt(x)` (a different rounding), cancellation such as `(x + y) - y`.
 
+use crate::span::Span;
 use std::collections::HashMap;
 
 /// A node's index in its [`Graph`].
@@ -209,6 +210,10 @@ impl Node {
 pub struct Graph {
     nodes: Vec<Node>,
     index: HashMap<Node, Id>,
+    /// Where in the `.loop` source each node comes from (the first expression that built it;
+    /// derived nodes inherit the span of the node they were derived from), for run-time
+    /// domain errors that point at the file.
+    origins: Vec<Option<Span>>,
 }
 
 fn bits(x: f64) -> u64 {
@@ -282,8 +287,28 @@ impl Graph {
         debug_assert!(node.children().all(|c| c.index() < self.nodes.len()));
         let id = Id(self.nodes.len() as u32);
         self.nodes.push(node);
+        self.origins.push(None);
         self.index.insert(node, id);
         id
+    }
+
+    /// The source span node `id` was first built from, if known.
+    pub fn origin(&self, id: Id) -> Option<Span> {
+        self.origins.get(id.index()).copied().flatten()
+    }
+
+    /// Gives every node from index `first` on that has no origin yet the span `span`.
+    pub fn mark_origin(&mut self, first: usize, span: Span) {
+        for o in self.origins.iter_mut().skip(first) {
+            o.get_or_insert(span);
+        }
+    }
+
+    /// Gives every node from index `first` on that has no origin the origin of `from`.
+    pub fn inherit_origin(&mut self, first: usize, from: Id) {
+        if let Some(span) = self.origin(from) {
+            self.mark_origin(first, span);
+        }
     }
 
     /// Builds `node` through the simplifying constructor of its kind (leaves are interned).

@@ -23,6 +23,7 @@ pub fn substitute(
     memo: &mut HashMap<Id, Id>,
 ) -> Id {
     for id in pending(g, root, memo) {
+        let first = g.len();
         let node = g.node(id);
         let new = if node.is_leaf() {
             f(g, node).unwrap_or(id)
@@ -34,6 +35,7 @@ pub fn substitute(
                 g.build(mapped)
             }
         };
+        g.inherit_origin(first, id);
         memo.insert(id, new);
     }
     memo[&root]
