@@ -24,9 +24,6 @@ fn generated_code_passes_clippy_as_plain_source() {
     fs::create_dir_all(krate.join("src")).expect("create the scratch crate");
 
     let mut lib = String::from(LIB_HEADER);
-    for (lint, reason) in KNOWN_LINTS {
-        lib.push_str(&format!("#![expect({lint}, reason = {reason:?})]\n"));
-    }
     for path in models(&root.join("models")) {
         let module = module_name(&path);
         write_if_changed(&krate.join(format!("src/{module}.rs")), &expand(&path));
@@ -54,22 +51,13 @@ fn generated_code_passes_clippy_as_plain_source() {
     );
 }
 
-/// The scratch crate's root: strict lints; [`KNOWN_LINTS`] and one `pub mod` per model follow.
+/// The scratch crate's root: strict lints; one `pub mod` per model follows.
 const LIB_HEADER: &str = "\
 //! Code generated from every `models/*.loop` by dragline's `tests/expand_clippy.rs`.
 #![deny(warnings)]
 #![deny(clippy::all)]
 #![deny(missing_docs)]
 ";
-
-/// Lints the generated code is known to trip, with the fix due in `emit.rs`. Each becomes an
-/// `#![expect(..)]`: once the emitter is fixed the expectation goes unfulfilled, which fails
-/// this test until the entry is removed here.
-const KNOWN_LINTS: [(&str, &str); 1] = [(
-    "non_snake_case",
-    "parameter fields keep the file's names (`L5` in dragline_paper.loop); \
-     emit.rs should put #[allow(non_snake_case)] on the generated params struct",
-)];
 
 /// Every `.loop` file in `dir`, sorted.
 fn models(dir: &Path) -> Vec<PathBuf> {

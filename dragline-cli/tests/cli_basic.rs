@@ -118,7 +118,7 @@ fn eval_refuses_to_print_non_finite_values() {
     std::fs::write(&f, "mechanism m\ncoord x = 0\nconstraint c: sqrt(x) = 1\n").unwrap();
     let o = dragline(&["eval", f.to_str().unwrap(), "--q", "-1", "--json"]);
     assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
-    assert!(stderr(&o).contains("G[0] is not finite"), "{}", stderr(&o));
+    assert!(stderr(&o).contains("sqrt.loop:3:15: error: sqrt of -1 in `sqrt(x)`"), "{}", stderr(&o));
     assert!(stdout(&o).is_empty());
     std::fs::remove_dir_all(&dir).ok();
 }

@@ -289,10 +289,12 @@ impl<'a> Emitter<'a> {
         let fields: Vec<Ident> = self.model.params.iter().map(|p| format_ident!("{}", p.name)).collect();
         let values: Vec<TokenStream> = self.model.params.iter().map(|p| literal(p.default)).collect();
         let docs: Vec<String> =
-            self.model.params.iter().map(|p| format!("`{}` (default {:?})", p.name, p.default)).collect();
+            self.model.params.iter().map(|p| format!(" `{}` (default {:?})", p.name, p.default)).collect();
         let names: Vec<&str> = self.model.params.iter().map(|p| p.name.as_str()).collect();
         quote! {
             /// Parameters of the mechanism, with the `.loop` file's values as defaults.
+            // field names are the file's (`L5`, `Rs`), whatever their case
+            #[allow(non_snake_case)]
             #[derive(Clone, Copy, Debug, PartialEq)]
             pub struct #params_ty {
                 #( #[doc = #docs] pub #fields: f64, )*
@@ -464,6 +466,12 @@ impl<'a> Emitter<'a> {
         let mut uses = Uses::default();
         let mut names: HashMap<Id, TokenStream> = HashMap::new();
         let mut lets = Vec::new();
+        // locals numbered in order of appearance, so a change in the graph renames little
+        let mut next = 0usize;
+        let mut fresh = || {
+            next += 1;
+            format_ident!("v{}", next - 1)
+        };
         // sin/cos pairs of one argument share a sin_cos call
         let mut sin_of = HashMap::new();
         let mut cos_of = HashMap::new();
@@ -488,10 +496,9 @@ impl<'a> Emitter<'a> {
             if names.contains_key(&id) {
                 continue; // the cosine half of an emitted sin_cos
             }
-            let var = format_ident!("v{}", id.0);
             if let Node::Func(Func::Sin | Func::Cos, a) = node {
                 if let (Some(&s), Some(&c)) = (sin_of.get(&a), cos_of.get(&a)) {
-                    let (sv, cv) = (format_ident!("v{}", s.0), format_ident!("v{}", c.0));
+                    let (sv, cv) = (fresh(), fresh());
                     let arg = receiver(&names[&a], self.g.node(a));
                     lets.push(quote!(let (#sv, #cv) = #arg.sin_cos();));
                     names.insert(s, quote!(#sv));
@@ -499,6 +506,7 @@ impl<'a> Emitter<'a> {
                     continue;
                 }
             }
+            let var = fresh();
             let expr = self.op(node, &names);
             lets.push(quote!(let #var: f64 = #expr;));
             names.insert(id, quote!(#var));
