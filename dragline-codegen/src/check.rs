@@ -470,15 +470,35 @@ impl<'a> Checker<'a> {
 
     fn build_points(&mut self) {
         for i in 0..self.points.len() {
-            let (item, _, _, _) = self.points[i];
+            let (item, _, expr, _) = self.points[i];
             let ItemKind::Point { name, .. } = &item.kind else { continue };
             if let Some(Value::Vector(v, frame)) = self.point(i) {
                 let first = self.model.graph.len();
                 let world = self.in_world(v, frame);
                 self.model.graph.mark_origin(first, item.span);
-                self.model.points.push(model::Point { name: name.name.clone(), world, span: item.span });
+                let parent = self.first_point(expr);
+                self.model.points.push(model::Point { name: name.name.clone(), world, parent, span: item.span });
             }
         }
+    }
+
+    /// The first point named in `e` (left to right), as an index among the points.
+    fn first_point(&self, e: &Expr) -> Option<usize> {
+        let mut stack = vec![e];
+        while let Some(e) = stack.pop() {
+            match &e.kind {
+                ExprKind::Name(n) => {
+                    if let Some((Decl::Point(i), _)) = self.names.get(n) {
+                        return Some(*i);
+                    }
+                }
+                ExprKind::Neg(a) | ExprKind::Deg(a) => stack.push(a),
+                ExprKind::Binary(_, a, b) => stack.extend([b.as_ref(), a.as_ref()]),
+                ExprKind::Call(_, args) | ExprKind::Tuple(args) => stack.extend(args.iter().rev()),
+                ExprKind::Number(_) => {}
+            }
+        }
+        None
     }
 
     fn warn_unused(&mut self) {

@@ -112,6 +112,9 @@ pub struct Point {
     pub name: String,
     /// World x, y, z.
     pub world: [Id; 3],
+    /// The point its definition starts from (`point B = A + ...` has parent A): the links of
+    /// a drawing of the mechanism.
+    pub parent: Option<usize>,
     /// Where it is declared.
     pub span: Span,
 }
