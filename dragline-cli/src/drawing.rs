@@ -17,14 +17,16 @@ const COLORS: [&str; 6] = ["#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd"
 pub fn draw(title: &str, names: &[String], links: &[(usize, usize)], poses: &[Pose]) -> String {
     let (w, h, margin) = (720.0, 540.0, 50.0);
     let all = || poses.iter().flat_map(|p| p.points.iter()).filter(|p| p[0].is_finite() && p[1].is_finite());
-    let (mut x0, mut x1, mut y0, mut y1) = (f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY);
+    let (mut x0, mut x1, mut y0, mut y1) =
+        (f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY);
     for p in all() {
         (x0, x1, y0, y1) = (x0.min(p[0]), x1.max(p[0]), y0.min(p[1]), y1.max(p[1]));
     }
     if !x0.is_finite() {
         (x0, x1, y0, y1) = (0.0, 1.0, 0.0, 1.0);
     }
-    let scale = ((w - 2.0 * margin) / (x1 - x0).max(1e-9)).min((h - 2.0 * margin - 30.0) / (y1 - y0).max(1e-9));
+    let scale =
+        ((w - 2.0 * margin) / (x1 - x0).max(1e-9)).min((h - 2.0 * margin - 30.0) / (y1 - y0).max(1e-9));
     let sx = |x: f64| margin + (x - x0) * scale;
     let sy = |y: f64| h - margin - (y - y0) * scale;
     let mut s = String::new();
@@ -59,13 +61,25 @@ pub fn draw(title: &str, names: &[String], links: &[(usize, usize)], poses: &[Po
             );
         }
         for p in &pose.points {
-            let _ = writeln!(s, r#"<circle cx="{:.1}" cy="{:.1}" r="2.5" fill="{color}"/>"#, sx(p[0]), sy(p[1]));
+            let _ =
+                writeln!(s, r#"<circle cx="{:.1}" cy="{:.1}" r="2.5" fill="{color}"/>"#, sx(p[0]), sy(p[1]));
         }
-        let _ = writeln!(s, r#"<text x="{}" y="{}" fill="{color}">{}</text>"#, w - 150.0, 44.0 + 16.0 * k as f64, pose.label);
+        let _ = writeln!(
+            s,
+            r#"<text x="{}" y="{}" fill="{color}">{}</text>"#,
+            w - 150.0,
+            44.0 + 16.0 * k as f64,
+            pose.label
+        );
     }
     if let Some(last) = poses.last() {
         for (name, p) in names.iter().zip(&last.points) {
-            let _ = writeln!(s, r##"<text x="{:.1}" y="{:.1}" fill="#444">{name}</text>"##, sx(p[0]) + 4.0, sy(p[1]) - 4.0);
+            let _ = writeln!(
+                s,
+                r##"<text x="{:.1}" y="{:.1}" fill="#444">{name}</text>"##,
+                sx(p[0]) + 4.0,
+                sy(p[1]) - 4.0
+            );
         }
     }
     s.push_str("</svg>\n");

@@ -6,12 +6,14 @@
 
 mod args;
 mod check;
+mod drawing;
 mod eval;
 mod expand;
 mod field_data;
 mod integrate;
 mod output;
 mod plot;
+mod report;
 mod run;
 mod solve;
 mod table;
@@ -42,6 +44,8 @@ enum Command {
     Track(track::TrackArgs),
     /// Integrate with Baumgarte stabilization.
     Integrate(integrate::IntegrateArgs),
+    /// Figures and an HTML page of the model's experiments.
+    Report(report::ReportArgs),
 }
 
 /// A failure with its exit code; the message is printed to stderr.
@@ -74,6 +78,7 @@ fn main() -> ExitCode {
         Command::Solve(a) => solve::run(a),
         Command::Track(a) => track::run(a),
         Command::Integrate(a) => integrate::run(a),
+        Command::Report(a) => report::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -34,8 +34,10 @@ const LEFT: f64 = 84.0;
 const RIGHT: f64 = 24.0;
 const TOP: f64 = 44.0;
 const BOTTOM: f64 = 64.0;
-const COLORS: [&str; 8] =
-    ["#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd", "#8c564b", "#e377c2", "#17becf"];
+const COLORS: [&str; 10] = [
+    "#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd", "#8c564b", "#e377c2", "#17becf", "#7f7f7f",
+    "#bcbd22",
+];
 
 /// Round tick positions covering [lo, hi].
 fn ticks(lo: f64, hi: f64) -> Vec<f64> {
@@ -118,7 +120,15 @@ impl Figure {
                 label(t)
             );
         }
-        for t in ticks(y0, y1) {
+        let y_ticks = if self.log_y {
+            // whole decades only
+            let step = ((y1 - y0) / 7.0).ceil().max(1.0);
+            let first = (y0 / step).ceil() * step;
+            (0..=40).map(|k| first + k as f64 * step).take_while(|v| *v <= y1).collect()
+        } else {
+            ticks(y0, y1)
+        };
+        for t in y_ticks {
             let y = sy(t);
             let text = if self.log_y { format!("1e{}", label(t)) } else { label(t) };
             let _ = writeln!(
@@ -169,7 +179,13 @@ impl Figure {
                 d.trim_end()
             );
             let ly = TOP + 16.0 + 18.0 * k as f64;
-            let lx = LEFT + pw - 170.0;
+            let lx = LEFT + pw - 200.0;
+            let _ = writeln!(
+                s,
+                r#"<rect x="{}" y="{}" width="196" height="18" fill="white" opacity="0.8"/>"#,
+                lx - 4.0,
+                ly - 9.0
+            );
             let _ = writeln!(
                 s,
                 r#"<line x1="{lx}" y1="{ly}" x2="{}" y2="{ly}" stroke="{color}" stroke-width="2.5"/>"#,

@@ -249,3 +249,42 @@ fn run_arguments_are_checked() {
     assert!(model.starts_with("# Planar four-bar"), "the model file was not overwritten");
     drop(dir);
 }
+
+#[test]
+fn report_writes_the_figures_and_a_page() {
+    let dir = scratch("report");
+    let out = dir.join("digging");
+    let o = dragline(&["report", "models/dragline.loop", "--out", out.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let index = std::fs::read_to_string(out.join("index.html")).unwrap();
+    for fig in [
+        "coordinates.svg",
+        "outputs.svg",
+        "inputs.svg",
+        "residual.svg",
+        "baumgarte_residual.svg",
+        "baumgarte_1_0.25_consistent.svg",
+        "baumgarte_6_9_as_given.svg",
+        "mechanism.svg",
+    ] {
+        assert!(index.contains(fig), "index.html does not show {fig}");
+        let svg = std::fs::read_to_string(out.join(fig)).unwrap();
+        assert!(svg.starts_with("<svg") && svg.trim_end().ends_with("</svg>"), "{fig}");
+    }
+    assert!(index.contains("q8 &lt;= 100.18 violated at t = 9.9134 s"), "the bound crossing is on the page");
+    // the swing leaves the boom plane: two projections of the paths
+    let out = dir.join("swing");
+    let o = dragline(&["report", "models/dragline_swing.loop", "--out", out.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(out.join("path_top.svg").exists() && out.join("path_side.svg").exists());
+}
+
+#[test]
+fn check_names_the_dependent_eq3() {
+    let o = dragline(&["check", "models/dragline_eq3.loop", "--json"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["rank"], 2);
+    assert_eq!(v["dependent"], serde_json::json!(["eq3"]));
+    assert_eq!(v["diagnosed_at"]["solved"], true);
+}

@@ -284,7 +284,12 @@ impl<'a> Checker<'a> {
                         self.push_constraint(name.name.clone(), expr, item.span);
                     }
                 }
-                ItemKind::Loop { name, lhs, rhs } => self.build_loop(item, name, lhs, rhs),
+                ItemKind::Loop { name, lhs, rhs } => {
+                    self.build_loop(item, name, lhs, rhs);
+                    if let (Some(a), Some(b)) = (self.first_point(lhs), self.first_point(rhs)) {
+                        self.model.loop_links.push((a, b));
+                    }
+                }
                 ItemKind::Bound { name, operands, ops } => {
                     self.build_bound(item, name.as_ref(), operands, ops)
                 }
@@ -477,7 +482,12 @@ impl<'a> Checker<'a> {
                 let world = self.in_world(v, frame);
                 self.model.graph.mark_origin(first, item.span);
                 let parent = self.first_point(expr);
-                self.model.points.push(model::Point { name: name.name.clone(), world, parent, span: item.span });
+                self.model.points.push(model::Point {
+                    name: name.name.clone(),
+                    world,
+                    parent,
+                    span: item.span,
+                });
             }
         }
     }

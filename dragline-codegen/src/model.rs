@@ -30,6 +30,9 @@ pub struct Model {
     pub bounds: Vec<Bound>,
     /// Named outputs, file order.
     pub outputs: Vec<Output>,
+    /// For each loop, the first points of its two sides (`loop l: E1 + v == F1` links E1 and
+    /// F1): with the points' parents, the links of a drawing.
+    pub loop_links: Vec<(usize, usize)>,
     /// The quasi-static closure, if the file has an `equilibrium` statement.
     pub equilibrium: Option<Equilibrium>,
 }

@@ -1,0 +1,302 @@
+//! `dragline report FILE --out DIR`: the model's experiments as figures and an HTML page.
+//!
+//! Tracking over the run (coordinates, inputs, outputs, constraint error), Baumgarte runs with
+//! the paper's two parameter sets from the consistent start and from the file's guesses taken
+//! as given, the mechanism drawn at several instants, and, for spatial motion, two projections
+//! of the point paths. Written for any model; on `models/dragline.loop` and
+//! `models/dragline_swing.loop` these are the paper's Figs. 6 to 10.
+
+use crate::drawing::{draw, Pose};
+use crate::plot::{Figure, Series};
+use crate::run::{self, ModelArgs};
+use crate::{args, output, Failure};
+use dragline::baumgarte::{integrate, Method, Start};
+use dragline::{track, BaumgarteOptions, InputSource, Mechanism, Model, TimeGrid, TrackOptions, Trajectory};
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+/// Arguments of `report`.
+#[derive(clap::Args, Debug)]
+pub struct ReportArgs {
+    #[command(flatten)]
+    pub model: ModelArgs,
+    /// Directory for the figures and `index.html` (created if missing).
+    #[arg(long)]
+    pub out: PathBuf,
+    /// End time [s].
+    #[arg(long = "t-end", default_value = "10", allow_hyphen_values = true)]
+    pub t_end: String,
+    /// Output step [s].
+    #[arg(long, default_value = "0.01", allow_hyphen_values = true)]
+    pub dt: String,
+}
+
+/// The page being assembled: figure files and text.
+struct Page {
+    dir: PathBuf,
+    model_file: PathBuf,
+    body: String,
+}
+
+impl Page {
+    fn figure(&mut self, name: &str, caption: &str, svg: &str) -> Result<(), Failure> {
+        output::write_atomic(&self.dir.join(name), svg, &self.model_file)?;
+        let _ = writeln!(
+            self.body,
+            "<figure><img src=\"{name}\" alt=\"{caption}\"><figcaption>{caption}</figcaption></figure>"
+        );
+        Ok(())
+    }
+
+    fn para(&mut self, html: &str) {
+        let _ = writeln!(self.body, "<p>{html}</p>");
+    }
+}
+
+fn lines(
+    model: &Model,
+    traj: &Trajectory,
+    names: &[(usize, String)],
+    value: impl Fn(usize, usize) -> f64,
+) -> Vec<Series> {
+    let t: Vec<f64> = (0..traj.len()).map(|i| traj.time(i)).collect();
+    let _ = model;
+    names
+        .iter()
+        .map(|(k, label)| Series {
+            label: label.clone(),
+            x: t.clone(),
+            y: (0..traj.len()).map(|i| value(i, *k)).collect(),
+        })
+        .collect()
+}
+
+fn figure(title: &str, y_label: &str, series: Vec<Series>, log_y: bool) -> String {
+    Figure { title: title.into(), x_label: "t [s]".into(), y_label: y_label.into(), series, log_y }.to_svg()
+}
+
+/// Runs `report`.
+pub fn run(a: &ReportArgs) -> Result<(), Failure> {
+    let (model, mut inputs) = run::load(&a.model)?;
+    let t_end = args::number(&a.t_end, "--t-end")?;
+    let dt = args::number(&a.dt, "--dt")?;
+    if !(t_end > 0.0 && dt > 0.0 && dt <= t_end) {
+        return Err(Failure::usage(format!(
+            "error: need 0 < --dt <= --t-end, found dt = {dt}, t-end = {t_end}"
+        )));
+    }
+    run::check_coverage(&model, &inputs, 0.0, t_end)?;
+    std::fs::create_dir_all(&a.out).map_err(|e| Failure {
+        code: 3,
+        message: format!("error: cannot create `{}`: {e}", a.out.display()),
+    })?;
+    let d = model.dims();
+    let mut page = Page { dir: a.out.clone(), model_file: PathBuf::from(model.file()), body: String::new() };
+    let name = model.name().to_string();
+
+    // 1. tracking
+    let q0 = run::start_guess(&model, &a.model)?;
+    let outcome = track(&model, &TimeGrid::new(0.0, t_end, dt), &q0, &mut inputs, &TrackOptions::default());
+    let traj = &outcome.trajectory;
+    let last_t = if traj.is_empty() { 0.0 } else { traj.time(traj.len() - 1) };
+    page.para(&format!(
+        "Feedforward tracking from t = 0 to {last_t:.4} s at dt = {dt} s: {} points, max|G| = {:.3e}.",
+        traj.len(),
+        traj.max_residual()
+    ));
+    if let Some(e) = &outcome.error {
+        page.para(&format!("<b>The run stopped:</b> {}", html(&e.to_string())));
+    }
+    for v in &outcome.bound_violations {
+        page.para(&format!("<b>Bound:</b> {}", html(&v.to_string())));
+    }
+    let mut u = vec![[0.0; 3]; d.supplied];
+    let coords: Vec<(usize, String)> = (0..d.n).map(|k| (k, model.coord_name(k).to_string())).collect();
+    page.figure(
+        "coordinates.svg",
+        "Tracked coordinates",
+        &figure(
+            &format!("{name}: coordinates"),
+            "q [rad or m]",
+            lines(&model, traj, &coords, |i, k| traj.q(i)[k]),
+            false,
+        ),
+    )?;
+    if d.outputs > 0 {
+        let mut values = vec![vec![0.0; d.outputs]; traj.len()];
+        for (i, row) in values.iter_mut().enumerate() {
+            inputs.inputs_at(traj.time(i), &mut u);
+            model.outputs(traj.q(i), traj.time(i), &u, row);
+        }
+        let names: Vec<(usize, String)> =
+            (0..d.outputs).map(|k| (k, model.output_name(k).to_string())).collect();
+        page.figure(
+            "outputs.svg",
+            "Outputs along the run",
+            &figure(
+                &format!("{name}: outputs"),
+                "output (units as named)",
+                lines(&model, traj, &names, |i, k| values[i][k]),
+                false,
+            ),
+        )?;
+    }
+    if d.inputs > 0 {
+        let mut values = vec![vec![[0.0; 3]; d.inputs]; traj.len()];
+        for (i, row) in values.iter_mut().enumerate() {
+            inputs.inputs_at(traj.time(i), &mut u);
+            model.inputs(traj.time(i), &u, row);
+        }
+        let names: Vec<(usize, String)> =
+            (0..d.inputs).map(|k| (k, model.input_name(k).to_string())).collect();
+        page.figure(
+            "inputs.svg",
+            "Inputs (drivers)",
+            &figure(
+                &format!("{name}: inputs"),
+                "input [m or rad]",
+                lines(&model, traj, &names, |i, k| values[i][k][0]),
+                false,
+            ),
+        )?;
+    }
+    let residual = vec![(0, "max|G|".to_string())];
+    page.figure(
+        "residual.svg",
+        "Constraint error along the tracked run (the paper's Fig. 6)",
+        &figure(
+            &format!("{name}: constraint error"),
+            "max |G|",
+            lines(&model, traj, &residual, |i, _| traj.residual(i).max(1e-17)),
+            true,
+        ),
+    )?;
+
+    // 2. Baumgarte, the paper's two parameter sets, from both starts
+    let mut drift = Vec::new();
+    for (alpha, beta) in [(1.0, 0.25), (6.0, 9.0)] {
+        for (label, start) in [
+            ("consistent", Start::Consistent),
+            ("as given", Start::AsGiven { q0: q0.clone(), qd0: vec![0.0; d.n] }),
+        ] {
+            let opts = BaumgarteOptions {
+                alpha,
+                beta,
+                t0: 0.0,
+                t_end: last_t.max(dt),
+                dt,
+                method: Method::Rk4,
+                ..BaumgarteOptions::default()
+            };
+            match integrate(&model, |t: f64, u: &mut [[f64; 3]]| inputs.inputs_at(t, u), &start, &opts) {
+                Ok(r) => {
+                    let file = format!("baumgarte_{alpha}_{beta}_{}.svg", label.replace(' ', "_"));
+                    let series = (0..d.n)
+                        .map(|k| Series {
+                            label: model.coord_name(k).to_string(),
+                            x: r.t.clone(),
+                            y: (0..r.len()).map(|i| r.q(i)[k]).collect(),
+                        })
+                        .collect();
+                    let title = format!("{name}: Baumgarte ({alpha}, {beta}), {label} start");
+                    page.figure(&file, &format!("Baumgarte integration, alpha = {alpha}, beta = {beta}, {label} start (the paper's Fig. 7)"), &figure(&title, "q [rad or m]", series, false))?;
+                    drift.push(Series {
+                        label: format!("({alpha}, {beta}) {label}"),
+                        x: r.t.clone(),
+                        y: r.max_g.iter().map(|g| g.max(1e-17)).collect(),
+                    });
+                }
+                Err(e) => page.para(&format!(
+                    "Baumgarte ({alpha}, {beta}) from the {label} start failed: {}",
+                    html(&e.to_string())
+                )),
+            }
+        }
+    }
+    if !drift.is_empty() {
+        page.figure(
+            "baumgarte_residual.svg",
+            "Constraint error of the Baumgarte runs",
+            &figure(&format!("{name}: Baumgarte constraint error"), "max |G|", drift, true),
+        )?;
+    }
+
+    // 3. the mechanism at several instants, and spatial paths
+    if d.points > 0 && !traj.is_empty() {
+        let links: Vec<(usize, usize)> = model
+            .compiled()
+            .model
+            .points
+            .iter()
+            .enumerate()
+            .filter_map(|(i, p)| p.parent.map(|j| (j, i)))
+            .collect();
+        let names: Vec<String> = (0..d.points).map(|i| model.point_name(i).to_string()).collect();
+        let mut poses = Vec::new();
+        let mut world = vec![[0.0; 3]; d.points];
+        let mut paths = vec![Vec::new(); d.points];
+        for i in 0..traj.len() {
+            inputs.inputs_at(traj.time(i), &mut u);
+            model.points(traj.q(i), traj.time(i), &u, &mut world);
+            for (path, p) in paths.iter_mut().zip(&world) {
+                path.push(*p);
+            }
+            if i % (traj.len() / 4).max(1) == 0 || i + 1 == traj.len() {
+                poses.push(Pose {
+                    label: format!("t = {:.2} s", traj.time(i)),
+                    points: world.iter().map(|p| [p[0], p[1]]).collect(),
+                });
+            }
+        }
+        page.figure(
+            "mechanism.svg",
+            "The mechanism at several instants (x-y plane, equal scale)",
+            &draw(&format!("{name}: mechanism"), &names, &links, &poses),
+        )?;
+        let spatial: Vec<usize> =
+            (0..d.points).filter(|&i| paths[i].iter().any(|p| p[2].abs() > 1e-9)).collect();
+        if !spatial.is_empty() {
+            for (file, (a, b), (xl, yl)) in
+                [("path_top.svg", (0, 2), ("x [m]", "z [m]")), ("path_side.svg", (0, 1), ("x [m]", "y [m]"))]
+            {
+                let series = spatial
+                    .iter()
+                    .map(|&i| Series {
+                        label: names[i].clone(),
+                        x: paths[i].iter().map(|p| p[a]).collect(),
+                        y: paths[i].iter().map(|p| p[b]).collect(),
+                    })
+                    .collect();
+                let fig = Figure {
+                    title: format!(
+                        "{name}: point paths, {} projection",
+                        if b == 2 { "top (x-z)" } else { "side (x-y)" }
+                    ),
+                    x_label: xl.into(),
+                    y_label: yl.into(),
+                    series,
+                    log_y: false,
+                };
+                page.figure(
+                    file,
+                    "Paths of the points that leave the plane (the paper's Fig. 10)",
+                    &fig.to_svg(),
+                )?;
+            }
+        }
+    }
+
+    let desc = model.compiled().model.description.clone().unwrap_or_default();
+    let index = format!(
+        "<!doctype html>\n<html><head><meta charset=\"utf-8\"><title>dragline report: {name}</title>\n<style>body{{font-family:Helvetica,Arial,sans-serif;max-width:780px;margin:2em auto;color:#222}}figure{{margin:1.5em 0}}img{{max-width:100%;border:1px solid #ddd}}figcaption{{font-size:90%;color:#555}}</style></head>\n<body><h1>{name}</h1><p>{}</p><p>Model file: <code>{}</code></p>\n{}</body></html>\n",
+        html(&desc),
+        html(model.file()),
+        page.body
+    );
+    output::write_atomic(&a.out.join("index.html"), &index, Path::new(model.file()))?;
+    args::print(&format!("{}: report written to {}\n", model.file(), a.out.join("index.html").display()))
+}
+
+fn html(s: &str) -> String {
+    s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;")
+}
