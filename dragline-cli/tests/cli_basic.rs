@@ -1,22 +1,9 @@
 //! `dragline check`, `eval` and `expand` through the real binary: outputs, exit codes, errors.
 
-use std::process::{Command, Output};
+mod common;
 
-fn dragline(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_dragline"))
-        .args(args)
-        .current_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/.."))
-        .output()
-        .expect("the dragline binary runs")
-}
-
-fn stdout(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stdout).into_owned()
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
+use common::*;
+use std::process::Output;
 
 fn json(o: &Output) -> serde_json::Value {
     serde_json::from_slice(&o.stdout).unwrap_or_else(|e| panic!("not JSON ({e}): {}", stdout(o)))

@@ -1,27 +1,9 @@
 //! `solve`, `track` and `integrate` through the real binary: files, columns, exit codes.
 
+mod common;
+
+use common::*;
 use std::path::PathBuf;
-use std::process::{Command, Output};
-
-fn dragline(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_dragline"))
-        .args(args)
-        .current_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/.."))
-        .output()
-        .expect("the dragline binary runs")
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
-/// A fresh scratch directory for one test.
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("dragline-cli-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
 
 /// (header, rows) of a CSV file.
 fn read_csv(path: &PathBuf) -> (Vec<String>, Vec<Vec<f64>>) {
