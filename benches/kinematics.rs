@@ -6,6 +6,7 @@
 //! |---|---|---|
 //! | `generated` | `dragline::mechanism!` | generated |
 //! | `hand` | closed form, by hand, constants folded | closed form, by hand |
+//! | `hand, checks after` | the same, output length checks placed as generated code has them (paper model, G+J group only) | |
 //! | `fd` | generated | central finite differences of the generated G |
 //! | `num-dual` | written generically over `DualNum` | forward-mode `DualSVec64` |
 //! | `runtime` | `dragline::Model::load` (tape interpreter) | tape interpreter |
@@ -24,8 +25,9 @@
 //! aborts the run. The checks and the solver statistics (iterations and G+J evaluations per
 //! step) are printed first.
 //!
-//! Run: `cargo bench --bench kinematics` (about 3 minutes on 2 cores); criterion's options
-//! follow `--`, e.g. `-- --measurement-time 1 track` for a quicker run of one group.
+//! Run: `cargo bench --bench kinematics` (about 4 minutes on 2 cores); criterion's options
+//! follow `--`, e.g. `-- --measurement-time 1 track` for a quicker run of one group. Results
+//! and what they suggest: `docs/benchmarks.md`.
 
 mod references;
 
