@@ -178,6 +178,10 @@ impl Figure {
                 r#"<path d="{}" fill="none" stroke="{color}" stroke-width="1.8"/>"#,
                 d.trim_end()
             );
+        }
+        // the legend last, above every line
+        for (k, series) in self.series.iter().enumerate() {
+            let color = COLORS[k % COLORS.len()];
             let ly = TOP + 16.0 + 18.0 * k as f64;
             let lx = LEFT + pw - 200.0;
             let _ = writeln!(

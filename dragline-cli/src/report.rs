@@ -128,18 +128,32 @@ pub fn run(a: &ReportArgs) -> Result<(), Failure> {
             inputs.inputs_at(traj.time(i), &mut u);
             model.outputs(traj.q(i), traj.time(i), &u, row);
         }
-        let names: Vec<(usize, String)> =
-            (0..d.outputs).map(|k| (k, model.output_name(k).to_string())).collect();
-        page.figure(
-            "outputs.svg",
-            "Outputs along the run",
-            &figure(
+        // angles in degrees (outputs named `*_deg`) apart from the rest, so each axis has one unit
+        let (angles, others): (Vec<(usize, String)>, Vec<(usize, String)>) = (0..d.outputs)
+            .map(|k| (k, model.output_name(k).to_string()))
+            .partition(|(_, n)| n.ends_with("_deg"));
+        if !angles.is_empty() {
+            let fig = figure(
+                &format!("{name}: angles"),
+                "angle [deg]",
+                lines(&model, traj, &angles, |i, k| values[i][k]),
+                false,
+            );
+            page.figure(
+                "angles.svg",
+                "Angles along the run (outputs in degrees; the paper's Figs. 7a, 8b, 9)",
+                &fig,
+            )?;
+        }
+        if !others.is_empty() {
+            let fig = figure(
                 &format!("{name}: outputs"),
                 "output (units as named)",
-                lines(&model, traj, &names, |i, k| values[i][k]),
+                lines(&model, traj, &others, |i, k| values[i][k]),
                 false,
-            ),
-        )?;
+            );
+            page.figure("outputs.svg", "Other outputs along the run", &fig)?;
+        }
     }
     if d.inputs > 0 {
         let mut values = vec![vec![[0.0; 3]; d.inputs]; traj.len()];

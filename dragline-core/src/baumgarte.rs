@@ -52,6 +52,7 @@ use std::fmt;
 
 use crate::linalg::Lu;
 use crate::lsq::{solve_lsq, LsqError, LsqOptions};
+use crate::newton::{Newton, NewtonOptions};
 use crate::Mechanism;
 
 /// Largest rho * dt (see the module docs) for which RK4 gets no step warning.
@@ -108,9 +109,14 @@ pub enum Method {
 /// Where the integration starts.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Start {
-    /// Solve G(q, t0) = 0 from the mechanism's initial guess with the least-squares Newton
-    /// ([`solve_lsq`]), then the velocity from J qd = -G_t.
+    /// Solve G(q, t0) = 0 from the mechanism's initial guess (Newton with a line search, and the
+    /// least-squares Newton [`solve_lsq`] where that fails), then the velocity from J qd = -G_t.
     Consistent,
+    /// As [`Start::Consistent`], from this guess instead of the mechanism's.
+    ConsistentFrom {
+        /// The guess for q (length n).
+        guess: Vec<f64>,
+    },
     /// Start from these values as given, even if they violate the constraints (the paper
     /// starts from its Table 2 angles with zero velocity).
     AsGiven {
@@ -498,12 +504,27 @@ where
             y[..n].copy_from_slice(q0);
             y[n..].copy_from_slice(qd0);
         }
-        Start::Consistent => {
+        Start::Consistent | Start::ConsistentFrom { .. } => {
             let t0 = opts.t0;
             let (q, qd) = y.split_at_mut(n);
-            mech.initial_guess(q);
+            match start {
+                Start::ConsistentFrom { guess } if guess.len() == n => q.copy_from_slice(guess),
+                Start::ConsistentFrom { guess } => {
+                    return Err(BaumgarteError::Dimension { what: "guess", expected: n, got: guess.len() })
+                }
+                _ => mech.initial_guess(q),
+            }
             (rhs.inputs)(t0, &mut rhs.u);
-            solve_lsq(mech, q, t0, &rhs.u, &opts.start_lsq)?;
+            // Newton reaches further from a poor guess; the least-squares Newton handles what it
+            // cannot (rank-deficient sets)
+            let guess = q.to_vec();
+            let newton_ok = Newton::new(mech)
+                .and_then(|mut nw| nw.solve(mech, q, t0, &rhs.u, &NewtonOptions::default()))
+                .is_ok();
+            if !newton_ok {
+                q.copy_from_slice(&guess);
+                solve_lsq(mech, q, t0, &rhs.u, &opts.start_lsq)?;
+            }
             mech.jacobian(q, t0, &rhs.u, &mut rhs.jac);
             mech.g_t(q, t0, &rhs.u, &mut rhs.gt);
             rhs.lu.factor(&rhs.jac, opts.singular_tol).map_err(|e| BaumgarteError::Singular {
