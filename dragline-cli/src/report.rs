@@ -31,6 +31,9 @@ pub struct ReportArgs {
     pub dt: String,
 }
 
+/// An index with its label (a coordinate, output or input).
+type Named = (usize, String);
+
 /// The page being assembled: figure files and text.
 struct Page {
     dir: PathBuf,
@@ -129,7 +132,7 @@ pub fn run(a: &ReportArgs) -> Result<(), Failure> {
             model.outputs(traj.q(i), traj.time(i), &u, row);
         }
         // angles in degrees (outputs named `*_deg`) apart from the rest, so each axis has one unit
-        let (angles, others): (Vec<(usize, String)>, Vec<(usize, String)>) = (0..d.outputs)
+        let (angles, others): (Vec<Named>, Vec<Named>) = (0..d.outputs)
             .map(|k| (k, model.output_name(k).to_string()))
             .partition(|(_, n)| n.ends_with("_deg"));
         if !angles.is_empty() {
