@@ -63,7 +63,6 @@ fn lines(
     value: impl Fn(usize, usize) -> f64,
 ) -> Vec<Series> {
     let t: Vec<f64> = (0..traj.len()).map(|i| traj.time(i)).collect();
-    let _ = model;
     names
         .iter()
         .map(|(k, label)| Series {
@@ -121,7 +120,7 @@ pub fn run(a: &ReportArgs) -> Result<(), Failure> {
         &figure(
             &format!("{name}: coordinates"),
             "q [rad or m]",
-            lines(&model, traj, &coords, |i, k| traj.q(i)[k]),
+            lines(traj, &coords, |i, k| traj.q(i)[k]),
             false,
         ),
     )?;
@@ -139,7 +138,7 @@ pub fn run(a: &ReportArgs) -> Result<(), Failure> {
             let fig = figure(
                 &format!("{name}: angles"),
                 "angle [deg]",
-                lines(&model, traj, &angles, |i, k| values[i][k]),
+                lines(traj, &angles, |i, k| values[i][k]),
                 false,
             );
             page.figure(
@@ -152,7 +151,7 @@ pub fn run(a: &ReportArgs) -> Result<(), Failure> {
             let fig = figure(
                 &format!("{name}: outputs"),
                 "output (units as named)",
-                lines(&model, traj, &others, |i, k| values[i][k]),
+                lines(traj, &others, |i, k| values[i][k]),
                 false,
             );
             page.figure("outputs.svg", "Other outputs along the run", &fig)?;
@@ -172,7 +171,7 @@ pub fn run(a: &ReportArgs) -> Result<(), Failure> {
             &figure(
                 &format!("{name}: inputs"),
                 "input [m or rad]",
-                lines(&model, traj, &names, |i, k| values[i][k][0]),
+                lines(traj, &names, |i, k| values[i][k][0]),
                 false,
             ),
         )?;
@@ -184,7 +183,7 @@ pub fn run(a: &ReportArgs) -> Result<(), Failure> {
         &figure(
             &format!("{name}: constraint error"),
             "max |G|",
-            lines(&model, traj, &residual, |i, _| traj.residual(i).max(1e-17)),
+            lines(traj, &residual, |i, _| traj.residual(i).max(1e-17)),
             true,
         ),
     )?;
