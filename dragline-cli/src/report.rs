@@ -56,12 +56,7 @@ impl Page {
     }
 }
 
-fn lines(
-    model: &Model,
-    traj: &Trajectory,
-    names: &[(usize, String)],
-    value: impl Fn(usize, usize) -> f64,
-) -> Vec<Series> {
+fn lines(traj: &Trajectory, names: &[Named], value: impl Fn(usize, usize) -> f64) -> Vec<Series> {
     let t: Vec<f64> = (0..traj.len()).map(|i| traj.time(i)).collect();
     names
         .iter()
