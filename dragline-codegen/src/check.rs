@@ -67,7 +67,13 @@ struct Checker<'a> {
     frames: Vec<(&'a Item, &'a Expr, State)>,
     /// Inside an input definition: the name its `(t)` gives the time variable.
     time_alias: Option<String>,
+    /// How many lazily built definitions are being built inside each other (bounded, so a long
+    /// chain of names defined in reverse order cannot overflow the stack).
+    depth: usize,
 }
+
+/// The deepest chain of definitions built inside each other.
+const MAX_DEFINITION_DEPTH: usize = 256;
 
 impl<'a> Checker<'a> {
     fn new(file: &'a ast::File, src: &'a str) -> Self {
@@ -82,6 +88,7 @@ impl<'a> Checker<'a> {
             points: Vec::new(),
             frames: Vec::new(),
             time_alias: None,
+            depth: 0,
         }
     }
 
@@ -758,9 +765,20 @@ impl<'a> Checker<'a> {
             Decl::Param(i) => Some(Value::Scalar(self.g().param(i))),
             Decl::Coord(i) => Some(Value::Scalar(self.g().coord(i))),
             Decl::Input(i) => Some(Value::Scalar(self.g().input(i, 0))),
-            Decl::Let(i) => self.let_value(i),
-            Decl::Point(i) => self.point(i),
-            Decl::Frame(i) => self.frame(i),
+            Decl::Let(_) | Decl::Point(_) | Decl::Frame(_) if self.depth >= MAX_DEFINITION_DEPTH => self.type_error(
+                span,
+                format!("definitions are nested more than {MAX_DEFINITION_DEPTH} deep here (define names before they are used)"),
+            ),
+            Decl::Let(i) | Decl::Point(i) | Decl::Frame(i) => {
+                self.depth += 1;
+                let v = match decl {
+                    Decl::Let(_) => self.let_value(i),
+                    Decl::Point(_) => self.point(i),
+                    _ => self.frame(i),
+                };
+                self.depth -= 1;
+                v
+            }
         }
     }
 
