@@ -46,6 +46,14 @@ enum Decl {
     Frame(usize),
 }
 
+/// Which lazily built definition.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Slot {
+    Let(usize),
+    Frame(usize),
+    Point(usize),
+}
+
 /// Resolution state of a lazily built definition.
 #[derive(Clone, Debug)]
 enum State {
@@ -544,88 +552,76 @@ impl<'a> Checker<'a> {
 
     // ---- lazily built definitions ----
 
-    fn let_value(&mut self, i: usize) -> Option<Value> {
-        let (item, expr, state) = &self.lets[i];
-        let (item, expr) = (*item, *expr);
-        match state.clone() {
+    /// The resolution state of a `let`, frame or point.
+    fn state(&mut self, slot: Slot) -> &mut State {
+        match slot {
+            Slot::Let(i) => &mut self.lets[i].2,
+            Slot::Frame(i) => &mut self.frames[i].2,
+            Slot::Point(i) => &mut self.points[i].3,
+        }
+    }
+
+    /// Builds a definition once: later uses get the value (or the failure) of the first, and a
+    /// definition that needs itself is a cycle, reported at `span`.
+    fn lazily(
+        &mut self,
+        slot: Slot,
+        span: Span,
+        build: impl FnOnce(&mut Self) -> Option<Value>,
+    ) -> Option<Value> {
+        match self.state(slot).clone() {
             State::Done(v) => return Some(v),
             State::Failed => return None,
             State::InProgress => {
-                self.error(item.span, "this definition refers to itself (a cycle of definitions)");
-                self.lets[i].2 = State::Failed;
+                let what = match slot {
+                    Slot::Let(_) => "definition",
+                    Slot::Frame(_) => "frame",
+                    Slot::Point(_) => "point",
+                };
+                self.error(span, format!("this {what} refers to itself (a cycle of definitions)"));
+                *self.state(slot) = State::Failed;
                 return None;
             }
             State::Todo => {}
         }
-        self.lets[i].2 = State::InProgress;
-        let v = self.value(expr);
-        self.lets[i].2 = v.clone().map_or(State::Failed, State::Done);
+        *self.state(slot) = State::InProgress;
+        let v = build(self);
+        *self.state(slot) = v.clone().map_or(State::Failed, State::Done);
         v
+    }
+
+    fn let_value(&mut self, i: usize) -> Option<Value> {
+        let (item, expr, _) = self.lets[i];
+        self.lazily(Slot::Let(i), item.span, |c| c.value(expr))
     }
 
     fn frame(&mut self, i: usize) -> Option<Value> {
-        let (item, expr, state) = &self.frames[i];
-        let (item, expr) = (*item, *expr);
-        match state.clone() {
-            State::Done(v) => return Some(v),
-            State::Failed => return None,
-            State::InProgress => {
-                self.error(item.span, "this frame refers to itself (a cycle of definitions)");
-                self.frames[i].2 = State::Failed;
-                return None;
-            }
-            State::Todo => {}
-        }
-        self.frames[i].2 = State::InProgress;
-        let v = match self.value(expr) {
-            Some(Value::Frame(f)) => Some(Value::Frame(f)),
-            Some(_) => {
-                self.error(expr.span, "expected a frame transform: `rotate(AXIS, ANGLE)`, `shift(X, Y, Z)` or a product of them");
-                None
-            }
-            None => None,
-        };
-        self.frames[i].2 = v.clone().map_or(State::Failed, State::Done);
-        v
+        let (item, expr, _) = self.frames[i];
+        self.lazily(Slot::Frame(i), item.span, |c| match c.value(expr)? {
+            Value::Frame(f) => Some(Value::Frame(f)),
+            _ => c.type_error(
+                expr.span,
+                "expected a frame transform: `rotate(AXIS, ANGLE)`, `shift(X, Y, Z)` or a product of them",
+            ),
+        })
     }
 
     fn point(&mut self, i: usize) -> Option<Value> {
-        let (item, frame_name, expr, state) = &self.points[i];
-        let (item, frame_name, expr) = (*item, *frame_name, *expr);
-        match state.clone() {
-            State::Done(v) => return Some(v),
-            State::Failed => return None,
-            State::InProgress => {
-                self.error(item.span, "this point refers to itself (a cycle of definitions)");
-                self.points[i].3 = State::Failed;
-                return None;
-            }
-            State::Todo => {}
-        }
-        self.points[i].3 = State::InProgress;
-        let declared = frame_name.and_then(|f| self.frame_index(f));
-        let v = match self.value(expr) {
-            Some(Value::Vector(v, frame)) => match (declared, frame) {
-                (Some(d), Some(f)) if d != f => {
-                    self.error(
-                        expr.span,
-                        "this position is given in another frame than the point's `in` frame",
-                    );
-                    None
-                }
-                (d, f) => Some(Value::Vector(v, d.or(f))),
-            },
-            Some(_) => {
-                self.error(
+        let (item, frame_name, expr, _) = self.points[i];
+        self.lazily(Slot::Point(i), item.span, |c| {
+            let declared = frame_name.and_then(|f| c.frame_index(f));
+            match c.value(expr)? {
+                Value::Vector(_, Some(f)) if declared.is_some_and(|d| d != f) => c.type_error(
+                    expr.span,
+                    "this position is given in another frame than the point's `in` frame",
+                ),
+                Value::Vector(v, f) => Some(Value::Vector(v, declared.or(f))),
+                _ => c.type_error(
                     expr.span,
                     "expected a position: `(x, y)`, `(x, y, z)`, `polar(r, angle)`, or a point plus a vector",
-                );
-                None
+                ),
             }
-            None => None,
-        };
-        self.points[i].3 = v.clone().map_or(State::Failed, State::Done);
-        v
+        })
     }
 
     fn frame_index(&mut self, name: &ast::Ident) -> Option<usize> {
