@@ -64,3 +64,29 @@ fn derivatives_inherit_the_place_of_what_they_differentiate() {
 fn a_healthy_state_has_no_failure() {
     assert_eq!(failure("mechanism m\ncoord x\nconstraint c: sqrt(x) = 1\n", &[4.0], 0.0), "");
 }
+
+mod generated {
+    dragline::mechanism!(
+        source = r#"
+mechanism roots
+coord x = 4
+input s(t) = 2 - t
+constraint c: sqrt(x) + x * sqrt(s) = 2
+"#
+    );
+}
+
+#[test]
+fn generated_checked_functions_name_the_place_too() {
+    let m = generated::Roots::default();
+    // where everything is defined, the checked function gives exactly the fast one's values
+    assert_eq!(m.residual_checked(&[4.0], 0.5, &[]), Ok(m.residual(&[4.0], 0.5, &[])));
+    assert_eq!(m.gamma_checked(&[4.0], &[0.3], 0.5, &[]), Ok(m.gamma(&[4.0], &[0.3], 0.5, &[])));
+    let e = m.residual_checked(&[-1.0], 0.5, &[]).unwrap_err();
+    assert_eq!(e.to_string(), "<inline>:5:15: error: sqrt of -1 in `sqrt(x)`");
+    // past t = 2 the input's square root leaves its domain; at t = 2 its derivative divides by 0
+    let e = m.residual_checked(&[4.0], 2.5, &[]).unwrap_err();
+    assert_eq!((e.op, e.at, e.expr), ("sqrt", "<inline>:5:29", "sqrt(s)"));
+    let e = m.g_t_checked(&[4.0], 2.0, &[]).unwrap_err();
+    assert_eq!((e.op, e.expr), ("div", "sqrt(s)"));
+}

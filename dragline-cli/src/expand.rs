@@ -50,7 +50,8 @@ pub fn run(a: &ExpandArgs) -> Result<(), Failure> {
     let c = model.compiled();
     match a.emit {
         Emit::Rust => {
-            let tokens = emit(&c.model, &c.derived, &EmitOptions::default());
+            let source = Some((model.file().to_string(), model.source().to_string()));
+            let tokens = emit(&c.model, &c.derived, &EmitOptions { source, ..EmitOptions::default() });
             let file = syn::parse2::<syn::File>(tokens).map_err(|e| {
                 Failure::stopped(format!("internal error: generated code does not parse: {e}"))
             })?;

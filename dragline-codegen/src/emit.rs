@@ -21,17 +21,19 @@ pub struct EmitOptions {
     pub runtime: TokenStream,
     /// Emit the `#[cfg(test)]` finite-difference test module.
     pub test_module: bool,
+    /// The file's name and text, so checked functions can name `FILE:LINE:COL`.
+    pub source: Option<(String, String)>,
 }
 
 impl Default for EmitOptions {
     fn default() -> Self {
-        EmitOptions { source_path: None, runtime: quote!(::dragline), test_module: true }
+        EmitOptions { source_path: None, runtime: quote!(::dragline), test_module: true, source: None }
     }
 }
 
 /// The generated type, its parameter struct, inherent functions and the trait impl.
 pub fn emit(model: &Model, d: &Derived, opts: &EmitOptions) -> TokenStream {
-    let e = Emitter::new(model);
+    let e = Emitter::new(model, opts);
     let ty = format_ident!("{}", model.type_name());
     let params_ty = format_ident!("{}Params", model.type_name());
     let rt = &opts.runtime;
@@ -237,6 +239,9 @@ pub fn emit(model: &Model, d: &Derived, opts: &EmitOptions) -> TokenStream {
     }
 }
 
+/// The generated functions that also get a `_checked` twin.
+const CHECKED: [&str; 5] = ["residual", "jacobian", "g_t", "g_tt", "gamma"];
+
 /// Output shapes of a generated function.
 #[derive(Clone, Copy)]
 enum Shape {
@@ -270,10 +275,11 @@ struct Emitter<'a> {
     g: &'a Graph,
     /// For each input, its slot in `u` if supplied.
     slots: Vec<Option<usize>>,
+    opts: &'a EmitOptions,
 }
 
 impl<'a> Emitter<'a> {
-    fn new(model: &'a Model) -> Self {
+    fn new(model: &'a Model, opts: &'a EmitOptions) -> Self {
         let slots = model
             .inputs
             .iter()
@@ -282,7 +288,7 @@ impl<'a> Emitter<'a> {
                 InputKind::Symbolic(_) => None,
             })
             .collect();
-        Emitter { model, g: &model.graph, slots }
+        Emitter { model, g: &model.graph, slots, opts }
     }
 
     fn params_struct(&self, params_ty: &Ident) -> TokenStream {
@@ -318,9 +324,45 @@ impl<'a> Emitter<'a> {
         }
     }
 
-    /// One generated function returning `roots` in `shape`.
+    /// One generated function returning `roots` in `shape`, and its checked twin
+    /// `<name>_checked`, which returns the first domain error with its place in the file.
     fn function(&self, name: &str, doc: &str, roots: &[Id], shape: Shape, args: Args) -> TokenStream {
-        let (lets, exprs, uses) = self.body(roots);
+        let fast = self.function_body(name, doc, roots, shape, args, false);
+        // the solvers' quantities get a checked twin; positions and outputs derive from them
+        let checked =
+            CHECKED.contains(&name).then(|| self.function_body(name, doc, roots, shape, args, true));
+        quote!(#fast #checked)
+    }
+
+    fn function_body(
+        &self,
+        name: &str,
+        doc: &str,
+        roots: &[Id],
+        shape: Shape,
+        args: Args,
+        checked: bool,
+    ) -> TokenStream {
+        let (lets, exprs, uses) = self.body_with(roots, checked);
+        if checked {
+            let rt = &self.opts.runtime;
+            let fname = format_ident!("{}_checked", name);
+            let doc = format!(
+                " As [`Self::{name}`], checking every operation that can leave its domain (sqrt, ln, asin, acos, exp, tan, division, powers): the first that gives a non-finite value from finite operands is returned with its place in the `.loop` file."
+            );
+            let ret = shaped_type(roots.len(), shape);
+            let value = shaped_value(&exprs, shape);
+            let sig = self.signature(&uses, args);
+            let p = uses.p.then(|| quote!(let p = &self.params;));
+            return quote! {
+                #[doc = #doc]
+                pub fn #fname(&self, #sig) -> ::core::result::Result<#ret, #rt::DomainError> {
+                    #p
+                    #(#lets)*
+                    Ok(#value)
+                }
+            };
+        }
         let fname = format_ident!("{}", name);
         let doc = format!(" {doc}");
         let ret = shaped_type(roots.len(), shape);
@@ -462,6 +504,63 @@ impl<'a> Emitter<'a> {
 
     /// Straight-line code for `roots`: the `let`s and one expression per root.
     fn body(&self, roots: &[Id]) -> (Vec<TokenStream>, Vec<TokenStream>, Uses) {
+        self.body_with(roots, false)
+    }
+
+    /// The check after a `let` of node `node` named `var`, if its operation can leave its domain.
+    fn domain_check(
+        &self,
+        node: Node,
+        id: Id,
+        var: &Ident,
+        names: &HashMap<Id, TokenStream>,
+    ) -> Option<TokenStream> {
+        let (op, arg, other) = match node {
+            Node::Div(a, b) => ("div", b, Some(a)),
+            Node::Pow(a, b) => {
+                let op =
+                    if self.g.as_const(b).and_then(integer_exponent).is_some() { "powi" } else { "powf" };
+                (op, a, Some(b))
+            }
+            Node::Func(f @ (Func::Sqrt | Func::Ln | Func::Asin | Func::Acos | Func::Exp | Func::Tan), a) => {
+                (f.name(), a, None)
+            }
+            _ => return None,
+        };
+        let rt = &self.opts.runtime;
+        let arg_tokens = names[&arg].clone();
+        // the operands that could themselves be non-finite (constants are finite)
+        let finite: Vec<TokenStream> = [Some(arg), other]
+            .into_iter()
+            .flatten()
+            .filter(|&o| self.g.as_const(o).is_none())
+            .map(|o| {
+                let r = receiver(&names[&o], self.g.node(o));
+                quote!(&& #r.is_finite())
+            })
+            .collect();
+        let (at, text) = self.place(id);
+        Some(quote! {
+            if !#var.is_finite() #(#finite)* {
+                return Err(#rt::DomainError { op: #op, arg: #arg_tokens, at: #at, expr: #text });
+            }
+        })
+    }
+
+    /// `FILE:LINE:COL` and source text of the expression node `id` came from.
+    fn place(&self, id: Id) -> (String, String) {
+        match (&self.opts.source, self.g.origin(id)) {
+            (Some((file, src)), Some(span)) => {
+                let (line, col) = crate::span::line_col(src, span.start);
+                let text = src.get(span.start..span.end).unwrap_or("").trim().to_string();
+                (format!("{file}:{line}:{col}"), text)
+            }
+            _ => (format!("{}.loop", self.model.name), String::new()),
+        }
+    }
+
+    /// As [`Self::body`], with a domain check after each operation that can fail if `checked`.
+    fn body_with(&self, roots: &[Id], checked: bool) -> (Vec<TokenStream>, Vec<TokenStream>, Uses) {
         let order = reachable(self.g, roots);
         let mut uses = Uses::default();
         let mut names: HashMap<Id, TokenStream> = HashMap::new();
@@ -509,6 +608,9 @@ impl<'a> Emitter<'a> {
             let var = fresh();
             let expr = self.op(node, &names);
             lets.push(quote!(let #var: f64 = #expr;));
+            if checked {
+                lets.extend(self.domain_check(node, id, &var, &names));
+            }
             names.insert(id, quote!(#var));
         }
         let exprs = roots.iter().map(|r| names[r].clone()).collect();

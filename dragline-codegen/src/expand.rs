@@ -74,7 +74,8 @@ fn try_expand(input: TokenStream) -> syn::Result<TokenStream> {
         MacroInput::Source(lit) => ("<inline>".to_string(), lit.value(), lit.span(), None),
     };
     let compiled = crate::compile(&text).map_err(|diags| errors(&file_label, &text, &diags, span))?;
-    let opts = EmitOptions { source_path: include, ..EmitOptions::default() };
+    let opts =
+        EmitOptions { source_path: include, source: Some((file_label, text)), ..EmitOptions::default() };
     Ok(emit(&compiled.model, &compiled.derived, &opts))
 }
 

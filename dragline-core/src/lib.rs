@@ -14,6 +14,7 @@
 pub mod baumgarte;
 pub mod bounds;
 pub mod diagnostics;
+mod domain;
 pub mod error;
 pub mod kinematics;
 pub mod linalg;
@@ -28,6 +29,7 @@ pub mod verify;
 pub use baumgarte::{BaumgarteError, BaumgarteOptions, BaumgarteRun};
 pub use bounds::{BoundMonitor, BoundSide, BoundViolation};
 pub use diagnostics::{diagnose, diagnose_solved, DiagError, DiagOptions, Diagnosis};
+pub use domain::DomainError;
 pub use error::{SampleError, SingularityKind, SolveError, TrackError};
 pub use kinematics::{Kinematics, KinematicsReport};
 pub use lsq::{solve_lsq, LsqError, LsqOptions, LsqReport};

@@ -9,8 +9,11 @@
 //! counts as rejected.
 //!
 //! Convergence: `max |G_i| <= tol_residual`, or a full Newton step with
-//! `|dq_i| <= tol_step (1 + |q_i|)` for every i (then `|G| <= ||J|| |dq|` is tiny too; the step
-//! is taken without line search, since at the rounding floor `f` need not decrease). When the
+//! `|dq_i| <= tol_step (1 + |q_i|)` for every i with the residual at the rounding floor of G at
+//! q (`16 eps ||J||_inf (1 + max |q_i|)`: a tolerance that cannot be met in floating point);
+//! a small step at a residual above both is not a solution (huge q make the relative step test
+//! loose) and gives `NoConvergence`. The step is taken without line search, since at the
+//! rounding floor `f` need not decrease. When the
 //! residual test passes, the correction `-J^-1 G` at that point is nearly free (J is factored
 //! there anyway); if it is not negligible, one *polishing* step is taken, provided it
 //! decreases `f` sufficiently, so a residual just under the tolerance becomes one at rounding
@@ -177,6 +180,10 @@ impl Newton {
         loop {
             // J at the current q is needed both for a step and for the final report
             let factored = self.lu.factor(&self.j, opts.singular_tol);
+            if step_converged && res > opts.tol_residual && res > self.rounding_floor(q) {
+                // the step is below tolerance only relative to a huge q: not a solution
+                return Err(SolveError::NoConvergence { t, iterations, residual: res });
+            }
             if res <= opts.tol_residual || step_converged {
                 if factored.is_err() {
                     // a root, but J is singular there: no factorization to hand out
@@ -250,6 +257,15 @@ impl Newton {
 
     /// The Newton direction `dq = -J^-1 G` from the current factorization; returns whether
     /// it is below the step tolerance.
+    /// The residual below which G cannot be resolved at `q` in floating point: a few ulps of
+    /// the terms, whose size is about ||J||_inf (1 + max |q_i|).
+    fn rounding_floor(&self, q: &[f64]) -> f64 {
+        let n = q.len().max(1);
+        let j_inf = self.j.chunks(n).map(|row| row.iter().map(|x| x.abs()).sum::<f64>()).fold(0.0, f64::max);
+        let q_inf = q.iter().fold(0.0f64, |a, x| a.max(x.abs()));
+        16.0 * f64::EPSILON * j_inf * (1.0 + q_inf)
+    }
+
     fn newton_step(&mut self, q: &[f64], opts: &NewtonOptions) -> bool {
         for (d, g) in self.dq.iter_mut().zip(&self.g) {
             *d = -g;
