@@ -1,5 +1,6 @@
-//! Property tests of the symbolic engine on random expression trees (depth <= 6, every node
-//! kind):
+//! Property tests of the symbolic engine on random expression trees (depth <= 8, every node
+//! kind: the nine functions of the language, `+ - * /`, powers with integer, real and
+//! expression exponents, `atan2`, `hypot`, negation; random constants):
 //! - simplification never changes a value: the graph built through the simplifying
 //!   constructors, evaluated by the tape, equals a naive recursive evaluation of the
 //!   unsimplified tree wherever that is finite and well conditioned;
@@ -7,8 +8,13 @@
 //!   differences where the expression is smooth, both on the simplified graph and on the raw
 //!   (unsimplified) one;
 //! - substituting leaf values into the raw graph, through the constructors, keeps the value.
+//!
+//! Trees come from `prop_recursive` and shrink: first proptest's own shrinking (subtrees to
+//! leaves, constants toward zero), then [`Hoisting`] (a node replaced by one of its children,
+//! a constant by 0, 1 or its rounding), so a failure is reported as a minimal expression
+//! (`shrinking_finds_minimal_expressions` checks this).
 
-use std::collections::HashMap;
+use std::collections::{HashMap, HashSet};
 use std::f64::consts::PI;
 
 use dragline_codegen::diff::{Differ, Wrt};
@@ -58,6 +64,9 @@ fn leaf() -> impl Strategy<Value = T> {
         Just(3.0),
         Just(PI),
         -3.0f64..3.0,
+        // wider, both signs
+        1e-3f64..1e2,
+        -1e2f64..-1e-3,
     ];
     prop_oneof![
         3 => constant.prop_map(T::Const),
@@ -69,25 +78,152 @@ fn leaf() -> impl Strategy<Value = T> {
     ]
 }
 
-/// Trees of depth at most 6; below the root each position is a leaf with probability 1/6.
+/// Exponents of `x ^ c` with a real constant `c` (the `powf` path): halves, thirds, random.
+fn real_exponent() -> impl Strategy<Value = f64> {
+    prop_oneof![Just(0.5), Just(-0.5), Just(1.5), Just(2.5), Just(1.0 / 3.0), Just(-1.0 / 3.0), -3.0f64..3.0,]
+}
+
+/// Trees of depth at most 8 (`prop_recursive`: each level is a leaf or a node over the level
+/// below), shrinking to minimal expressions through [`Hoisting`].
 fn tree() -> impl Strategy<Value = T> {
-    let mut level = leaf().boxed();
-    for _ in 0..6 {
-        let inner = prop_oneof![1 => leaf(), 5 => level].boxed();
-        level = prop_oneof![
-            6 => (select(BINS.to_vec()), inner.clone(), inner.clone())
-                .prop_map(|(op, a, b)| T::Bin(op, Box::new(a), Box::new(b))),
-            1 => inner.clone().prop_map(|a| T::Neg(Box::new(a))),
-            // powers with a constant integer exponent (the `powi` path)
-            1 => (inner.clone(), -3i32..=4).prop_map(|(a, n)| {
-                T::Bin(Bin::Pow, Box::new(a), Box::new(T::Const(n as f64)))
-            }),
-            3 => (select(Func::ALL.to_vec()), inner)
-                .prop_map(|(f, a)| T::Func(f, Box::new(a))),
-        ]
-        .boxed();
+    // prop_recursive's branch probability decays geometrically with depth: one strategy
+    // for moderate trees (mean ~9 nodes, rarely deeper than 6), one for deep ones (mean ~40
+    // nodes, often depth 8)
+    let nodes = prop_oneof![
+        3 => leaf().prop_recursive(8, 48, 2, node),
+        1 => leaf().prop_recursive(8, 64, 1, node),
+    ];
+    Hoisting(nodes)
+}
+
+/// One node over subtrees from `inner`.
+fn node(inner: BoxedStrategy<T>) -> impl Strategy<Value = T> {
+    prop_oneof![
+        6 => (select(BINS.to_vec()), inner.clone(), inner.clone())
+            .prop_map(|(op, a, b)| T::Bin(op, Box::new(a), Box::new(b))),
+        1 => inner.clone().prop_map(|a| T::Neg(Box::new(a))),
+        // powers with a constant integer exponent (the `powi` path)
+        1 => (inner.clone(), -3i32..=4).prop_map(|(a, n)| {
+            T::Bin(Bin::Pow, Box::new(a), Box::new(T::Const(n as f64)))
+        }),
+        // and with a constant real one
+        1 => (inner.clone(), real_exponent()).prop_map(|(a, c)| {
+            T::Bin(Bin::Pow, Box::new(a), Box::new(T::Const(c)))
+        }),
+        3 => (select(Func::ALL.to_vec()), inner)
+            .prop_map(|(f, a)| T::Func(f, Box::new(a))),
+    ]
+}
+
+/// Completes proptest's shrinking of a tree (which replaces subtrees by leaves but never
+/// lifts a subtree into its parent's place, so a failing `sin(x / 0)` deep inside a big
+/// tree stays wrapped in its ancestors) by shrinking on values: once the inner value tree
+/// can shrink no further, every one-step reduction of the failing tree is tried (a node
+/// replaced by one of its children, or a constant by 0, 1 or its rounding), most drastic
+/// first, and kept whenever the test still fails, until none fails.
+#[derive(Clone, Debug)]
+struct Hoisting<S>(S);
+
+impl<S: Strategy<Value = T>> Strategy for Hoisting<S> {
+    type Tree = HoistingTree<S::Tree>;
+    type Value = T;
+
+    fn new_tree(&self, runner: &mut TestRunner) -> proptest::strategy::NewTree<Self> {
+        let inner = self.0.new_tree(runner)?;
+        let last_fail = inner.current();
+        Ok(HoistingTree { inner, inner_done: false, last_fail, trial: None, candidates: Vec::new() })
     }
-    prop_oneof![1 => leaf(), 9 => level]
+}
+
+struct HoistingTree<V> {
+    inner: V,
+    /// The inner tree is exhausted; shrinking goes on by value.
+    inner_done: bool,
+    /// The smallest tree known to fail.
+    last_fail: T,
+    /// The reduction being tried.
+    trial: Option<T>,
+    /// Reductions of `last_fail` not yet tried, the most drastic last.
+    candidates: Vec<T>,
+}
+
+impl<V> HoistingTree<V> {
+    fn hoist_from(&mut self, failing: T) -> bool {
+        self.inner_done = true;
+        self.candidates = reductions(&failing);
+        self.candidates.reverse();
+        self.last_fail = failing;
+        self.next_trial()
+    }
+
+    fn next_trial(&mut self) -> bool {
+        self.trial = self.candidates.pop();
+        self.trial.is_some()
+    }
+}
+
+impl<V: ValueTree<Value = T>> ValueTree for HoistingTree<V> {
+    type Value = T;
+
+    fn current(&self) -> T {
+        if !self.inner_done {
+            return self.inner.current();
+        }
+        self.trial.clone().unwrap_or_else(|| self.last_fail.clone())
+    }
+
+    // The runner calls `simplify` only while `current()` fails, `complicate` once it passed.
+    fn simplify(&mut self) -> bool {
+        let failing = self.current();
+        if !self.inner_done {
+            self.last_fail = failing.clone();
+            if self.inner.simplify() {
+                return true;
+            }
+        }
+        self.hoist_from(failing)
+    }
+
+    fn complicate(&mut self) -> bool {
+        if !self.inner_done {
+            if self.inner.complicate() {
+                return true;
+            }
+            return self.hoist_from(self.last_fail.clone());
+        }
+        self.next_trial()
+    }
+}
+
+/// Every tree one step simpler than `t`, the most drastic first: `t`'s children in its
+/// place, then the reductions inside each child.
+fn reductions(t: &T) -> Vec<T> {
+    let mut out = Vec::new();
+    match t {
+        T::Const(c) => {
+            for s in [0.0, 1.0, c.round()] {
+                if s != *c && !out.iter().any(|o| matches!(o, T::Const(v) if *v == s)) {
+                    out.push(T::Const(s));
+                }
+            }
+        }
+        T::Neg(a) => {
+            out.push((**a).clone());
+            out.extend(reductions(a).into_iter().map(|r| T::Neg(Box::new(r))));
+        }
+        T::Func(f, a) => {
+            out.push((**a).clone());
+            out.extend(reductions(a).into_iter().map(|r| T::Func(*f, Box::new(r))));
+        }
+        T::Bin(op, a, b) => {
+            out.push((**a).clone());
+            out.push((**b).clone());
+            out.extend(reductions(a).into_iter().map(|r| T::Bin(*op, Box::new(r), b.clone())));
+            out.extend(reductions(b).into_iter().map(|r| T::Bin(*op, a.clone(), Box::new(r))));
+        }
+        _ => {}
+    }
+    out
 }
 
 /// Where an expression is evaluated. Inputs are functions of time with known derivatives:
@@ -370,7 +506,13 @@ fn wrt() -> impl Strategy<Value = Wrt> {
 }
 
 proptest! {
-    #![proptest_config(Config { cases: 2048, failure_persistence: None, ..Config::default() })]
+    #![proptest_config(Config {
+        cases: 2048,
+        // the default (4 x cases) can run out inside the constants before hoisting starts
+        max_shrink_iters: 50_000,
+        failure_persistence: None,
+        ..Config::default()
+    })]
 
     #[test]
     fn simplification_never_changes_a_value(t in tree(), pts in prop::collection::vec(point(), 4)) {
@@ -400,10 +542,12 @@ fn most_points_are_checked() {
     let strategy = (tree(), wrt(), prop::collection::vec(point(), 4));
     let (mut values, mut derivs) = (Stats::default(), Stats::default());
     let (mut nodes, mut deep) = (0, 0);
+    let mut kinds = HashSet::new();
     for _ in 0..400 {
         let (t, w, pts) = strategy.new_tree(&mut runner).unwrap().current();
         nodes += count(&t);
         deep = deep.max(depth(&t));
+        collect_kinds(&t, &mut kinds);
         check_values(&t, &pts, &mut values).unwrap();
         check_derivative(&t, w, false, &pts, &mut derivs).unwrap();
     }
@@ -414,6 +558,78 @@ fn most_points_are_checked() {
     );
     assert!(share(&values) > 0.35, "values: {values:?}");
     assert!(share(&derivs) > 0.35, "derivatives: {derivs:?}");
+    assert!((7..=8).contains(&deep), "max depth {deep}");
+    let mut all: Vec<String> = Func::ALL.iter().map(|f| f.name().to_string()).collect();
+    all.extend(BINS.iter().map(|b| format!("{b:?}")));
+    all.extend(["Neg", "powi", "powf"].map(String::from));
+    let missing: Vec<&String> = all.iter().filter(|k| !kinds.contains(*k)).collect();
+    assert!(missing.is_empty(), "node kinds never generated: {missing:?}");
+}
+
+/// The kinds of node in `t`: function names, binary operators, `Neg`, and `powi` / `powf` for
+/// powers with integer / real constant exponents.
+fn collect_kinds(t: &T, kinds: &mut HashSet<String>) {
+    match t {
+        T::Neg(a) => {
+            kinds.insert("Neg".into());
+            collect_kinds(a, kinds);
+        }
+        T::Func(f, a) => {
+            kinds.insert(f.name().into());
+            collect_kinds(a, kinds);
+        }
+        T::Bin(op, a, b) => {
+            kinds.insert(format!("{op:?}"));
+            if let (Bin::Pow, T::Const(c)) = (op, &**b) {
+                kinds.insert(if c.fract() == 0.0 { "powi" } else { "powf" }.into());
+            }
+            collect_kinds(a, kinds);
+            collect_kinds(b, kinds);
+        }
+        _ => {}
+    }
+}
+
+/// A failure shrinks to a minimal expression: for "contains a node of this kind", the node
+/// alone over leaves, whatever tree first showed it.
+#[test]
+fn shrinking_finds_minimal_expressions() {
+    fn has(t: &T, pred: &dyn Fn(&T) -> bool) -> bool {
+        pred(t)
+            || match t {
+                T::Neg(a) | T::Func(_, a) => has(a, pred),
+                T::Bin(_, a, b) => has(a, pred) || has(b, pred),
+                _ => false,
+            }
+    }
+    type Pred = Box<dyn Fn(&T) -> bool>;
+    let cases: [(&str, Pred, usize); 3] = [
+        ("a division", Box::new(|t| matches!(t, T::Bin(Bin::Div, ..))), 3),
+        ("an asin", Box::new(|t| matches!(t, T::Func(Func::Asin, _))), 2),
+        (
+            "ln under sqrt",
+            Box::new(
+                |t| matches!(t, T::Func(Func::Sqrt, a) if has(a, &|u| matches!(u, T::Func(Func::Ln, _)))),
+            ),
+            3,
+        ),
+    ];
+    for (what, pred, size) in cases {
+        let mut runner = TestRunner::new_with_rng(
+            Config { cases: 1000, max_shrink_iters: 50_000, failure_persistence: None, ..Config::default() },
+            proptest::test_runner::TestRng::deterministic_rng(proptest::test_runner::RngAlgorithm::ChaCha),
+        );
+        let result = runner.run(&tree(), |t| {
+            prop_assert!(!has(&t, &pred), "contains {what}");
+            Ok(())
+        });
+        match result {
+            Err(proptest::test_runner::TestError::Fail(_, minimal)) => {
+                assert_eq!(count(&minimal), size, "{what}: shrank only to {minimal:?}");
+            }
+            other => panic!("{what}: expected a failure, got {other:?}"),
+        }
+    }
 }
 
 fn count(t: &T) -> usize {
