@@ -136,15 +136,12 @@ fn options(poly: &Polygon) -> TrackOptions {
     opts
 }
 
-/// Known bug (dragline-core `Newton::solve`): the step test `|dq_i| <= tol_step (1 + |q_i|)`
-/// is relative to `|q_i|`, and Newton returns `Ok` once it holds, whatever the residual. When
-/// the guess is so large that the residual tolerance cannot be reached in floating point
-/// (a change of one ulp of `q` moves G by more than the tolerance), every step passes that
-/// test and Newton "converges" with `max|G|` far above `tol_residual` (its report even says
-/// so); the tracker records the point as a solution. The properties accept a recorded point
-/// above the tolerance exactly in that case: reported residual above `tol_residual` while the
-/// tolerance is out of reach at that `q` (to within a factor 10).
-fn unreachable_tolerance_bug(poly: &Polygon, q: &[f64], reported: f64, tol: f64) -> bool {
+/// Newton's contract (dragline-core `newton.rs`): a small step counts as convergence above
+/// `tol_residual` only at the rounding floor of G at q, where the tolerance cannot be met in
+/// floating point (a change of one ulp of `q` moves G by more than it: huge guesses). A
+/// recorded point above the tolerance is accepted exactly in that case (to within a factor 10).
+/// Before that contract, Newton returned `Ok` at any residual once the relative step test held.
+fn at_rounding_floor(poly: &Polygon, q: &[f64], reported: f64, tol: f64) -> bool {
     let big = q.iter().fold(0.0f64, |m, x| m.max(x.abs()));
     let ulp = f64::EPSILON * big;
     let total: f64 = poly.lengths.iter().sum();
@@ -166,7 +163,7 @@ fn check_outcome(poly: &Polygon, model: &Model, q0: &[f64]) -> Result<dragline::
         Mechanism::residual(model, q, t, &[], &mut g);
         // NaN-propagating, unlike f64::max
         let res = if g.iter().any(|x| x.is_nan()) { f64::NAN } else { g[0].abs().max(g[1].abs()) };
-        if unreachable_tolerance_bug(poly, q, traj.residual(i), tol) {
+        if at_rounding_floor(poly, q, traj.residual(i), tol) {
             continue;
         }
         // also catches a NaN residual
