@@ -28,7 +28,7 @@ fn supplied_copy(model: &str, dir: &Path) -> PathBuf {
 
 fn samples(dir: &Path, name: &str, f: impl Fn(f64) -> f64) -> PathBuf {
     let mut text = String::from("t,value\n");
-    for k in 0..=20 {
+    for k in 0..=40 {
         let t = 0.25 * k as f64;
         text.push_str(&format!("{t},{}\n", f(t)));
     }
@@ -40,13 +40,13 @@ fn samples(dir: &Path, name: &str, f: impl Fn(f64) -> f64) -> PathBuf {
 #[test]
 fn tabulated_drivers_reproduce_the_symbolic_run() {
     let dir = scratch("field");
-    let model = "models/dragline_paper.loop";
+    let model = "models/dragline.loop";
     let copy = supplied_copy(model, &dir);
     let q7 = samples(&dir, "q7", |t| 75.0 - 1.32 * t);
     let q8 = samples(&dir, "q8", |t| 75.0 + 2.54 * t);
     let (symbolic, tabulated) = (dir.join("symbolic.csv"), dir.join("tabulated.csv"));
-    // the paper's printed equations fold near 3.79 s: stay before it
-    let o = dragline(&["track", model, "--t-end", "3", "--dt", "0.01", "--csv", symbolic.to_str().unwrap()]);
+    // the 10 s digging phase of the Marion 7800
+    let o = dragline(&["track", model, "--t-end", "10", "--dt", "0.01", "--csv", symbolic.to_str().unwrap()]);
     assert!(o.status.success(), "{}", stderr(&o));
     let q7_arg = format!("q7={}", q7.display());
     let q8_arg = format!("q8={}", q8.display());
@@ -54,7 +54,7 @@ fn tabulated_drivers_reproduce_the_symbolic_run() {
         "track",
         copy.to_str().unwrap(),
         "--t-end",
-        "3",
+        "10",
         "--dt",
         "0.01",
         "--input",
@@ -65,7 +65,7 @@ fn tabulated_drivers_reproduce_the_symbolic_run() {
         tabulated.to_str().unwrap(),
     ]);
     assert!(o.status.success(), "{}", stderr(&o));
-    for name in ["q4", "q5", "q6", "q4_dot", "q6_ddot", "q7", "q8"] {
+    for name in ["q4", "q5", "q6", "q4_dot", "q6_ddot", "q7", "q8", "bucket_x", "bucket_y"] {
         let (a, b) = (column(&symbolic, name), column(&tabulated, name));
         assert_eq!(a.len(), b.len());
         let worst = a.iter().zip(&b).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max);
@@ -92,8 +92,8 @@ fn input_data_problems_are_usage_errors() {
             "bad.csv:3: error: `x` is not a number",
         ),
         (
-            vec!["track", model, "--t-end", "9", "--dt", "0.1", "--input", &q7, "--input", &short_q8],
-            "covers t = 0 .. 5 s",
+            vec!["track", model, "--t-end", "12", "--dt", "0.1", "--input", &q7, "--input", &short_q8],
+            "covers t = 0 .. 10 s",
         ),
         (
             vec!["track", model, "--t-end", "1", "--dt", "0.1", "--input", "nope=x.csv"],
