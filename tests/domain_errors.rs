@@ -83,10 +83,10 @@ fn generated_checked_functions_name_the_place_too() {
     assert_eq!(m.residual_checked(&[4.0], 0.5, &[]), Ok(m.residual(&[4.0], 0.5, &[])));
     assert_eq!(m.gamma_checked(&[4.0], &[0.3], 0.5, &[]), Ok(m.gamma(&[4.0], &[0.3], 0.5, &[])));
     let e = m.residual_checked(&[-1.0], 0.5, &[]).unwrap_err();
-    assert_eq!(e.to_string(), "<inline>:5:15: error: sqrt of -1 in `sqrt(x)`");
+    assert_eq!(e.to_string(), "<inline>:5:15: error: sqrt of -1 in `sqrt(x)` (t = 0.5 s, q = [-1.0])");
     // past t = 2 the input's square root leaves its domain; at t = 2 its derivative divides by 0
     let e = m.residual_checked(&[4.0], 2.5, &[]).unwrap_err();
-    assert_eq!((e.op, e.at, e.expr), ("sqrt", "<inline>:5:29", "sqrt(s)"));
+    assert_eq!((e.op, e.at, e.expr, e.t), ("sqrt", "<inline>:5:29", "sqrt(s)", 2.5));
     let e = m.g_t_checked(&[4.0], 2.0, &[]).unwrap_err();
     assert_eq!((e.op, e.expr), ("div", "sqrt(s)"));
 }

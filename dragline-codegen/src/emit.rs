@@ -542,7 +542,7 @@ impl<'a> Emitter<'a> {
         let (at, text) = self.place(id);
         Some(quote! {
             if !#var.is_finite() #(#finite)* {
-                return Err(#rt::DomainError { op: #op, arg: #arg_tokens, at: #at, expr: #text });
+                return Err(#rt::DomainError { op: #op, arg: #arg_tokens, at: #at, expr: #text, t, q: q.to_vec() });
             }
         })
     }
@@ -609,7 +609,12 @@ impl<'a> Emitter<'a> {
             let expr = self.op(node, &names);
             lets.push(quote!(let #var: f64 = #expr;));
             if checked {
-                lets.extend(self.domain_check(node, id, &var, &names));
+                if let Some(check) = self.domain_check(node, id, &var, &names) {
+                    lets.push(check);
+                    // the error reports the state it was evaluated at
+                    uses.t = true;
+                    uses.q = true;
+                }
             }
             names.insert(id, quote!(#var));
         }

@@ -4,7 +4,7 @@
 use std::fmt;
 
 /// An operation produced a non-finite value from finite operands.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct DomainError {
     /// `sqrt`, `ln`, `asin`, `acos`, `exp`, `tan`, `div`, `powi`, `powf`.
     pub op: &'static str,
@@ -14,6 +14,10 @@ pub struct DomainError {
     pub at: &'static str,
     /// That expression's text.
     pub expr: &'static str,
+    /// The time of the evaluation.
+    pub t: f64,
+    /// The coordinates of the evaluation (allocated only on this error path).
+    pub q: Vec<f64>,
 }
 
 impl fmt::Display for DomainError {
@@ -23,7 +27,7 @@ impl fmt::Display for DomainError {
             "powi" | "powf" => format!("power of {}", self.arg),
             op => format!("{op} of {}", self.arg),
         };
-        write!(f, "{}: error: {what} in `{}`", self.at, self.expr)
+        write!(f, "{}: error: {what} in `{}` (t = {} s, q = {:?})", self.at, self.expr, self.t, self.q)
     }
 }
 
