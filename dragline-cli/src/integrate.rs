@@ -4,7 +4,7 @@
 use crate::run::{self, GridArgs, ModelArgs, OutputArgs};
 use crate::table::{Row, Table};
 use crate::{args, Failure};
-use dragline::baumgarte::{integrate, DopriOptions, Method, Start};
+use dragline::baumgarte::{self, integrate, DopriOptions, Method, Start};
 use dragline::{BaumgarteOptions, InputSource, Mechanism};
 use serde_json::json;
 use std::fmt::Write as _;
@@ -84,7 +84,10 @@ pub fn run(a: &IntegrateArgs) -> Result<(), Failure> {
     for k in 0..run.len() {
         let (t, q, qd) = (run.t[k], run.q(k), run.qd(k));
         inputs.inputs_at(t, &mut u);
-        stabilized_acceleration(&model, q, qd, t, &u, (alpha, beta), &mut qdd);
+        // qdd of the stabilized equation; NaN where J is singular rather than a wrong number
+        if baumgarte::acceleration(&model, q, qd, t, &u, &opts, &mut qdd).is_err() {
+            qdd.fill(f64::NAN);
+        }
         let row = Row { t, q, qd, qdd: &qdd, residual: run.max_g[k], cond: f64::NAN };
         table.push(&model, &row, &u);
     }
@@ -112,33 +115,4 @@ pub fn run(a: &IntegrateArgs) -> Result<(), Failure> {
         let _ = writeln!(out, "{summary}");
     }
     args::print(&out)
-}
-
-/// qdd from the stabilized acceleration equation, for the output table (J is square and regular
-/// along a successful run; a singular one leaves qdd as NaN rather than a wrong number).
-fn stabilized_acceleration(
-    model: &dragline::Model,
-    q: &[f64],
-    qd: &[f64],
-    t: f64,
-    u: &[[f64; 3]],
-    (alpha, beta): (f64, f64),
-    qdd: &mut [f64],
-) {
-    let n = q.len();
-    let (mut j, mut g, mut gt, mut gamma) = (vec![0.0; n * n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
-    model.residual_jacobian(q, t, u, &mut g, &mut j);
-    model.g_t(q, t, u, &mut gt);
-    model.gamma(q, qd, t, u, &mut gamma);
-    for i in 0..n {
-        let jqd: f64 = (0..n).map(|k| j[i * n + k] * qd[k]).sum();
-        qdd[i] = gamma[i] - alpha * (jqd + gt[i]) - beta * g[i];
-    }
-    let mut lu = dragline::linalg::Lu::new(n);
-    let mut scratch = vec![0.0; n];
-    if lu.factor(&j, 1e-14).is_ok() {
-        lu.solve_in_place(qdd, &mut scratch);
-    } else {
-        qdd.fill(f64::NAN);
-    }
 }

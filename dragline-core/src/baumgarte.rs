@@ -385,7 +385,29 @@ struct Rhs<'a, M: ?Sized, U> {
     evaluations: usize,
 }
 
-impl<M: Mechanism + ?Sized, U: FnMut(f64, &mut [[f64; 3]])> Rhs<'_, M, U> {
+impl<'a, M: Mechanism + ?Sized, U: FnMut(f64, &mut [[f64; 3]])> Rhs<'a, M, U> {
+    /// Buffers for `mech` (square: checked by the caller) with the gains of `opts`.
+    fn new(mech: &'a M, inputs: U, opts: &BaumgarteOptions) -> Self {
+        let dims = mech.dims();
+        let n = dims.n;
+        Rhs {
+            mech,
+            inputs,
+            n,
+            alpha: opts.alpha,
+            beta: opts.beta,
+            singular_tol: opts.singular_tol,
+            u: vec![[0.0; 3]; dims.supplied],
+            g: vec![0.0; n],
+            jac: vec![0.0; n * n],
+            gt: vec![0.0; n],
+            b: vec![0.0; n],
+            scratch: vec![0.0; n],
+            lu: Lu::new(n),
+            evaluations: 0,
+        }
+    }
+
     /// ydot = (qd, qdd) with J qdd = gamma - alpha (J qd + G_t) - beta G.
     fn eval(&mut self, t: f64, y: &[f64], ydot: &mut [f64]) -> Result<(), BaumgarteError> {
         let n = self.n;
@@ -436,6 +458,27 @@ impl<M: Mechanism + ?Sized, U: FnMut(f64, &mut [[f64; 3]])> Rhs<'_, M, U> {
     }
 }
 
+/// The stabilized acceleration at one state: `qdd` from
+/// `J qdd = gamma - alpha (J qd + G_t) - beta G`, the gains and singular threshold from `opts`.
+/// Allocates its buffers: for tables and checks, not for stepping (that is [`integrate`]).
+pub fn acceleration<M: Mechanism + ?Sized>(
+    mech: &M,
+    q: &[f64],
+    qd: &[f64],
+    t: f64,
+    u: &[[f64; 3]],
+    opts: &BaumgarteOptions,
+    qdd: &mut [f64],
+) -> Result<(), BaumgarteError> {
+    let n = mech.dims().n;
+    let mut rhs = Rhs::new(mech, |_: f64, slot: &mut [[f64; 3]]| slot.copy_from_slice(u), opts);
+    let (mut y, mut ydot) = (q.to_vec(), vec![0.0; 2 * n]);
+    y.extend_from_slice(qd);
+    rhs.eval(t, &y, &mut ydot)?;
+    qdd.copy_from_slice(&ydot[n..]);
+    Ok(())
+}
+
 /// Integrates the Baumgarte-stabilized motion of `mech` (see the [module docs](self)).
 ///
 /// `inputs(t, u)` fills the supplied inputs at time t (`u` has `dims().supplied` entries, each
@@ -474,22 +517,7 @@ where
     }
     let steps = ((opts.t_end - opts.t0) / opts.dt * (1.0 + 1e-12)).floor() as usize;
 
-    let mut rhs = Rhs {
-        mech,
-        inputs,
-        n,
-        alpha: opts.alpha,
-        beta: opts.beta,
-        singular_tol: opts.singular_tol,
-        u: vec![[0.0; 3]; dims.supplied],
-        g: vec![0.0; n],
-        jac: vec![0.0; n * n],
-        gt: vec![0.0; n],
-        b: vec![0.0; n],
-        scratch: vec![0.0; n],
-        lu: Lu::new(n),
-        evaluations: 0,
-    };
+    let mut rhs = Rhs::new(mech, inputs, opts);
 
     // the initial state
     let mut y = vec![0.0; 2 * n];
