@@ -83,6 +83,23 @@ pub trait Mechanism {
         self.residual(q, t, u, g);
         self.jacobian(q, t, u, j);
     }
+    /// J's structurally nonzero entries as `(row, column)` pairs, in the order
+    /// [`Mechanism::jacobian_values`] writes them; `None` (the default) means J is stored dense:
+    /// all m x n entries, row-major, as [`Mechanism::jacobian`] writes them. Large generated
+    /// models return their pattern (a constant), so a sparse LU can factor J without ever
+    /// forming the dense matrix.
+    fn jacobian_pattern(&self) -> Option<&[(u32, u32)]> {
+        None
+    }
+    /// J's entries in the order of [`Mechanism::jacobian_pattern`] (all m x n row-major when it
+    /// is `None`, which is the default: `jacobian`).
+    fn jacobian_values(&self, q: &[f64], t: f64, u: &[[f64; 3]], values: &mut [f64]) {
+        self.jacobian(q, t, u, values);
+    }
+    /// G and J's pattern entries together (default: `residual_jacobian`).
+    fn residual_jacobian_values(&self, q: &[f64], t: f64, u: &[[f64; 3]], g: &mut [f64], values: &mut [f64]) {
+        self.residual_jacobian(q, t, u, g, values);
+    }
     /// G_t = dG/dt at fixed q (through the inputs' derivatives), length m.
     fn g_t(&self, q: &[f64], t: f64, u: &[[f64; 3]], out: &mut [f64]);
     /// G_tt, length m.
