@@ -437,14 +437,21 @@ impl<'a, M: Mechanism + ?Sized, U: FnMut(f64, &mut [[f64; 3]])> Rhs<'a, M, U> {
 
     /// Appends the grid record for state y at time t.
     fn record(&mut self, t: f64, y: &[f64], run: &mut BaumgarteRun) -> Result<(), BaumgarteError> {
+        let q = &y[..self.n];
+        (self.inputs)(t, &mut self.u);
+        self.mech.residual_jacobian(q, t, &self.u, &mut self.g, &mut self.jac);
+        self.mech.g_t(q, t, &self.u, &mut self.gt);
+        self.record_evaluated(t, y, run)
+    }
+
+    /// Appends the grid record for state y at time t from G, J and G_t already evaluated there
+    /// (by [`Rhs::eval`] at the same t and y: an RK4 step's first stage).
+    fn record_evaluated(&mut self, t: f64, y: &[f64], run: &mut BaumgarteRun) -> Result<(), BaumgarteError> {
         let n = self.n;
         let (q, qd) = y.split_at(n);
         if y.iter().any(|x| !x.is_finite()) {
             return Err(BaumgarteError::NonFinite { t });
         }
-        (self.inputs)(t, &mut self.u);
-        self.mech.residual_jacobian(q, t, &self.u, &mut self.g, &mut self.jac);
-        self.mech.g_t(q, t, &self.u, &mut self.gt);
         let max_g = self.g.iter().fold(0.0, |a: f64, x| a.max(x.abs()));
         let max_gdot = (0..n)
             .map(|i| (0..n).map(|j| self.jac[i * n + j] * qd[j]).sum::<f64>() + self.gt[i])
@@ -577,10 +584,12 @@ where
         warnings: check_gains(opts.alpha, opts.beta, opts.dt, &opts.method),
         stats: Stats::default(),
     };
-    rhs.record(opts.t0, &y, &mut run)?;
     match opts.method {
         Method::Rk4 => rk4(&mut rhs, &mut y, opts, steps, &mut run)?,
-        Method::DormandPrince(d) => dopri(&mut rhs, &mut y, opts, &d, steps, &mut run)?,
+        Method::DormandPrince(d) => {
+            rhs.record(opts.t0, &y, &mut run)?;
+            dopri(&mut rhs, &mut y, opts, &d, steps, &mut run)?
+        }
     }
     run.stats.evaluations = rhs.evaluations;
     Ok(run)
@@ -601,10 +610,14 @@ fn rk4<M: Mechanism + ?Sized, U: FnMut(f64, &mut [[f64; 3]])>(
     let mut k4 = vec![0.0; len];
     let mut tmp = vec![0.0; len];
     let grid = |k: usize| opts.t0 + k as f64 * opts.dt;
+    // Each grid point is recorded from the first stage of the step leaving it, which evaluates
+    // G, J and G_t at exactly that state: one evaluation per step saved. The last point has no
+    // step leaving it and is evaluated for its record alone.
     for k in 1..=steps {
         let (t, t1) = (grid(k - 1), grid(k));
         let h = t1 - t;
         rhs.eval(t, y, &mut k1)?;
+        rhs.record_evaluated(t, y, run)?;
         for i in 0..len {
             tmp[i] = y[i] + 0.5 * h * k1[i];
         }
@@ -621,9 +634,8 @@ fn rk4<M: Mechanism + ?Sized, U: FnMut(f64, &mut [[f64; 3]])>(
             y[i] += h / 6.0 * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]);
         }
         run.stats.steps += 1;
-        rhs.record(t1, y, run)?;
     }
-    Ok(())
+    rhs.record(grid(steps), y, run)
 }
 
 // Dormand-Prince 5(4) tableau.

@@ -94,16 +94,25 @@ impl SolveError {
     }
 
     /// A `NonFinite` error if any entry of `v` is NaN or infinite.
+    #[inline]
     pub(crate) fn check_finite<M: Mechanism + ?Sized>(
         mech: &M,
         t: f64,
         what: &'static str,
         v: &[f64],
     ) -> Result<(), SolveError> {
-        match v.iter().position(|x| !x.is_finite()) {
-            None => Ok(()),
-            Some(index) => Err(SolveError::NonFinite { t, what, index, name: entry_name(mech, what, index) }),
+        // x - x is 0 for a finite x and NaN otherwise: one well-predicted branch per slice
+        if v.iter().fold(0.0, |acc, x| acc + (x - x)) == 0.0 {
+            return Ok(());
         }
+        Err(Self::non_finite(mech, t, what, v))
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn non_finite<M: Mechanism + ?Sized>(mech: &M, t: f64, what: &'static str, v: &[f64]) -> SolveError {
+        let index = v.iter().position(|x| !x.is_finite()).unwrap_or(0);
+        SolveError::NonFinite { t, what, index, name: entry_name(mech, what, index) }
     }
 }
 

@@ -71,46 +71,8 @@ impl Lu {
         let n = self.n;
         debug_assert_eq!(a.len(), n * n);
         self.valid = false;
-        self.lu.copy_from_slice(&a[..n * n]);
-        for (i, p) in self.perm.iter_mut().enumerate() {
-            *p = i;
-        }
-        self.perm_sign = 1.0;
-        self.norm_inf =
-            (0..n).map(|i| a[i * n..(i + 1) * n].iter().map(|x| x.abs()).sum::<f64>()).fold(0.0, f64::max);
-        self.norm_1 = (0..n).map(|j| (0..n).map(|i| a[i * n + j].abs()).sum::<f64>()).fold(0.0, f64::max);
-        let threshold = tiny * self.norm_inf.max(f64::MIN_POSITIVE);
-        let lu = &mut self.lu;
-        for k in 0..n {
-            let (mut best, mut best_abs) = (k, lu[k * n + k].abs());
-            for i in k + 1..n {
-                let v = lu[i * n + k].abs();
-                if v > best_abs {
-                    best = i;
-                    best_abs = v;
-                }
-            }
-            if !best_abs.is_finite() || best_abs <= threshold {
-                return Err(SingularPivot { col: k, pivot: best_abs });
-            }
-            if best != k {
-                for j in 0..n {
-                    lu.swap(k * n + j, best * n + j);
-                }
-                self.perm.swap(k, best);
-                self.perm_sign = -self.perm_sign;
-            }
-            let pivot = lu[k * n + k];
-            for i in k + 1..n {
-                let f = lu[i * n + k] / pivot;
-                lu[i * n + k] = f;
-                if f != 0.0 {
-                    for j in k + 1..n {
-                        lu[i * n + j] -= f * lu[k * n + j];
-                    }
-                }
-            }
-        }
+        let f = by_size!(n, factor_sized(n, &mut self.lu, &mut self.perm, &a[..n * n], tiny))?;
+        (self.norm_inf, self.norm_1, self.perm_sign) = (f.norm_inf, f.norm_1, f.perm_sign);
         self.valid = true;
         Ok(())
     }
@@ -124,14 +86,14 @@ impl Lu {
     /// exist: [`Lu::is_factored`]). `scratch` must have length n.
     pub fn solve_in_place(&self, b: &mut [f64], scratch: &mut [f64]) {
         debug_assert!(self.valid, "Lu::solve_in_place without a successful factorization");
-        lu_solve(self.n, &self.lu, &self.perm, b, scratch);
+        by_size!(self.n, lu_solve(self.n, &self.lu, &self.perm, b, scratch));
     }
 
     /// Solves `A^T x = b` in place (b becomes x) with the current factorization.
     /// `scratch` must have length n.
     pub fn solve_transpose_in_place(&self, b: &mut [f64], scratch: &mut [f64]) {
         debug_assert!(self.valid, "Lu::solve_transpose_in_place without a factorization");
-        lu_solve_transpose(self.n, &self.lu, &self.perm, b, scratch);
+        by_size!(self.n, lu_solve_transpose(self.n, &self.lu, &self.perm, b, scratch));
     }
 
     /// `det A = sign(P) * prod u_kk` of the last successful factorization (1 for n = 0).
@@ -163,6 +125,10 @@ impl Lu {
         if n == 0 {
             return 1.0;
         }
+        if n <= SMALL {
+            let inv_norm = by_size!(n, inverse_norm_1(n, &self.lu, &self.perm, &mut self.work));
+            return if inv_norm.is_finite() { self.norm_1 * inv_norm } else { f64::INFINITY };
+        }
         let (x, rest) = self.work.split_at_mut(n);
         let (y, rest) = rest.split_at_mut(n);
         let (z, scratch) = rest.split_at_mut(n);
@@ -174,7 +140,7 @@ impl Lu {
         let mut last_j = usize::MAX;
         for iter in 0..5 {
             y.copy_from_slice(x);
-            lu_solve(n, lu, perm, y, scratch);
+            lu_solve::<0>(n, lu, perm, y, scratch);
             let ny = norm1(y);
             if iter > 0 && ny <= est {
                 break;
@@ -183,7 +149,7 @@ impl Lu {
             for (zi, yi) in z.iter_mut().zip(y.iter()) {
                 *zi = if *yi >= 0.0 { 1.0 } else { -1.0 };
             }
-            lu_solve_transpose(n, lu, perm, z, scratch);
+            lu_solve_transpose::<0>(n, lu, perm, z, scratch);
             let (mut j, mut zmax) = (0, z[0].abs());
             for (i, zi) in z.iter().enumerate().skip(1) {
                 if zi.abs() > zmax {
@@ -205,7 +171,7 @@ impl Lu {
                 let s = if i % 2 == 0 { 1.0 } else { -1.0 };
                 *xi = s * (1.0 + i as f64 / (n - 1) as f64);
             }
-            lu_solve(n, lu, perm, x, scratch);
+            lu_solve::<0>(n, lu, perm, x, scratch);
             est = est.max(2.0 * norm1(x) / (3.0 * n as f64));
         }
         if est.is_finite() {
@@ -228,47 +194,182 @@ impl Lu {
     }
 }
 
-/// Forward and back substitution with `P A = L U` stored compactly in `lu`.
-fn lu_solve(n: usize, lu: &[f64], perm: &[usize], b: &mut [f64], scratch: &mut [f64]) {
+/// Sizes up to this get their own monomorphized, fully unrolled code path (see [`by_size!`]),
+/// and an exact `||A^-1||_1` instead of Hager's estimate.
+const SMALL: usize = 6;
+
+/// Calls `f::<N>(args)` with `N` the system size when it is at most [`SMALL`] and `N = 0`
+/// (run-time size) otherwise. With `N` known, LLVM unrolls the O(n^3) loops and drops the
+/// bounds checks: for n = 3 that halves the cost of a factorization plus solve, which a
+/// tracking step makes twice.
+macro_rules! by_size {
+    ($n:expr, $f:ident($($arg:expr),* $(,)?)) => {
+        match $n {
+            1 => $f::<1>($($arg),*),
+            2 => $f::<2>($($arg),*),
+            3 => $f::<3>($($arg),*),
+            4 => $f::<4>($($arg),*),
+            5 => $f::<5>($($arg),*),
+            6 => $f::<6>($($arg),*),
+            _ => $f::<0>($($arg),*),
+        }
+    };
+}
+use by_size;
+
+/// The size a sized routine works at: `N`, or the run-time `n` when `N = 0`.
+#[inline(always)]
+fn size<const N: usize>(n: usize) -> usize {
+    if N == 0 {
+        n
+    } else {
+        debug_assert_eq!(n, N);
+        N
+    }
+}
+
+/// What a successful factorization records besides the factors.
+struct Factored {
+    norm_inf: f64,
+    norm_1: f64,
+    perm_sign: f64,
+}
+
+/// `P A = L U` of the row-major `a` into `lu` and `perm`.
+#[inline(always)]
+fn factor_sized<const N: usize>(
+    n: usize,
+    lu: &mut [f64],
+    perm: &mut [usize],
+    a: &[f64],
+    tiny: f64,
+) -> Result<Factored, SingularPivot> {
+    let n = size::<N>(n);
+    let (lu, perm, a) = (&mut lu[..n * n], &mut perm[..n], &a[..n * n]);
+    lu.copy_from_slice(a);
+    for (i, p) in perm.iter_mut().enumerate() {
+        *p = i;
+    }
+    let mut perm_sign = 1.0;
+    let mut norm_inf = 0.0f64;
+    let mut norm_1 = 0.0f64;
     for i in 0..n {
-        scratch[i] = b[perm[i]];
+        let (mut row, mut col) = (0.0, 0.0);
+        for j in 0..n {
+            row += a[i * n + j].abs();
+            col += a[j * n + i].abs();
+        }
+        norm_inf = norm_inf.max(row);
+        norm_1 = norm_1.max(col);
+    }
+    let threshold = tiny * norm_inf.max(f64::MIN_POSITIVE);
+    for k in 0..n {
+        let (mut best, mut best_abs) = (k, lu[k * n + k].abs());
+        for i in k + 1..n {
+            let v = lu[i * n + k].abs();
+            if v > best_abs {
+                best = i;
+                best_abs = v;
+            }
+        }
+        if !best_abs.is_finite() || best_abs <= threshold {
+            return Err(SingularPivot { col: k, pivot: best_abs });
+        }
+        if best != k {
+            for j in 0..n {
+                lu.swap(k * n + j, best * n + j);
+            }
+            perm.swap(k, best);
+            perm_sign = -perm_sign;
+        }
+        let pivot = lu[k * n + k];
+        for i in k + 1..n {
+            let f = lu[i * n + k] / pivot;
+            lu[i * n + k] = f;
+            // skipping zero multipliers pays off only in the run-time-sized loops
+            if N != 0 || f != 0.0 {
+                for j in k + 1..n {
+                    lu[i * n + j] -= f * lu[k * n + j];
+                }
+            }
+        }
+    }
+    Ok(Factored { norm_inf, norm_1, perm_sign })
+}
+
+/// Forward and back substitution with `P A = L U` stored compactly in `lu`.
+#[inline(always)]
+fn lu_solve<const N: usize>(n: usize, lu: &[f64], perm: &[usize], b: &mut [f64], scratch: &mut [f64]) {
+    let n = size::<N>(n);
+    let (lu, perm, b, x) = (&lu[..n * n], &perm[..n], &mut b[..n], &mut scratch[..n]);
+    for i in 0..n {
+        x[i] = b[perm[i]];
     }
     for i in 0..n {
-        let mut s = scratch[i];
+        let mut s = x[i];
         for j in 0..i {
-            s -= lu[i * n + j] * scratch[j];
+            s -= lu[i * n + j] * x[j];
         }
-        scratch[i] = s;
+        x[i] = s;
     }
     for i in (0..n).rev() {
-        let mut s = scratch[i];
+        let mut s = x[i];
         for j in i + 1..n {
-            s -= lu[i * n + j] * scratch[j];
+            s -= lu[i * n + j] * x[j];
         }
-        scratch[i] = s / lu[i * n + i];
+        x[i] = s / lu[i * n + i];
     }
-    b[..n].copy_from_slice(&scratch[..n]);
+    b.copy_from_slice(x);
 }
 
 /// `A^T x = b` with `A = P^T L U`: solve `U^T w = b`, then `L^T v = w`, then `x = P^T v`.
-fn lu_solve_transpose(n: usize, lu: &[f64], perm: &[usize], b: &mut [f64], scratch: &mut [f64]) {
+#[inline(always)]
+fn lu_solve_transpose<const N: usize>(
+    n: usize,
+    lu: &[f64],
+    perm: &[usize],
+    b: &mut [f64],
+    scratch: &mut [f64],
+) {
+    let n = size::<N>(n);
+    let (lu, perm, b, x) = (&lu[..n * n], &perm[..n], &mut b[..n], &mut scratch[..n]);
     for i in 0..n {
         let mut s = b[i];
         for j in 0..i {
-            s -= lu[j * n + i] * scratch[j];
+            s -= lu[j * n + i] * x[j];
         }
-        scratch[i] = s / lu[i * n + i];
+        x[i] = s / lu[i * n + i];
     }
     for i in (0..n).rev() {
-        let mut s = scratch[i];
+        let mut s = x[i];
         for j in i + 1..n {
-            s -= lu[j * n + i] * scratch[j];
+            s -= lu[j * n + i] * x[j];
         }
-        scratch[i] = s;
+        x[i] = s;
     }
     for i in 0..n {
-        b[perm[i]] = scratch[i];
+        b[perm[i]] = x[i];
     }
+}
+
+/// The exact `||A^-1||_1` (largest column sum of the inverse), column by column from the
+/// factors: n solves, cheaper than Hager's estimate (at least five) for small n.
+#[inline(always)]
+fn inverse_norm_1<const N: usize>(n: usize, lu: &[f64], perm: &[usize], work: &mut [f64]) -> f64 {
+    let n = size::<N>(n);
+    let (col, scratch) = work[..2 * n].split_at_mut(n);
+    let mut norm = 0.0f64;
+    for j in 0..n {
+        col.fill(0.0);
+        col[j] = 1.0;
+        lu_solve::<N>(n, lu, perm, col, scratch);
+        let sum: f64 = col.iter().map(|x| x.abs()).sum();
+        // NaN (an unusable factorization) must not be dropped by `max`
+        if !(sum <= norm) {
+            norm = sum;
+        }
+    }
+    norm
 }
 
 /// What an SVD says about a (possibly singular) matrix: see [`singular_summary`].
@@ -387,6 +488,52 @@ mod tests {
         // 2-norm condition brackets: kappa_2 within a factor n of kappa_1
         let s = singular_summary(&a, n, n);
         assert!(s.cond <= exact * n as f64 && s.cond >= exact / n as f64, "{s:?}");
+    }
+
+    /// Every size through both code paths (unrolled up to `SMALL`, run-time sized above),
+    /// against nalgebra: solves, transpose solves, determinants and the 1-norm condition
+    /// number (exact up to `SMALL`, Hager's lower bound above).
+    #[test]
+    fn sized_and_general_paths_agree_with_nalgebra() {
+        let mut seed = 0x2545_f491_4f6c_dd1d_u64;
+        let mut rand = move || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+        };
+        for n in 1..=12 {
+            for _ in 0..20 {
+                let a: Vec<f64> = (0..n * n).map(|_| rand()).collect();
+                let x: Vec<f64> = (0..n).map(|_| rand()).collect();
+                let mat = nalgebra::DMatrix::from_row_slice(n, n, &a);
+                let mut lu = Lu::new(n);
+                lu.factor(&a, 1e-14).unwrap();
+                let mut scratch = vec![0.0; n];
+                let mut b: Vec<f64> =
+                    (&mat * nalgebra::DVector::from_column_slice(&x)).iter().copied().collect();
+                lu.solve_in_place(&mut b, &mut scratch);
+                let mut bt: Vec<f64> =
+                    (mat.transpose() * nalgebra::DVector::from_column_slice(&x)).iter().copied().collect();
+                lu.solve_transpose_in_place(&mut bt, &mut scratch);
+                let inv = mat.clone().try_inverse().unwrap();
+                let inv_norm =
+                    (0..n).map(|j| inv.column(j).iter().map(|v| v.abs()).sum::<f64>()).fold(0.0, f64::max);
+                let kappa = lu.norm_1() * inv_norm;
+                for i in 0..n {
+                    assert!((b[i] - x[i]).abs() < 1e-9 * kappa, "n = {n}: {b:?} {x:?}");
+                    assert!((bt[i] - x[i]).abs() < 1e-9 * kappa, "n = {n}: {bt:?} {x:?}");
+                }
+                let det = mat.determinant();
+                assert!((lu.determinant() - det).abs() < 1e-12 * kappa * det.abs().max(1e-300), "n = {n}");
+                let est = lu.condition_estimate_1norm();
+                if n <= SMALL {
+                    assert!((est - kappa).abs() < 1e-9 * kappa, "n = {n}: {est} {kappa}");
+                } else {
+                    assert!(est <= kappa * (1.0 + 1e-9) && est >= 0.3 * kappa, "n = {n}: {est} {kappa}");
+                }
+            }
+        }
     }
 
     #[test]
