@@ -39,6 +39,7 @@ use dragline::{
     BaumgarteOptions, Kinematics, Mechanism, Model, Newton, NoInputs, TimeGrid, TrackOptions, Tracker,
     Trajectory,
 };
+use references::solvers::{self as hand, FourbarByHand, HandModel, PaperByHand};
 use references::{
     gen, CentralFd, FourbarDual, FourbarHand, PaperDual, PaperHand, PaperHandChecksAfter, ResidualJacobian,
     Swapped,
@@ -427,6 +428,59 @@ impl PerImpl for BaumgarteBench<'_, '_> {
     }
 }
 
+/// The name of the hand-written solver baselines in the `newton` and `baumgarte` groups.
+const HAND_SOLVER: &str = "hand solver (nalgebra LU)";
+
+/// The hand-written Newton ([`hand::newton`]) from the same start, after checking its root.
+fn bench_hand_newton<H: HandModel<N>, const N: usize>(group: &mut BenchmarkGroup<'_, WallTime>, case: Case)
+where
+    nalgebra::Const<N>: nalgebra::DimMin<nalgebra::Const<N>, Output = nalgebra::Const<N>>,
+{
+    let start: [f64; N] = case.newton_start().try_into().unwrap();
+    let mut q = start;
+    hand::newton::<H, N>(&mut q, 0.0, 1e-10).expect("the hand-written Newton converges");
+    let dq = max_diff(&q, &case.root());
+    assert!(dq < 1e-10, "{}: the hand-written Newton's root differs by {dq:e}", case.label());
+    group.bench_function(HAND_SOLVER, |b| {
+        b.iter(|| {
+            let mut q = start;
+            black_box(hand::newton::<H, N>(black_box(&mut q), black_box(0.0), 1e-10));
+            q
+        })
+    });
+}
+
+/// The hand-written Baumgarte RK4 ([`hand::baumgarte_rk4`]), after checking its motion.
+fn bench_hand_baumgarte<H: HandModel<N>, const N: usize>(group: &mut BenchmarkGroup<'_, WallTime>, case: Case)
+where
+    nalgebra::Const<N>: nalgebra::DimMin<nalgebra::Const<N>, Output = nalgebra::Const<N>>,
+{
+    let Start::AsGiven { q0, qd0 } = baumgarte_start(case) else { unreachable!() };
+    let (q0, qd0): ([f64; N], [f64; N]) = (q0.try_into().unwrap(), qd0.try_into().unwrap());
+    let opts = baumgarte_options(case);
+    let steps = case.grid().len() - 1;
+    let mut out = Vec::with_capacity(steps + 1);
+    hand::baumgarte_rk4::<H, N>(q0, qd0, 0.0, DT, steps, opts.alpha, opts.beta, &mut out).unwrap();
+    let ours = baumgarte::integrate(&*gen_model(case), |_, _| {}, &baumgarte_start(case), &opts).unwrap();
+    let dq = out.iter().enumerate().fold(0.0f64, |m, (k, q)| m.max(max_diff(q, ours.q(k))));
+    assert!(dq < 1e-9, "{}: the hand-written Baumgarte motion differs by {dq:e}", case.label());
+    eprintln!("{:<26} Baumgarte RK4 motion: dq {dq:7.1e}", format!("{}/{HAND_SOLVER}", case.label()));
+    group.bench_function(HAND_SOLVER, |b| {
+        b.iter(|| {
+            let run = hand::baumgarte_rk4::<H, N>(q0, qd0, 0.0, DT, steps, opts.alpha, opts.beta, &mut out);
+            black_box((run, out.last().copied()));
+        })
+    });
+}
+
+/// The generated model of a case, behind the trait.
+fn gen_model(case: Case) -> Box<dyn Mechanism> {
+    match case {
+        Case::Paper => Box::new(gen::DraglinePaper::default()),
+        Case::Fourbar => Box::new(gen::Fourbar::default()),
+    }
+}
+
 /// The generated model's other per-step costs: G_t, gamma, the LU of J with one solve, and
 /// the condition estimate tracking takes at each point.
 fn bench_parts<M: Mechanism>(group: &mut BenchmarkGroup<'_, WallTime>, mech: &M, q: &[f64]) {
@@ -481,6 +535,10 @@ fn benches(c: &mut Criterion) {
 
         let mut group = c.benchmark_group(format!("{label}/newton"));
         case.for_each(&mut NewtonBench { group: &mut group, start: case.newton_start() });
+        match case {
+            Case::Paper => bench_hand_newton::<PaperByHand, 3>(&mut group, case),
+            Case::Fourbar => bench_hand_newton::<FourbarByHand, 2>(&mut group, case),
+        }
         group.finish();
 
         let mut group = c.benchmark_group(format!("{label}/parts"));
@@ -508,6 +566,10 @@ fn benches(c: &mut Criterion) {
         let mut group = c.benchmark_group(format!("{label}/baumgarte rk4 {span}"));
         group.sampling_mode(SamplingMode::Flat).sample_size(10);
         case.for_each(&mut BaumgarteBench { group: &mut group, case });
+        match case {
+            Case::Paper => bench_hand_baumgarte::<PaperByHand, 3>(&mut group, case),
+            Case::Fourbar => bench_hand_baumgarte::<FourbarByHand, 2>(&mut group, case),
+        }
         group.finish();
     }
 }

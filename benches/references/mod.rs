@@ -9,7 +9,9 @@
 //! - [`CentralFd`]: G of any mechanism, J by central finite differences of that G;
 //! - [`PaperDual`], [`FourbarDual`]: G written once, generically over `num_dual::DualNum`, and
 //!   J by forward-mode dual numbers (`num_dual::jacobian` with `DualSVec64`);
-//! - the run-time evaluator `dragline::Model` needs no code here.
+//! - the run-time evaluator `dragline::Model` needs no code here;
+//! - [`solvers`]: hand-written Newton (nalgebra's LU) and Baumgarte RK4 on hand-written G, J,
+//!   G_t and gamma, the baselines of the solver benchmarks.
 //!
 //! [`Swapped`] turns any of these into a full [`Mechanism`] (G and J from the alternative,
 //! G_t, gamma and the rest from the generated model), so the same solvers run on each.
@@ -18,6 +20,8 @@
 use dragline::{BoundInfo, Dims, Mechanism, Newton, NewtonOptions};
 use nalgebra::SVector;
 use num_dual::{DualNum, DualSVec64};
+
+pub mod solvers;
 
 /// The generated models.
 pub mod gen {

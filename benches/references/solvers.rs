@@ -7,7 +7,7 @@
 //! and the integrated motion against dragline's solvers.
 
 use super::{fourbar, paper, FourbarHand, PaperHand};
-use nalgebra::{SMatrix, SVector};
+use nalgebra::{Const, DimMin, SMatrix, SVector};
 
 /// One model, by hand, at fixed size `N`.
 pub trait HandModel<const N: usize> {
@@ -118,7 +118,10 @@ fn max_abs<const N: usize>(v: &[f64; N]) -> f64 {
 /// beyond an iteration limit. Returns the iterations taken, `None` when J is singular or the
 /// limit is reached.
 #[inline(never)]
-pub fn newton<H: HandModel<N>, const N: usize>(q: &mut [f64; N], t: f64, tol: f64) -> Option<usize> {
+pub fn newton<H: HandModel<N>, const N: usize>(q: &mut [f64; N], t: f64, tol: f64) -> Option<usize>
+where
+    Const<N>: DimMin<Const<N>, Output = Const<N>>,
+{
     for iterations in 0..50 {
         let (g, j) = H::gj(q, t);
         if max_abs(&g) <= tol {
@@ -141,7 +144,10 @@ fn acceleration<H: HandModel<N>, const N: usize>(
     t: f64,
     alpha: f64,
     beta: f64,
-) -> Option<[f64; N]> {
+) -> Option<[f64; N]>
+where
+    Const<N>: DimMin<Const<N>, Output = Const<N>>,
+{
     let (g, j) = H::gj(q, t);
     let g_t = H::g_t(q, t);
     let gamma = H::gamma(q, qd, t);
@@ -166,7 +172,10 @@ pub fn baumgarte_rk4<H: HandModel<N>, const N: usize>(
     alpha: f64,
     beta: f64,
     out: &mut Vec<[f64; N]>,
-) -> Option<()> {
+) -> Option<()>
+where
+    Const<N>: DimMin<Const<N>, Output = Const<N>>,
+{
     out.clear();
     let (mut q, mut qd) = (q0, qd0);
     out.push(q);
