@@ -101,8 +101,8 @@ impl SolveError {
         what: &'static str,
         v: &[f64],
     ) -> Result<(), SolveError> {
-        // x - x is 0 for a finite x and NaN otherwise: one well-predicted branch per slice
-        if v.iter().fold(0.0, |acc, x| acc + (x - x)) == 0.0 {
+        // 0 * x is 0 for a finite x and NaN otherwise: one well-predicted branch per slice
+        if v.iter().fold(0.0, |acc, x| acc + 0.0 * x) == 0.0 {
             return Ok(());
         }
         Err(Self::non_finite(mech, t, what, v))

@@ -365,7 +365,7 @@ fn inverse_norm_1<const N: usize>(n: usize, lu: &[f64], perm: &[usize], work: &m
         lu_solve::<N>(n, lu, perm, col, scratch);
         let sum: f64 = col.iter().map(|x| x.abs()).sum();
         // NaN (an unusable factorization) must not be dropped by `max`
-        if !(sum <= norm) {
+        if sum > norm || sum.is_nan() {
             norm = sum;
         }
     }
