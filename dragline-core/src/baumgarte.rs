@@ -413,9 +413,15 @@ impl<'a, M: Mechanism + ?Sized, U: FnMut(f64, &mut [[f64; 3]])> Rhs<'a, M, U> {
         let n = self.n;
         let (q, qd) = y.split_at(n);
         (self.inputs)(t, &mut self.u);
-        self.mech.residual_jacobian(q, t, &self.u, &mut self.g, &mut self.jac);
-        self.mech.g_t(q, t, &self.u, &mut self.gt);
-        self.mech.gamma(q, qd, t, &self.u, &mut self.b);
+        if self.mech.jacobian_pattern().is_none() {
+            let (g, jac, gt, b) = (&mut self.g, &mut self.jac, &mut self.gt, &mut self.b);
+            self.mech.acceleration_terms(q, qd, t, &self.u, g, jac, gt, b);
+        } else {
+            // a sparse model's fused terms hold J's pattern entries: this dense path wants J
+            self.mech.residual_jacobian(q, t, &self.u, &mut self.g, &mut self.jac);
+            self.mech.g_t(q, t, &self.u, &mut self.gt);
+            self.mech.gamma(q, qd, t, &self.u, &mut self.b);
+        }
         for i in 0..n {
             let jqd: f64 = (0..n).map(|j| self.jac[i * n + j] * qd[j]).sum();
             self.b[i] -= self.alpha * (jqd + self.gt[i]) + self.beta * self.g[i];

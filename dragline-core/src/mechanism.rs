@@ -110,6 +110,27 @@ pub trait Mechanism {
     /// (J qdd = gamma), length m.
     fn gamma(&self, q: &[f64], qd: &[f64], t: f64, u: &[[f64; 3]], out: &mut [f64]);
 
+    /// G, J (as [`Mechanism::jacobian_values`] writes it), G_t and gamma at one state together:
+    /// what each stage of Baumgarte integration needs. The default calls the separate methods;
+    /// generated code evaluates all four as one straight-line block, so the sines and cosines
+    /// they share are computed once.
+    #[allow(clippy::too_many_arguments)]
+    fn acceleration_terms(
+        &self,
+        q: &[f64],
+        qd: &[f64],
+        t: f64,
+        u: &[[f64; 3]],
+        g: &mut [f64],
+        j_values: &mut [f64],
+        g_t: &mut [f64],
+        gamma: &mut [f64],
+    ) {
+        self.residual_jacobian_values(q, t, u, g, j_values);
+        self.g_t(q, t, u, g_t);
+        self.gamma(q, qd, t, u, gamma);
+    }
+
     /// World positions of every point, `[x, y, z]` each.
     fn points(&self, q: &[f64], t: f64, u: &[[f64; 3]], out: &mut [[f64; 3]]);
     /// World velocities of every point (total time derivative along `qd`).
