@@ -37,6 +37,18 @@ fn workloads<M: Mechanism>(c: &mut Criterion, label: &str, m: &M) {
     let grid = TimeGrid::new(0.0, 10.0, 1e-3);
     let mut tracker = Tracker::new(m, &TrackOptions::default()).unwrap();
     let mut traj = Some(Trajectory::with_capacity(m.dims(), grid.len()));
+    {
+        let out = tracker.run(m, &grid, &start, &mut NoInputs, traj.take().unwrap());
+        let tr = &out.trajectory;
+        let iterations: usize = (0..tr.len()).map(|i| tr.iterations(i)).sum();
+        eprintln!(
+            "dragline/{label}: tracked {} points, {:.4} Newton iterations per step, max|G| {:.1e}",
+            tr.len(),
+            iterations as f64 / (tr.len() - 1) as f64,
+            tr.max_residual()
+        );
+        traj = Some(out.trajectory);
+    }
     group.bench_function("track 10 s at 1 ms (10,001 points)", |b| {
         b.iter(|| {
             let out = tracker.run(m, &grid, &start, &mut NoInputs, traj.take().unwrap());

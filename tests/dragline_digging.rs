@@ -157,10 +157,10 @@ fn digging_at_one_millisecond_agrees_with_ten() {
     let (fine, _) = track_digging(&model, 0.001);
     let (coarse, _) = track_digging(&model, 0.01);
     assert_eq!(fine.len(), 10001);
-    // at 1 ms the predictor alone lands inside Newton's residual tolerance (1e-10), so the
-    // residual is that tolerance's, 1.0e-10 at worst, not the 1e-12 of the 10 ms run
+    // the third-order predictor alone lands inside Newton's residual tolerance (1e-10) at
+    // both steps, so the residual is that tolerance's, not rounding level
     assert!(fine.max_residual() <= 1e-10, "max|G| = {:e}", fine.max_residual());
-    assert!(coarse.max_residual() < 1e-11, "max|G| = {:e}", coarse.max_residual());
+    assert!(coarse.max_residual() <= 1e-10, "max|G| = {:e}", coarse.max_residual());
     for i in 0..coarse.len() {
         let (qc, qf) = (coarse.q(i), fine.q(10 * i));
         assert_eq!(coarse.time(i), fine.time(10 * i));
