@@ -257,19 +257,9 @@ fn predict(base: &State, before: Option<&State>, h: f64, q: &mut [f64]) {
         let back = base.t - b.t;
         back > 0.0 && back <= 4.0 * h.abs()
     });
-    match jerk_from {
-        Some(b) => {
-            let back = base.t - b.t;
-            for i in 0..q.len() {
-                let jerk = (base.qdd[i] - b.qdd[i]) / back;
-                q[i] = base.q[i] + h * (base.qd[i] + h * (0.5 * base.qdd[i] + h / 6.0 * jerk));
-            }
-        }
-        None => {
-            for i in 0..q.len() {
-                q[i] = base.q[i] + h * (base.qd[i] + 0.5 * h * base.qdd[i]);
-            }
-        }
+    for (i, qi) in q.iter_mut().enumerate() {
+        let jerk = jerk_from.map_or(0.0, |b| (base.qdd[i] - b.qdd[i]) / (base.t - b.t));
+        *qi = base.q[i] + h * (base.qd[i] + h * (0.5 * base.qdd[i] + h / 6.0 * jerk));
     }
 }
 
