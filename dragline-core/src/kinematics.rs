@@ -137,6 +137,15 @@ impl Kinematics {
         qdd: &mut [f64],
     ) -> Result<(), SolveError> {
         debug_assert_eq!(lu.n(), self.n);
+        let scratch = &mut self.scratch;
+        mech.velocity_acceleration(q, t, u, &mut |b| lu.solve_in_place(b, scratch), qd, qdd);
+        if SolveError::check_finite(mech, t, "qd", qd)
+            .and(SolveError::check_finite(mech, t, "qdd", qdd))
+            .is_ok()
+        {
+            return Ok(());
+        }
+        // name the first non-finite term: G_t, the velocity, gamma or the acceleration
         velocity_with(lu, &mut self.scratch, mech, q, t, u, qd)?;
         acceleration_with(lu, &mut self.scratch, mech, q, qd, t, u, qdd)
     }

@@ -110,6 +110,29 @@ pub trait Mechanism {
     /// (J qdd = gamma), length m.
     fn gamma(&self, q: &[f64], qd: &[f64], t: f64, u: &[[f64; 3]], out: &mut [f64]);
 
+    /// Velocities and accelerations at a configuration where J is factored: `qd` from
+    /// `J qd = -G_t`, then `qdd` from `J qdd = gamma(q, qd)`, with `solve(b)` overwriting `b`
+    /// by `J^-1 b`. The default calls [`Mechanism::g_t`] and [`Mechanism::gamma`]; generated
+    /// code evaluates both as one block around the first solve, so the sines and cosines they
+    /// share are computed once.
+    fn velocity_acceleration(
+        &self,
+        q: &[f64],
+        t: f64,
+        u: &[[f64; 3]],
+        solve: &mut dyn FnMut(&mut [f64]),
+        qd: &mut [f64],
+        qdd: &mut [f64],
+    ) {
+        self.g_t(q, t, u, qd);
+        for v in qd.iter_mut() {
+            *v = -*v;
+        }
+        solve(qd);
+        self.gamma(q, qd, t, u, qdd);
+        solve(qdd);
+    }
+
     /// G, J (as [`Mechanism::jacobian_values`] writes it), G_t and gamma at one state together:
     /// what each stage of Baumgarte integration needs. The default calls the separate methods;
     /// generated code evaluates all four as one straight-line block, so the sines and cosines
