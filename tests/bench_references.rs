@@ -39,7 +39,7 @@ fn fourbar_models() -> Vec<(&'static str, Box<dyn Mechanism>, f64)> {
 fn folded_paper_constants_match_the_parameters() {
     let (k1, k2) = paper::k1_k2();
     assert!((k1 - paper::K1).abs() < 1e-13 && (k2 - paper::K2).abs() < 1e-13, "{k1} {k2}");
-    let p = gen::DraglinePaper::default().params;
+    let p = *gen::DraglinePaper::default().params();
     assert_eq!(p.q2, 32f64.to_radians());
     assert_eq!((p.L7, p.L8, p.L9 + p.L10), (paper::L8, paper::L8, paper::DUMP));
     assert_eq!((p.L5 + p.L6, p.L0), (91.4, 7.0));

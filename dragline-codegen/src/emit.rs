@@ -2,15 +2,58 @@
 //!
 //! Each generated function is straight-line code: one `let` per distinct graph node, in
 //! topological order, so common subexpressions are computed once (the graph is hash-consed);
-//! `sin` and `cos` of the same argument are fused into one `sin_cos`. Fixed-size arrays in
-//! and out: no allocation, no loops, no panics.
+//! `sin` and `cos` of the same argument are fused into one `sin_cos`. Before emission, sines
+//! and cosines of sums are expanded by angle addition ([`crate::trig`]), and every
+//! parameter-only subexpression is moved into a cache the generated type recomputes whenever its
+//! parameters change, so no call recomputes it.
+//!
+//! Two layouts, chosen by size ([`is_large`]):
+//! - *small* models (`n * m <= SPARSE_THRESHOLD`): fixed-size arrays in and out, no allocation,
+//!   no loops, no panics; J dense (`jacobian_pattern` is `None`);
+//! - *large* models: J's structural nonzeros only, with the pattern as a constant, written
+//!   into caller storage ([`large`]).
+
+mod body;
+mod large;
+
+pub use body::integer_exponent;
 
 use crate::derive::Derived;
-use crate::graph::{Func, Graph, Id, Node};
+use crate::graph::{Graph, Id, Node};
 use crate::model::{InputKind, Model};
+use body::{reachable_until, Mode};
 use proc_macro2::{Ident, Literal, Span, TokenStream};
 use quote::{format_ident, quote};
 use std::collections::HashMap;
+
+/// How the generated code stores J.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum JacobianStorage {
+    /// Dense up to [`SPARSE_THRESHOLD`] entries, sparse above.
+    #[default]
+    Auto,
+    /// Fixed-size dense arrays whatever the size.
+    Dense,
+    /// Nonzeros only, with the pattern as a constant, whatever the size.
+    Sparse,
+}
+
+/// Largest `n * m` emitted with dense fixed-size storage under [`JacobianStorage::Auto`]:
+/// 32 x 32, an 8 KiB J. Above it, dense storage costs more than it saves: every inherent
+/// function returning J or J_t (and their checked twins) holds the whole matrix on the stack,
+/// and the generated source spells out every zero (a 32-loop four-bar chain, n = 64, emits
+/// 25,000 lines dense against 27,000 sparse for n = 256), while the models that grow this large
+/// (chains, ladders, discretized ropes) have a few nonzeros per row.
+pub const SPARSE_THRESHOLD: usize = 32 * 32;
+
+/// True if the model is emitted in the large (sparse) layout.
+pub fn is_large(model: &Model, storage: JacobianStorage) -> bool {
+    match storage {
+        JacobianStorage::Auto => model.n() * model.m() > SPARSE_THRESHOLD,
+        JacobianStorage::Dense => false,
+        JacobianStorage::Sparse => true,
+    }
+}
 
 /// Settings of one expansion.
 #[derive(Clone, Debug)]
@@ -23,19 +66,32 @@ pub struct EmitOptions {
     pub test_module: bool,
     /// The file's name and text, so checked functions can name `FILE:LINE:COL`.
     pub source: Option<(String, String)>,
+    /// Dense or sparse J (default: by size).
+    pub jacobian: JacobianStorage,
 }
 
 impl Default for EmitOptions {
     fn default() -> Self {
-        EmitOptions { source_path: None, runtime: quote!(::dragline), test_module: true, source: None }
+        EmitOptions {
+            source_path: None,
+            runtime: quote!(::dragline),
+            test_module: true,
+            source: None,
+            jacobian: JacobianStorage::Auto,
+        }
     }
 }
 
 /// The generated type, its parameter struct, inherent functions and the trait impl.
 pub fn emit(model: &Model, d: &Derived, opts: &EmitOptions) -> TokenStream {
-    let e = Emitter::new(model, opts);
+    // angle addition on a copy: the caller's graph (and the evaluator) are left as they are
+    let mut model = model.clone();
+    let d = crate::trig::expand_derived(&mut model.graph, d);
+    let e = Emitter::new(&model, &d, opts);
+    let model = &model;
     let ty = format_ident!("{}", model.type_name());
     let params_ty = format_ident!("{}Params", model.type_name());
+    let guard_ty = format_ident!("{}ParamsMut", model.type_name());
     let rt = &opts.runtime;
     let (n, m) = (model.n(), model.m());
     let (ni, ns, np, no, nb) =
@@ -67,39 +123,14 @@ pub fn emit(model: &Model, d: &Derived, opts: &EmitOptions) -> TokenStream {
     let name = &model.name;
     let params_len = idx(model.params.len());
 
-    let fns = [
-        e.function("residual", "G(q, t): the constraint residuals.", &d.residual, Shape::Vector, Args::Q),
-        e.function("jacobian", "J = dG/dq, row-major.", &d.jacobian, Shape::Matrix(n), Args::Q),
-        e.function("g_t", "G_t = dG/dt at fixed q (through the inputs).", &d.g_t, Shape::Vector, Args::Q),
-        e.function("g_tt", "G_tt = d2G/dt2 at fixed q.", &d.g_tt, Shape::Vector, Args::Q),
-        e.function("j_t", "J_t = dJ/dt at fixed q (the paper's h_tq).", &d.j_t, Shape::Matrix(n), Args::Q),
-        e.function(
-            "gamma",
-            "gamma = -(J qd)_q qd - 2 J_t qd - G_tt: the acceleration right-hand side, J qdd = gamma.",
-            &d.gamma,
-            Shape::Vector,
-            Args::QQd,
-        ),
-        e.function("points", "World positions of every point.", &d.points, Shape::Matrix(3), Args::Q),
-        e.function(
-            "point_velocities",
-            "World velocities of every point.",
-            &d.point_velocities,
-            Shape::Matrix(3),
-            Args::QQd,
-        ),
-        e.function("outputs", "Every named output.", &d.outputs, Shape::Vector, Args::Q),
-        e.function(
-            "bound_values",
-            "The value of every bounded expression.",
-            &d.bounds,
-            Shape::Vector,
-            Args::Q,
-        ),
-        e.residual_jacobian(&d.residual, &d.jacobian),
-        e.inputs_fn(&d.inputs),
-        e.param_only_fns(),
-    ];
+    let (fns, evaluation) = if e.large {
+        (large::inherent_fns(&e), large::trait_fns(&e))
+    } else {
+        (e.small_inherent_fns(), e.small_trait_fns())
+    };
+    let inputs_fn = e.inputs_fn(&d.inputs);
+    let param_only_fns = e.param_only_fns();
+    let cache = e.cache_items(&params_ty, &guard_ty, &ty);
 
     let [n, m, ni, ns, np, no, nb] = [n, m, ni, ns, np, no, nb].map(idx);
     let test_module = opts.test_module.then(|| {
@@ -117,16 +148,33 @@ pub fn emit(model: &Model, d: &Derived, opts: &EmitOptions) -> TokenStream {
             }
         }
     });
+    let cache_field = e.cache_field();
+
+    let params_doc = format!(
+        " Parameters are read with `params()` and changed with `set_params`, `params_mut()` (a guard{}) or `with_params`; every parameter-only subexpression is cached and recomputed on each change, so no evaluation repeats it.",
+        model.params.first().map(|p| format!(": `m.params_mut().{} = {:?};`", p.name, p.default)).unwrap_or_default()
+    );
+    let layout_doc = if e.large {
+        " Large model: J is stored as its nonzeros (`NNZ`, `JACOBIAN_PATTERN`), and the evaluation functions write into `&mut` arrays."
+    } else {
+        " Small model: fixed-size arrays in and out, J dense."
+    };
 
     quote! {
         #[doc = #doc]
-        #[derive(Clone, Debug, Default, PartialEq)]
+        ///
+        #[doc = #params_doc]
+        ///
+        #[doc = #layout_doc]
+        #[derive(Clone, Debug, PartialEq)]
         pub struct #ty {
-            /// Parameters (the file's defaults unless changed).
-            pub params: #params_ty,
+            params: #params_ty,
+            #cache_field
         }
 
         #params_struct
+
+        #cache
 
         impl #ty {
             /// The mechanism's name.
@@ -165,17 +213,20 @@ pub fn emit(model: &Model, d: &Derived, opts: &EmitOptions) -> TokenStream {
             pub const BOUND_EXPRS: [&'static str; #nb] = #bound_exprs;
             #source
 
-            /// The mechanism with the file's parameter values.
-            pub fn new() -> Self {
-                Self::default()
-            }
-
-            /// The mechanism with the given parameters.
-            pub fn with_params(params: #params_ty) -> Self {
-                Self { params }
-            }
-
             #(#fns)*
+            #inputs_fn
+            #param_only_fns
+
+            /// A slice as a fixed-size array reference, before anything is evaluated (so the
+            /// length checks do not split the evaluation into several blocks).
+            #[inline(always)]
+            fn out<T, const K: usize>(s: &mut [T]) -> &mut [T; K] {
+                let len = s.len();
+                match s.first_chunk_mut::<K>() {
+                    Some(a) => a,
+                    None => panic!("dragline: a buffer of length {} is shorter than the mechanism's {}", len, K),
+                }
+            }
         }
 
         impl #rt::Mechanism for #ty {
@@ -195,51 +246,20 @@ pub fn emit(model: &Model, d: &Derived, opts: &EmitOptions) -> TokenStream {
             }
             fn initial_guess(&self, q: &mut [f64]) { q[..#n].copy_from_slice(&Self::initial_guess(self)); }
             fn coord_range(&self, i: usize) -> Option<(f64, f64)> { self.coord_ranges()[i] }
+            #[inline]
             fn inputs(&self, t: f64, u: &[[f64; 3]], out: &mut [[f64; 3]]) {
-                out[..#ni].copy_from_slice(&Self::inputs(self, t, #rt::__private::fixed(u)));
+                let u = #rt::__private::fixed(u);
+                let out = Self::out::<[f64; 3], #ni>(out);
+                *out = Self::inputs(self, t, u);
             }
-            fn residual(&self, q: &[f64], t: f64, u: &[[f64; 3]], g: &mut [f64]) {
-                g[..#m].copy_from_slice(&Self::residual(self, #rt::__private::fixed(q), t, #rt::__private::fixed(u)));
-            }
-            fn jacobian(&self, q: &[f64], t: f64, u: &[[f64; 3]], j: &mut [f64]) {
-                #rt::__private::flatten(&Self::jacobian(self, #rt::__private::fixed(q), t, #rt::__private::fixed(u)), j);
-            }
-            fn residual_jacobian(&self, q: &[f64], t: f64, u: &[[f64; 3]], g: &mut [f64], j: &mut [f64]) {
-                let (gv, jv) = Self::residual_jacobian(self, #rt::__private::fixed(q), t, #rt::__private::fixed(u));
-                g[..#m].copy_from_slice(&gv);
-                #rt::__private::flatten(&jv, j);
-            }
-            fn g_t(&self, q: &[f64], t: f64, u: &[[f64; 3]], out: &mut [f64]) {
-                out[..#m].copy_from_slice(&Self::g_t(self, #rt::__private::fixed(q), t, #rt::__private::fixed(u)));
-            }
-            fn g_tt(&self, q: &[f64], t: f64, u: &[[f64; 3]], out: &mut [f64]) {
-                out[..#m].copy_from_slice(&Self::g_tt(self, #rt::__private::fixed(q), t, #rt::__private::fixed(u)));
-            }
-            fn j_t(&self, q: &[f64], t: f64, u: &[[f64; 3]], out: &mut [f64]) {
-                #rt::__private::flatten(&Self::j_t(self, #rt::__private::fixed(q), t, #rt::__private::fixed(u)), out);
-            }
-            fn gamma(&self, q: &[f64], qd: &[f64], t: f64, u: &[[f64; 3]], out: &mut [f64]) {
-                out[..#m].copy_from_slice(&Self::gamma(self, #rt::__private::fixed(q), #rt::__private::fixed(qd), t, #rt::__private::fixed(u)));
-            }
-            fn points(&self, q: &[f64], t: f64, u: &[[f64; 3]], out: &mut [[f64; 3]]) {
-                out[..#np].copy_from_slice(&Self::points(self, #rt::__private::fixed(q), t, #rt::__private::fixed(u)));
-            }
-            fn point_velocities(&self, q: &[f64], qd: &[f64], t: f64, u: &[[f64; 3]], out: &mut [[f64; 3]]) {
-                out[..#np].copy_from_slice(&Self::point_velocities(self, #rt::__private::fixed(q), #rt::__private::fixed(qd), t, #rt::__private::fixed(u)));
-            }
-            fn outputs(&self, q: &[f64], t: f64, u: &[[f64; 3]], out: &mut [f64]) {
-                out[..#no].copy_from_slice(&Self::outputs(self, #rt::__private::fixed(q), t, #rt::__private::fixed(u)));
-            }
-            fn bound_values(&self, q: &[f64], t: f64, u: &[[f64; 3]], out: &mut [f64]) {
-                out[..#nb].copy_from_slice(&Self::bound_values(self, #rt::__private::fixed(q), t, #rt::__private::fixed(u)));
-            }
+            #evaluation
         }
 
         #test_module
     }
 }
 
-/// The generated functions that also get a `_checked` twin.
+/// The generated functions that also get a `_checked` twin (small models).
 const CHECKED: [&str; 5] = ["residual", "jacobian", "g_t", "g_tt", "gamma"];
 
 /// Output shapes of a generated function.
@@ -260,26 +280,23 @@ enum Args {
     QQd,
 }
 
-/// Which leaves a body uses (unused arguments get a leading underscore).
-#[derive(Default)]
-struct Uses {
-    q: bool,
-    qd: bool,
-    t: bool,
-    u: bool,
-    p: bool,
-}
-
 struct Emitter<'a> {
     model: &'a Model,
+    d: &'a Derived,
     g: &'a Graph,
     /// For each input, its slot in `u` if supplied.
     slots: Vec<Option<usize>>,
     opts: &'a EmitOptions,
+    /// The large (sparse) layout.
+    large: bool,
+    /// Cache slot of each cached parameter-only node.
+    cache_slot: HashMap<Id, usize>,
+    /// The cached nodes, by slot.
+    cached: Vec<Id>,
 }
 
 impl<'a> Emitter<'a> {
-    fn new(model: &'a Model, opts: &'a EmitOptions) -> Self {
+    fn new(model: &'a Model, d: &'a Derived, opts: &'a EmitOptions) -> Self {
         let slots = model
             .inputs
             .iter()
@@ -288,7 +305,11 @@ impl<'a> Emitter<'a> {
                 InputKind::Symbolic(_) => None,
             })
             .collect();
-        Emitter { model, g: &model.graph, slots, opts }
+        let g = &model.graph;
+        let cached = cacheable(g, &hot_roots(d));
+        let cache_slot = cached.iter().enumerate().map(|(k, &id)| (id, k)).collect();
+        let large = is_large(model, opts.jacobian);
+        Emitter { model, d, g, slots, opts, large, cache_slot, cached }
     }
 
     fn params_struct(&self, params_ty: &Ident) -> TokenStream {
@@ -324,6 +345,262 @@ impl<'a> Emitter<'a> {
         }
     }
 
+    /// The cache field, if anything is cached.
+    fn cache_field(&self) -> Option<TokenStream> {
+        (!self.cached.is_empty()).then(|| {
+            let k = idx(self.cached.len());
+            quote! {
+                /// Every parameter-only subexpression the evaluations use, computed from
+                /// `params` whenever they are set.
+                cache: [f64; #k],
+            }
+        })
+    }
+
+    /// Constructors, the parameter accessors, the cache computation and the guard type.
+    fn cache_items(&self, params_ty: &Ident, guard_ty: &Ident, ty: &Ident) -> TokenStream {
+        let k = idx(self.cached.len());
+        let (init, refresh, compute) = if self.cached.is_empty() {
+            (quote!(Self { params }), quote!(), quote!())
+        } else {
+            let body = self.body_with(&self.cached, Mode::PLAIN);
+            let lets = &body.lets;
+            let exprs = &body.exprs;
+            let p = if body.uses.p { quote!(p) } else { quote!(_p) };
+            (
+                quote!(Self { cache: Self::compute_cache(&params), params }),
+                quote!(self.cache = Self::compute_cache(&self.params);),
+                quote! {
+                    /// Every cached parameter-only subexpression, from `p`.
+                    fn compute_cache(#p: &#params_ty) -> [f64; #k] {
+                        #(#lets)*
+                        [#(#exprs),*]
+                    }
+                },
+            )
+        };
+        let guard_doc = format!(
+            " Write access to a [`{ty}`]'s parameters (from [`{ty}::params_mut`]): dereferences to \
+             [`{params_ty}`] and recomputes the parameter cache when dropped."
+        );
+        quote! {
+            impl Default for #ty {
+                fn default() -> Self {
+                    Self::with_params(#params_ty::default())
+                }
+            }
+
+            impl #ty {
+                /// The mechanism with the file's parameter values.
+                pub fn new() -> Self {
+                    Self::default()
+                }
+
+                /// The mechanism with the given parameters.
+                pub fn with_params(params: #params_ty) -> Self {
+                    #init
+                }
+
+                /// The parameters.
+                #[inline]
+                pub fn params(&self) -> &#params_ty {
+                    &self.params
+                }
+
+                /// Replaces the parameters (and recomputes what depends on them alone).
+                pub fn set_params(&mut self, params: #params_ty) {
+                    self.params = params;
+                    self.refresh();
+                }
+
+                /// The parameters, to change in place: `m.params_mut().a = 0.06;` or
+                /// `*m.params_mut().get_mut("a").unwrap() = 0.06;`. The cache is recomputed
+                /// when the returned guard is dropped (at the end of the statement for a
+                /// temporary).
+                pub fn params_mut(&mut self) -> #guard_ty<'_> {
+                    #guard_ty { owner: self }
+                }
+
+                fn refresh(&mut self) {
+                    #refresh
+                }
+
+                #compute
+            }
+
+            #[doc = #guard_doc]
+            #[derive(Debug)]
+            pub struct #guard_ty<'a> {
+                owner: &'a mut #ty,
+            }
+
+            impl ::core::ops::Deref for #guard_ty<'_> {
+                type Target = #params_ty;
+                fn deref(&self) -> &#params_ty {
+                    &self.owner.params
+                }
+            }
+
+            impl ::core::ops::DerefMut for #guard_ty<'_> {
+                fn deref_mut(&mut self) -> &mut #params_ty {
+                    &mut self.owner.params
+                }
+            }
+
+            impl Drop for #guard_ty<'_> {
+                fn drop(&mut self) {
+                    self.owner.refresh();
+                }
+            }
+        }
+    }
+
+    /// The inherent evaluation functions of a small model.
+    fn small_inherent_fns(&self) -> Vec<TokenStream> {
+        let (d, n) = (self.d, self.model.n());
+        vec![
+            self.function(
+                "residual",
+                "G(q, t): the constraint residuals.",
+                &d.residual,
+                Shape::Vector,
+                Args::Q,
+            ),
+            self.function("jacobian", "J = dG/dq, row-major.", &d.jacobian, Shape::Matrix(n), Args::Q),
+            self.function(
+                "g_t",
+                "G_t = dG/dt at fixed q (through the inputs).",
+                &d.g_t,
+                Shape::Vector,
+                Args::Q,
+            ),
+            self.function("g_tt", "G_tt = d2G/dt2 at fixed q.", &d.g_tt, Shape::Vector, Args::Q),
+            self.function(
+                "j_t",
+                "J_t = dJ/dt at fixed q (the paper's h_tq).",
+                &d.j_t,
+                Shape::Matrix(n),
+                Args::Q,
+            ),
+            self.function(
+                "gamma",
+                "gamma = -(J qd)_q qd - 2 J_t qd - G_tt: the acceleration right-hand side, J qdd = gamma.",
+                &d.gamma,
+                Shape::Vector,
+                Args::QQd,
+            ),
+            self.function("points", "World positions of every point.", &d.points, Shape::Matrix(3), Args::Q),
+            self.function(
+                "point_velocities",
+                "World velocities of every point.",
+                &d.point_velocities,
+                Shape::Matrix(3),
+                Args::QQd,
+            ),
+            self.function("outputs", "Every named output.", &d.outputs, Shape::Vector, Args::Q),
+            self.function(
+                "bound_values",
+                "The value of every bounded expression.",
+                &d.bounds,
+                Shape::Vector,
+                Args::Q,
+            ),
+            self.residual_jacobian(&d.residual, &d.jacobian),
+        ]
+    }
+
+    /// The trait's evaluation methods of a small model: the fixed-size views of every slice
+    /// first (all length checks before any arithmetic, so LLVM keeps the evaluation in one
+    /// basic block and fuses each sine-cosine pair into one `sincos`), then the inherent
+    /// function, then one copy into the output.
+    fn small_trait_fns(&self) -> TokenStream {
+        let rt = &self.opts.runtime;
+        let (n, m) = (self.model.n(), self.model.m());
+        let (np, no, nb) = (self.model.points.len(), self.model.outputs.len(), self.model.bounds.len());
+        let [nm, n, m, np, no, nb] = [n * m, n, m, np, no, nb].map(idx);
+        let qu = quote! {
+            let q = #rt::__private::fixed(q);
+            let u = #rt::__private::fixed(u);
+        };
+        let qqdu = quote! {
+            let q = #rt::__private::fixed(q);
+            let qd = #rt::__private::fixed(qd);
+            let u = #rt::__private::fixed(u);
+        };
+        let _ = n;
+        quote! {
+            #[inline]
+            fn residual(&self, q: &[f64], t: f64, u: &[[f64; 3]], g: &mut [f64]) {
+                #qu
+                let g = Self::out::<f64, #m>(g);
+                *g = Self::residual(self, q, t, u);
+            }
+            #[inline]
+            fn jacobian(&self, q: &[f64], t: f64, u: &[[f64; 3]], j: &mut [f64]) {
+                #qu
+                let j = Self::out::<f64, #nm>(j);
+                #rt::__private::flatten(&Self::jacobian(self, q, t, u), j);
+            }
+            #[inline]
+            fn residual_jacobian(&self, q: &[f64], t: f64, u: &[[f64; 3]], g: &mut [f64], j: &mut [f64]) {
+                #qu
+                let g = Self::out::<f64, #m>(g);
+                let j = Self::out::<f64, #nm>(j);
+                let (gv, jv) = Self::residual_jacobian(self, q, t, u);
+                *g = gv;
+                #rt::__private::flatten(&jv, j);
+            }
+            #[inline]
+            fn g_t(&self, q: &[f64], t: f64, u: &[[f64; 3]], out: &mut [f64]) {
+                #qu
+                let out = Self::out::<f64, #m>(out);
+                *out = Self::g_t(self, q, t, u);
+            }
+            #[inline]
+            fn g_tt(&self, q: &[f64], t: f64, u: &[[f64; 3]], out: &mut [f64]) {
+                #qu
+                let out = Self::out::<f64, #m>(out);
+                *out = Self::g_tt(self, q, t, u);
+            }
+            #[inline]
+            fn j_t(&self, q: &[f64], t: f64, u: &[[f64; 3]], out: &mut [f64]) {
+                #qu
+                let out = Self::out::<f64, #nm>(out);
+                #rt::__private::flatten(&Self::j_t(self, q, t, u), out);
+            }
+            #[inline]
+            fn gamma(&self, q: &[f64], qd: &[f64], t: f64, u: &[[f64; 3]], out: &mut [f64]) {
+                #qqdu
+                let out = Self::out::<f64, #m>(out);
+                *out = Self::gamma(self, q, qd, t, u);
+            }
+            #[inline]
+            fn points(&self, q: &[f64], t: f64, u: &[[f64; 3]], out: &mut [[f64; 3]]) {
+                #qu
+                let out = Self::out::<[f64; 3], #np>(out);
+                *out = Self::points(self, q, t, u);
+            }
+            #[inline]
+            fn point_velocities(&self, q: &[f64], qd: &[f64], t: f64, u: &[[f64; 3]], out: &mut [[f64; 3]]) {
+                #qqdu
+                let out = Self::out::<[f64; 3], #np>(out);
+                *out = Self::point_velocities(self, q, qd, t, u);
+            }
+            #[inline]
+            fn outputs(&self, q: &[f64], t: f64, u: &[[f64; 3]], out: &mut [f64]) {
+                #qu
+                let out = Self::out::<f64, #no>(out);
+                *out = Self::outputs(self, q, t, u);
+            }
+            #[inline]
+            fn bound_values(&self, q: &[f64], t: f64, u: &[[f64; 3]], out: &mut [f64]) {
+                #qu
+                let out = Self::out::<f64, #nb>(out);
+                *out = Self::bound_values(self, q, t, u);
+            }
+        }
+    }
+
     /// One generated function returning `roots` in `shape`, and its checked twin
     /// `<name>_checked`, which returns the first domain error with its place in the file.
     fn function(&self, name: &str, doc: &str, roots: &[Id], shape: Shape, args: Args) -> TokenStream {
@@ -343,36 +620,40 @@ impl<'a> Emitter<'a> {
         args: Args,
         checked: bool,
     ) -> TokenStream {
-        let (lets, exprs, uses) = self.body_with(roots, checked);
         if checked {
+            let body = self.body_with(roots, Mode::CHECKED);
             let rt = &self.opts.runtime;
             let fname = format_ident!("{}_checked", name);
             let doc = format!(
                 " As [`Self::{name}`], checking every operation that can leave its domain (sqrt, ln, asin, acos, exp, tan, division, powers): the first that gives a non-finite value from finite operands is returned with its place in the `.loop` file."
             );
             let ret = shaped_type(roots.len(), shape);
-            let value = shaped_value(&exprs, shape);
-            let sig = self.signature(&uses, args);
-            let p = uses.p.then(|| quote!(let p = &self.params;));
+            let value = shaped_value(&body.exprs, shape);
+            let sig = self.signature(&body.uses, args);
+            let pre = body.preamble();
+            let lets = &body.lets;
             return quote! {
                 #[doc = #doc]
                 pub fn #fname(&self, #sig) -> ::core::result::Result<#ret, #rt::DomainError> {
-                    #p
+                    #pre
                     #(#lets)*
                     Ok(#value)
                 }
             };
         }
+        let body = self.body_with(roots, Mode::FAST);
         let fname = format_ident!("{}", name);
         let doc = format!(" {doc}");
         let ret = shaped_type(roots.len(), shape);
-        let value = shaped_value(&exprs, shape);
-        let sig = self.signature(&uses, args);
-        let p = uses.p.then(|| quote!(let p = &self.params;));
+        let value = shaped_value(&body.exprs, shape);
+        let sig = self.signature(&body.uses, args);
+        let pre = body.preamble();
+        let lets = &body.lets;
         quote! {
             #[doc = #doc]
+            #[inline]
             pub fn #fname(&self, #sig) -> #ret {
-                #p
+                #pre
                 #(#lets)*
                 #value
             }
@@ -381,17 +662,19 @@ impl<'a> Emitter<'a> {
 
     fn residual_jacobian(&self, residual: &[Id], jacobian: &[Id]) -> TokenStream {
         let roots: Vec<Id> = residual.iter().chain(jacobian).copied().collect();
-        let (lets, exprs, uses) = self.body(&roots);
+        let body = self.body_with(&roots, Mode::FAST);
         let (m, n) = (residual.len(), self.model.n());
-        let g = shaped_value(&exprs[..m], Shape::Vector);
-        let j = shaped_value(&exprs[m..], Shape::Matrix(n));
-        let sig = self.signature(&uses, Args::Q);
-        let p = uses.p.then(|| quote!(let p = &self.params;));
+        let g = shaped_value(&body.exprs[..m], Shape::Vector);
+        let j = shaped_value(&body.exprs[m..], Shape::Matrix(n));
+        let sig = self.signature(&body.uses, Args::Q);
+        let pre = body.preamble();
+        let lets = &body.lets;
         let (m, n) = (idx(m), idx(n));
         quote! {
             /// G and J together, sharing their common subexpressions (what Newton needs).
+            #[inline]
             pub fn residual_jacobian(&self, #sig) -> ([f64; #m], [[f64; #n]; #m]) {
-                #p
+                #pre
                 #(#lets)*
                 (#g, #j)
             }
@@ -400,30 +683,33 @@ impl<'a> Emitter<'a> {
 
     fn inputs_fn(&self, inputs: &[[Id; 3]]) -> TokenStream {
         let roots: Vec<Id> = inputs.iter().flatten().copied().collect();
-        let (lets, exprs, uses) = self.body(&roots);
-        let value = shaped_value(&exprs, Shape::Matrix(3));
+        let body = self.body_with(&roots, Mode::FAST);
+        let value = shaped_value(&body.exprs, Shape::Matrix(3));
         let ns = idx(self.model.supplied());
-        let t = if uses.t { quote!(t) } else { quote!(_t) };
-        let u = if uses.u { quote!(u) } else { quote!(_u) };
-        let p = uses.p.then(|| quote!(let p = &self.params;));
+        let t = if body.uses.t { quote!(t) } else { quote!(_t) };
+        let u = if body.uses.u { quote!(u) } else { quote!(_u) };
+        let pre = body.preamble();
+        let lets = &body.lets;
         let ni = idx(inputs.len());
         quote! {
             /// Every input's value and first two time derivatives at `t`.
+            #[inline]
             pub fn inputs(&self, #t: f64, #u: &[[f64; 3]; #ns]) -> [[f64; 3]; #ni] {
-                #p
+                #pre
                 #(#lets)*
                 #value
             }
         }
     }
 
-    /// Initial guess, coordinate ranges and bound limits: expressions of parameters only.
+    /// Initial guess, coordinate ranges and bound limits: expressions of parameters only
+    /// (computed from the parameters, not the cache: they are not on the hot path).
     fn param_only_fns(&self) -> TokenStream {
         let model = self.model;
         let n = idx(model.n());
         let guesses: Vec<Id> = model.coords.iter().map(|c| c.guess).collect();
-        let (glets, gexprs, guses) = self.body(&guesses);
-        let gp = guses.p.then(|| quote!(let p = &self.params;));
+        let gb = self.body_with(&guesses, Mode::PLAIN);
+        let (gp, glets, gexprs) = (gb.preamble(), &gb.lets, &gb.exprs);
 
         let mut range_roots = Vec::new();
         for c in &model.coords {
@@ -431,8 +717,8 @@ impl<'a> Emitter<'a> {
                 range_roots.extend([lo, hi]);
             }
         }
-        let (rlets, rexprs, ruses) = self.body(&range_roots);
-        let mut it = rexprs.into_iter();
+        let rb = self.body_with(&range_roots, Mode::PLAIN);
+        let mut it = rb.exprs.iter();
         let ranges: Vec<TokenStream> = model
             .coords
             .iter()
@@ -444,14 +730,14 @@ impl<'a> Emitter<'a> {
                 None => quote!(None),
             })
             .collect();
-        let rp = ruses.p.then(|| quote!(let p = &self.params;));
+        let (rp, rlets) = (rb.preamble(), &rb.lets);
 
         let mut limit_roots = Vec::new();
         for b in &model.bounds {
             limit_roots.extend(b.lower.into_iter().chain(b.upper));
         }
-        let (llets, lexprs, luses) = self.body(&limit_roots);
-        let mut it = lexprs.into_iter();
+        let lb = self.body_with(&limit_roots, Mode::PLAIN);
+        let mut it = lb.exprs.iter();
         let limits: Vec<TokenStream> = model
             .bounds
             .iter()
@@ -463,7 +749,7 @@ impl<'a> Emitter<'a> {
                 quote!((#lo, #hi))
             })
             .collect();
-        let lp = luses.p.then(|| quote!(let p = &self.params;));
+        let (lp, llets) = (lb.preamble(), &lb.lets);
         let nb = idx(model.bounds.len());
         quote! {
             /// The file's initial guess for the coordinates.
@@ -489,7 +775,7 @@ impl<'a> Emitter<'a> {
         }
     }
 
-    fn signature(&self, uses: &Uses, args: Args) -> TokenStream {
+    fn signature(&self, uses: &body::Uses, args: Args) -> TokenStream {
         let n = idx(self.model.n());
         let ns = idx(self.model.supplied());
         let q = if uses.q { quote!(q) } else { quote!(_q) };
@@ -501,232 +787,44 @@ impl<'a> Emitter<'a> {
             Args::QQd => quote!(#q: &[f64; #n], #qd: &[f64; #n], #t: f64, #u: &[[f64; 3]; #ns]),
         }
     }
+}
 
-    /// Straight-line code for `roots`: the `let`s and one expression per root.
-    fn body(&self, roots: &[Id]) -> (Vec<TokenStream>, Vec<TokenStream>, Uses) {
-        self.body_with(roots, false)
-    }
+/// The roots of every function on the hot path (everything but the parameter-only ones).
+fn hot_roots(d: &Derived) -> Vec<Id> {
+    let lists: [&[Id]; 10] = [
+        &d.residual,
+        &d.jacobian,
+        &d.g_t,
+        &d.g_tt,
+        &d.j_t,
+        &d.gamma,
+        &d.points,
+        &d.point_velocities,
+        &d.outputs,
+        &d.bounds,
+    ];
+    lists.into_iter().flatten().copied().chain(d.inputs.iter().flatten().copied()).collect()
+}
 
-    /// The check after a `let` of node `node` named `var`, if its operation can leave its domain.
-    fn domain_check(
-        &self,
-        node: Node,
-        id: Id,
-        var: &Ident,
-        names: &HashMap<Id, TokenStream>,
-    ) -> Option<TokenStream> {
-        let (op, arg, other) = match node {
-            Node::Div(a, b) => ("div", b, Some(a)),
-            Node::Pow(a, b) => {
-                let op =
-                    if self.g.as_const(b).and_then(integer_exponent).is_some() { "powi" } else { "powf" };
-                (op, a, Some(b))
-            }
-            Node::Func(f @ (Func::Sqrt | Func::Ln | Func::Asin | Func::Acos | Func::Exp | Func::Tan), a) => {
-                (f.name(), a, None)
-            }
-            _ => return None,
+/// The parameter-only subexpressions worth caching: operations (not leaves) that depend on
+/// parameters and constants only, and that `roots` reach without passing through another such
+/// node. Every function's frontier is a subset of this, the frontier of all of them.
+fn cacheable(g: &Graph, roots: &[Id]) -> Vec<Id> {
+    let mut param_only = vec![false; g.len()];
+    for (i, node) in g.nodes().iter().enumerate() {
+        param_only[i] = match node {
+            Node::Const(_) | Node::Param(_) => true,
+            n if n.is_leaf() => false,
+            n => n.children().all(|c| param_only[c.index()]),
         };
-        let rt = &self.opts.runtime;
-        let arg_tokens = names[&arg].clone();
-        // the operands that could themselves be non-finite (constants are finite)
-        let finite: Vec<TokenStream> = [Some(arg), other]
-            .into_iter()
-            .flatten()
-            .filter(|&o| self.g.as_const(o).is_none())
-            .map(|o| {
-                let r = receiver(&names[&o], self.g.node(o));
-                quote!(&& #r.is_finite())
-            })
-            .collect();
-        let (at, text) = self.place(id);
-        Some(quote! {
-            if !#var.is_finite() #(#finite)* {
-                return Err(#rt::DomainError { op: #op, arg: #arg_tokens, at: #at, expr: #text, t, q: q.to_vec() });
-            }
-        })
     }
-
-    /// `FILE:LINE:COL` and source text of the expression node `id` came from.
-    fn place(&self, id: Id) -> (String, String) {
-        match (&self.opts.source, self.g.origin(id)) {
-            (Some((file, src)), Some(span)) => {
-                let (line, col) = crate::span::line_col(src, span.start);
-                let text = src.get(span.start..span.end).unwrap_or("").trim().to_string();
-                (format!("{file}:{line}:{col}"), text)
-            }
-            _ => (format!("{}.loop", self.model.name), String::new()),
-        }
-    }
-
-    /// As [`Self::body`], with a domain check after each operation that can fail if `checked`.
-    fn body_with(&self, roots: &[Id], checked: bool) -> (Vec<TokenStream>, Vec<TokenStream>, Uses) {
-        let order = reachable(self.g, roots);
-        let mut uses = Uses::default();
-        let mut names: HashMap<Id, TokenStream> = HashMap::new();
-        let mut lets = Vec::new();
-        // locals numbered in order of appearance, so a change in the graph renames little
-        let mut next = 0usize;
-        let mut fresh = || {
-            next += 1;
-            format_ident!("v{}", next - 1)
-        };
-        // sin/cos pairs of one argument share a sin_cos call
-        let mut sin_of = HashMap::new();
-        let mut cos_of = HashMap::new();
-        for &id in &order {
-            match self.g.node(id) {
-                Node::Func(Func::Sin, a) => {
-                    sin_of.insert(a, id);
-                }
-                Node::Func(Func::Cos, a) => {
-                    cos_of.insert(a, id);
-                }
-                _ => {}
-            }
-        }
-        for &id in &order {
-            let node = self.g.node(id);
-            if node.is_leaf() {
-                let leaf = self.leaf(node, &mut uses);
-                names.insert(id, leaf);
-                continue;
-            }
-            if names.contains_key(&id) {
-                continue; // the cosine half of an emitted sin_cos
-            }
-            if let Node::Func(Func::Sin | Func::Cos, a) = node {
-                if let (Some(&s), Some(&c)) = (sin_of.get(&a), cos_of.get(&a)) {
-                    let (sv, cv) = (fresh(), fresh());
-                    let arg = receiver(&names[&a], self.g.node(a));
-                    lets.push(quote!(let (#sv, #cv) = #arg.sin_cos();));
-                    names.insert(s, quote!(#sv));
-                    names.insert(c, quote!(#cv));
-                    continue;
-                }
-            }
-            let var = fresh();
-            let expr = self.op(node, &names);
-            lets.push(quote!(let #var: f64 = #expr;));
-            if checked {
-                if let Some(check) = self.domain_check(node, id, &var, &names) {
-                    lets.push(check);
-                    // the error reports the state it was evaluated at
-                    uses.t = true;
-                    uses.q = true;
-                }
-            }
-            names.insert(id, quote!(#var));
-        }
-        let exprs = roots.iter().map(|r| names[r].clone()).collect();
-        (lets, exprs, uses)
-    }
-
-    fn leaf(&self, node: Node, uses: &mut Uses) -> TokenStream {
-        match node {
-            Node::Const(b) => literal(f64::from_bits(b)),
-            Node::Time => {
-                uses.t = true;
-                quote!(t)
-            }
-            Node::Coord(i) => {
-                uses.q = true;
-                let i = idx(i as usize);
-                quote!(q[#i])
-            }
-            Node::Vel(i) => {
-                uses.qd = true;
-                let i = idx(i as usize);
-                quote!(qd[#i])
-            }
-            Node::Param(i) => {
-                uses.p = true;
-                let f = format_ident!("{}", self.model.params[i as usize].name);
-                quote!(p.#f)
-            }
-            Node::Input { index, order } => {
-                uses.u = true;
-                // lowering left only supplied inputs
-                let slot = idx(self.slots.get(index as usize).copied().flatten().unwrap_or(0));
-                let k = idx(usize::from(order.min(2)));
-                quote!(u[#slot][#k])
-            }
-            _ => unreachable!("not a leaf"),
-        }
-    }
-
-    /// One operation on already-named operands.
-    fn op(&self, node: Node, names: &HashMap<Id, TokenStream>) -> TokenStream {
-        let name = |id: Id| names[&id].clone();
-        let recv = |id: Id| receiver(&names[&id], self.g.node(id));
-        match node {
-            Node::Add(a, b) => {
-                let (a, b) = (name(a), name(b));
-                quote!(#a + #b)
-            }
-            Node::Sub(a, b) => {
-                let (a, b) = (name(a), name(b));
-                quote!(#a - #b)
-            }
-            Node::Mul(a, b) => {
-                let (a, b) = (name(a), name(b));
-                quote!(#a * #b)
-            }
-            Node::Div(a, b) => {
-                let (a, b) = (name(a), name(b));
-                quote!(#a / #b)
-            }
-            Node::Neg(a) => {
-                let a = name(a);
-                quote!(-#a)
-            }
-            Node::Pow(a, b) => {
-                let base = recv(a);
-                match self.g.as_const(b).and_then(integer_exponent) {
-                    Some(k) => {
-                        let k = Literal::i32_unsuffixed(k);
-                        quote!(#base.powi(#k))
-                    }
-                    None => {
-                        let b = name(b);
-                        quote!(#base.powf(#b))
-                    }
-                }
-            }
-            Node::Func(f, a) => {
-                let a = recv(a);
-                let m = Ident::new(f.name(), Span::call_site());
-                quote!(#a.#m())
-            }
-            Node::Atan2(y, x) => {
-                let (y, x) = (recv(y), name(x));
-                quote!(#y.atan2(#x))
-            }
-            Node::Hypot(a, b) => {
-                let (a, b) = (recv(a), name(b));
-                quote!(#a.hypot(#b))
-            }
-            _ => unreachable!("leaves are named, not computed"),
-        }
-    }
+    let stop = |id: Id| param_only[id.index()] && !g.node(id).is_leaf();
+    reachable_until(g, roots, stop).into_iter().filter(|&id| stop(id)).collect()
 }
 
 /// An index or size as an unsuffixed literal (`2`, not `2usize`).
 fn idx(x: usize) -> Literal {
     Literal::usize_unsuffixed(x)
-}
-
-/// The exponent as `i32` if it is an integer `powi` handles exactly.
-pub fn integer_exponent(b: f64) -> Option<i32> {
-    (b.fract() == 0.0 && b.abs() <= 64.0).then_some(b as i32)
-}
-
-/// Negative literals need parentheses as a method receiver (`(-2.0_f64).powf(x)`).
-fn receiver(tokens: &TokenStream, node: Node) -> TokenStream {
-    match node {
-        Node::Const(b) if f64::from_bits(b).is_sign_negative() => quote!((#tokens)),
-        _ => tokens.clone(),
-    }
 }
 
 fn shaped_type(len: usize, shape: Shape) -> TokenStream {
@@ -752,18 +850,6 @@ fn shaped_value(exprs: &[TokenStream], shape: Shape) -> TokenStream {
         }
         Shape::Matrix(_) => quote!([]),
     }
-}
-
-/// Every node reachable from `roots`, in topological (ascending id) order.
-fn reachable(g: &Graph, roots: &[Id]) -> Vec<Id> {
-    let mut seen = vec![false; g.len()];
-    let mut stack: Vec<Id> = roots.to_vec();
-    while let Some(id) = stack.pop() {
-        if !std::mem::replace(&mut seen[id.index()], true) {
-            stack.extend(g.node(id).children());
-        }
-    }
-    (0..g.len()).filter(|&i| seen[i]).map(|i| Id(i as u32)).collect()
 }
 
 /// The constants clippy's `approx_constant` knows, by name.

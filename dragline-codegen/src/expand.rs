@@ -4,10 +4,12 @@
 //!
 //! Forms: `mechanism!("models/fourbar.loop")` (relative to the calling crate's manifest
 //! directory, or to `CARGO_MANIFEST_DIR_OVERRIDE` when set, for trybuild's copied crates) and
-//! `mechanism!(source = r#"..."#)` (inline; positions are line:col inside the string).
+//! `mechanism!(source = r#"..."#)` (inline; positions are line:col inside the string). Either
+//! may be followed by `, jacobian = "dense"` or `, jacobian = "sparse"` to force the layout
+//! (default: by size, see [`crate::emit::SPARSE_THRESHOLD`]).
 
 use crate::diag::Diagnostic;
-use crate::emit::{emit, EmitOptions};
+use crate::emit::{emit, EmitOptions, JacobianStorage};
 use proc_macro2::{Span, TokenStream};
 use std::path::PathBuf;
 use syn::parse::{Parse, ParseStream};
@@ -15,16 +17,15 @@ use syn::{Ident, LitStr, Token};
 
 /// The parsed macro arguments.
 enum MacroInput {
-    Path(LitStr),
-    Source(LitStr),
+    Path(LitStr, JacobianStorage),
+    Source(LitStr, JacobianStorage),
 }
 
 impl Parse for MacroInput {
     fn parse(input: ParseStream) -> syn::Result<Self> {
         if input.peek(LitStr) {
             let path: LitStr = input.parse()?;
-            let _: Option<Token![,]> = input.parse()?;
-            return Ok(MacroInput::Path(path));
+            return Ok(MacroInput::Path(path, storage(input)?));
         }
         let key: Ident = input.parse().map_err(|e| {
             syn::Error::new(
@@ -37,8 +38,31 @@ impl Parse for MacroInput {
         }
         let _: Token![=] = input.parse()?;
         let src: LitStr = input.parse()?;
-        let _: Option<Token![,]> = input.parse()?;
-        Ok(MacroInput::Source(src))
+        Ok(MacroInput::Source(src, storage(input)?))
+    }
+}
+
+/// The optional `, jacobian = "dense" | "sparse"` after the source (default: by size,
+/// [`crate::emit::is_large`]), and an optional trailing comma.
+fn storage(input: ParseStream) -> syn::Result<JacobianStorage> {
+    let _: Option<Token![,]> = input.parse()?;
+    if input.is_empty() {
+        return Ok(JacobianStorage::Auto);
+    }
+    let key: Ident = input.parse()?;
+    if key != "jacobian" {
+        return Err(syn::Error::new(
+            key.span(),
+            "expected `jacobian = \"dense\"` or `jacobian = \"sparse\"`",
+        ));
+    }
+    let _: Token![=] = input.parse()?;
+    let value: LitStr = input.parse()?;
+    let _: Option<Token![,]> = input.parse()?;
+    match value.value().as_str() {
+        "dense" => Ok(JacobianStorage::Dense),
+        "sparse" => Ok(JacobianStorage::Sparse),
+        _ => Err(syn::Error::new(value.span(), "expected \"dense\" or \"sparse\"")),
     }
 }
 
@@ -52,8 +76,8 @@ pub fn expand(input: TokenStream) -> TokenStream {
 
 fn try_expand(input: TokenStream) -> syn::Result<TokenStream> {
     let input: MacroInput = syn::parse2(input)?;
-    let (file_label, text, span, include) = match &input {
-        MacroInput::Path(lit) => {
+    let (file_label, text, span, include, jacobian) = match &input {
+        MacroInput::Path(lit, jacobian) => {
             let rel = lit.value();
             let base = std::env::var("CARGO_MANIFEST_DIR_OVERRIDE")
                 .or_else(|_| std::env::var("CARGO_MANIFEST_DIR"))
@@ -69,13 +93,19 @@ fn try_expand(input: TokenStream) -> syn::Result<TokenStream> {
                     return Err(errors(&rel, &shown, &[d], lit.span()));
                 }
             };
-            (rel, text, lit.span(), Some(path.to_string_lossy().into_owned()))
+            (rel, text, lit.span(), Some(path.to_string_lossy().into_owned()), *jacobian)
         }
-        MacroInput::Source(lit) => ("<inline>".to_string(), lit.value(), lit.span(), None),
+        MacroInput::Source(lit, jacobian) => {
+            ("<inline>".to_string(), lit.value(), lit.span(), None, *jacobian)
+        }
     };
     let compiled = crate::compile(&text).map_err(|diags| errors(&file_label, &text, &diags, span))?;
-    let opts =
-        EmitOptions { source_path: include, source: Some((file_label, text)), ..EmitOptions::default() };
+    let opts = EmitOptions {
+        source_path: include,
+        source: Some((file_label, text)),
+        jacobian,
+        ..EmitOptions::default()
+    };
     Ok(emit(&compiled.model, &compiled.derived, &opts))
 }
 

@@ -23,6 +23,7 @@ pub mod print;
 pub mod span;
 pub mod subst;
 pub mod tape;
+pub mod trig;
 pub mod values;
 
 /// A model compiled from source: checked, differentiated, ready for a back end.

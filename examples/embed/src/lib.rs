@@ -113,9 +113,9 @@ mod tests {
     fn newton_matches_the_law_of_cosines() {
         let arm = TwoLinkArm::default();
         for k in 0..16 {
-            let t = arm.params.period * f64::from(k) / 16.0;
+            let t = arm.params().period * f64::from(k) / 16.0;
             let q = solve_at(&arm, t).unwrap_or_else(|e| panic!("t = {t}: {e}"));
-            let want = closed_form(&arm.params, t).expect("the default circle is within reach");
+            let want = closed_form(arm.params(), t).expect("the default circle is within reach");
             assert_close("shoulder", t, q[0], want.shoulder);
             assert_close("elbow", t, q[1], want.elbow);
         }
@@ -124,13 +124,13 @@ mod tests {
     #[test]
     fn tracked_lap_matches_the_closed_form() {
         let arm = TwoLinkArm::default();
-        let outcome = track_circle(&arm, arm.params.period, 0.05);
+        let outcome = track_circle(&arm, arm.params().period, 0.05);
         assert!(outcome.error.is_none(), "{:?}", outcome.error);
         assert!(outcome.bound_violations.is_empty(), "{:?}", outcome.bound_violations);
         let tracked = poses(&outcome.trajectory);
         assert_eq!(tracked.len(), 81);
         for pose in tracked {
-            let want = closed_form(&arm.params, pose.t).expect("within reach");
+            let want = closed_form(arm.params(), pose.t).expect("within reach");
             assert_close("shoulder", pose.t, pose.shoulder, want.shoulder);
             assert_close("elbow", pose.t, pose.elbow, want.elbow);
             assert_close("shoulder rate", pose.t, pose.shoulder_rate, want.shoulder_rate);
@@ -141,8 +141,8 @@ mod tests {
     #[test]
     fn overreaching_circle_stops_where_the_arm_is_stretched() {
         let mut arm = TwoLinkArm::default();
-        arm.params.r = 0.3; // the circle now leaves the arm's reach l1 + l2
-        let p = arm.params;
+        arm.params_mut().r = 0.3; // the circle now leaves the arm's reach l1 + l2
+        let p = *arm.params();
         // fine enough for a grid point between the two events below (0.415 s and 0.434 s)
         let outcome = track_circle(&arm, p.period, 0.01);
 

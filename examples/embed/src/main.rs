@@ -7,7 +7,7 @@ use std::process::ExitCode;
 
 fn main() -> ExitCode {
     let arm = TwoLinkArm::default();
-    let outcome = track_circle(&arm, arm.params.period, 0.05);
+    let outcome = track_circle(&arm, arm.params().period, 0.05);
     if let Some(e) = &outcome.error {
         eprintln!("tracking stopped: {e}");
         return ExitCode::FAILURE;
@@ -18,7 +18,7 @@ fn main() -> ExitCode {
     );
     for pose in poses(&outcome.trajectory).iter().step_by(10) {
         let [elbow_deg, reach] = arm.outputs(&[pose.shoulder, pose.elbow], pose.t, &[]);
-        let closed = closed_form(&arm.params, pose.t).map_or(f64::NAN, |c| c.elbow.to_degrees());
+        let closed = closed_form(arm.params(), pose.t).map_or(f64::NAN, |c| c.elbow.to_degrees());
         println!(
             "{:>5.2}  {:>14.6}  {:>11.6}  {:>20.6}  {:>9.6}",
             pose.t,

@@ -1,0 +1,296 @@
+//! Straight-line code for a set of roots: one `let` per distinct graph node, in topological
+//! order, `sin` and `cos` of one argument fused into one `sin_cos`, parameter-only
+//! subexpressions read from the parameter cache (`c[k]`) instead of recomputed.
+
+use super::{idx, literal, Emitter};
+use crate::graph::{Func, Graph, Id, Node};
+use proc_macro2::{Ident, Literal, Span, TokenStream};
+use quote::{format_ident, quote};
+use std::collections::HashMap;
+
+/// Which leaves a body uses (unused arguments get a leading underscore).
+#[derive(Clone, Copy, Default)]
+pub(super) struct Uses {
+    pub q: bool,
+    pub qd: bool,
+    pub t: bool,
+    pub u: bool,
+    pub p: bool,
+    /// The parameter cache `c`.
+    pub c: bool,
+}
+
+/// How a body is generated.
+#[derive(Clone, Copy, Default)]
+pub(super) struct Mode {
+    /// A domain check after each operation that can fail (the `_checked` twins).
+    pub checked: bool,
+    /// Parameter-only subexpressions come from the cache (`let c = &self.cache;`).
+    pub cached: bool,
+}
+
+impl Mode {
+    /// The hot path: cached, unchecked.
+    pub const FAST: Mode = Mode { checked: false, cached: true };
+    /// Everything computed from the parameters (the cache itself, param-only functions).
+    pub const PLAIN: Mode = Mode { checked: false, cached: false };
+    /// The checked twins: computed from the parameters so their domain errors are reported.
+    pub const CHECKED: Mode = Mode { checked: true, cached: false };
+}
+
+/// The generated statements and the expression of each root.
+pub(super) struct Body {
+    pub lets: Vec<TokenStream>,
+    pub exprs: Vec<TokenStream>,
+    pub uses: Uses,
+}
+
+impl Body {
+    /// `let p = &self.params;` and `let c = &self.cache;` as the body needs them.
+    pub fn preamble(&self) -> TokenStream {
+        let p = self.uses.p.then(|| quote!(let p = &self.params;));
+        let c = self.uses.c.then(|| quote!(let c = &self.cache;));
+        quote!(#p #c)
+    }
+}
+
+impl Emitter<'_> {
+    /// Straight-line code for `roots` (see [`Mode`]).
+    pub(super) fn body_with(&self, roots: &[Id], mode: Mode) -> Body {
+        let cached = |id: Id| mode.cached && self.cache_slot.contains_key(&id);
+        let order = reachable_until(self.g, roots, cached);
+        let mut uses = Uses::default();
+        let mut names: HashMap<Id, TokenStream> = HashMap::with_capacity(order.len());
+        let mut lets = Vec::with_capacity(order.len());
+        // locals numbered in order of appearance, so a change in the graph renames little
+        let mut next = 0usize;
+        let mut fresh = || {
+            next += 1;
+            format_ident!("v{}", next - 1)
+        };
+        // sin/cos pairs of one argument share a sin_cos call
+        let mut sin_of = HashMap::new();
+        let mut cos_of = HashMap::new();
+        for &id in &order {
+            if cached(id) {
+                continue;
+            }
+            match self.g.node(id) {
+                Node::Func(Func::Sin, a) => {
+                    sin_of.insert(a, id);
+                }
+                Node::Func(Func::Cos, a) => {
+                    cos_of.insert(a, id);
+                }
+                _ => {}
+            }
+        }
+        for &id in &order {
+            let node = self.g.node(id);
+            if cached(id) {
+                uses.c = true;
+                let k = idx(self.cache_slot[&id]);
+                names.insert(id, quote!(c[#k]));
+                continue;
+            }
+            if node.is_leaf() {
+                let leaf = self.leaf(node, &mut uses);
+                names.insert(id, leaf);
+                continue;
+            }
+            if names.contains_key(&id) {
+                continue; // the cosine half of an emitted sin_cos
+            }
+            if let Node::Func(Func::Sin | Func::Cos, a) = node {
+                if let (Some(&s), Some(&c)) = (sin_of.get(&a), cos_of.get(&a)) {
+                    let (sv, cv) = (fresh(), fresh());
+                    let arg = receiver(&names[&a], self.g.node(a));
+                    lets.push(quote!(let (#sv, #cv) = #arg.sin_cos();));
+                    names.insert(s, quote!(#sv));
+                    names.insert(c, quote!(#cv));
+                    continue;
+                }
+            }
+            let var = fresh();
+            let expr = self.op(node, &names);
+            lets.push(quote!(let #var: f64 = #expr;));
+            if mode.checked {
+                if let Some(check) = self.domain_check(node, id, &var, &names) {
+                    lets.push(check);
+                    // the error reports the state it was evaluated at
+                    uses.t = true;
+                    uses.q = true;
+                }
+            }
+            names.insert(id, quote!(#var));
+        }
+        let exprs = roots.iter().map(|r| names[r].clone()).collect();
+        Body { lets, exprs, uses }
+    }
+
+    /// The check after a `let` of node `node` named `var`, if its operation can leave its domain.
+    fn domain_check(
+        &self,
+        node: Node,
+        id: Id,
+        var: &Ident,
+        names: &HashMap<Id, TokenStream>,
+    ) -> Option<TokenStream> {
+        let (op, arg, other) = match node {
+            Node::Div(a, b) => ("div", b, Some(a)),
+            Node::Pow(a, b) => {
+                let op =
+                    if self.g.as_const(b).and_then(integer_exponent).is_some() { "powi" } else { "powf" };
+                (op, a, Some(b))
+            }
+            Node::Func(f @ (Func::Sqrt | Func::Ln | Func::Asin | Func::Acos | Func::Exp | Func::Tan), a) => {
+                (f.name(), a, None)
+            }
+            _ => return None,
+        };
+        let rt = &self.opts.runtime;
+        let arg_tokens = names[&arg].clone();
+        // the operands that could themselves be non-finite (constants are finite)
+        let finite: Vec<TokenStream> = [Some(arg), other]
+            .into_iter()
+            .flatten()
+            .filter(|&o| self.g.as_const(o).is_none())
+            .map(|o| {
+                let r = receiver(&names[&o], self.g.node(o));
+                quote!(&& #r.is_finite())
+            })
+            .collect();
+        let (at, text) = self.place(id);
+        Some(quote! {
+            if !#var.is_finite() #(#finite)* {
+                return Err(#rt::DomainError { op: #op, arg: #arg_tokens, at: #at, expr: #text, t, q: q.to_vec() });
+            }
+        })
+    }
+
+    /// `FILE:LINE:COL` and source text of the expression node `id` came from.
+    fn place(&self, id: Id) -> (String, String) {
+        match (&self.opts.source, self.g.origin(id)) {
+            (Some((file, src)), Some(span)) => {
+                let (line, col) = crate::span::line_col(src, span.start);
+                let text = src.get(span.start..span.end).unwrap_or("").trim().to_string();
+                (format!("{file}:{line}:{col}"), text)
+            }
+            _ => (format!("{}.loop", self.model.name), String::new()),
+        }
+    }
+
+    fn leaf(&self, node: Node, uses: &mut Uses) -> TokenStream {
+        match node {
+            Node::Const(b) => literal(f64::from_bits(b)),
+            Node::Time => {
+                uses.t = true;
+                quote!(t)
+            }
+            Node::Coord(i) => {
+                uses.q = true;
+                let i = idx(i as usize);
+                quote!(q[#i])
+            }
+            Node::Vel(i) => {
+                uses.qd = true;
+                let i = idx(i as usize);
+                quote!(qd[#i])
+            }
+            Node::Param(i) => {
+                uses.p = true;
+                let f = format_ident!("{}", self.model.params[i as usize].name);
+                quote!(p.#f)
+            }
+            Node::Input { index, order } => {
+                uses.u = true;
+                // lowering left only supplied inputs
+                let slot = idx(self.slots.get(index as usize).copied().flatten().unwrap_or(0));
+                let k = idx(usize::from(order.min(2)));
+                quote!(u[#slot][#k])
+            }
+            _ => unreachable!("not a leaf"),
+        }
+    }
+
+    /// One operation on already-named operands.
+    fn op(&self, node: Node, names: &HashMap<Id, TokenStream>) -> TokenStream {
+        let name = |id: Id| names[&id].clone();
+        let recv = |id: Id| receiver(&names[&id], self.g.node(id));
+        match node {
+            Node::Add(a, b) => {
+                let (a, b) = (name(a), name(b));
+                quote!(#a + #b)
+            }
+            Node::Sub(a, b) => {
+                let (a, b) = (name(a), name(b));
+                quote!(#a - #b)
+            }
+            Node::Mul(a, b) => {
+                let (a, b) = (name(a), name(b));
+                quote!(#a * #b)
+            }
+            Node::Div(a, b) => {
+                let (a, b) = (name(a), name(b));
+                quote!(#a / #b)
+            }
+            Node::Neg(a) => {
+                let a = name(a);
+                quote!(-#a)
+            }
+            Node::Pow(a, b) => {
+                let base = recv(a);
+                match self.g.as_const(b).and_then(integer_exponent) {
+                    Some(k) => {
+                        let k = Literal::i32_unsuffixed(k);
+                        quote!(#base.powi(#k))
+                    }
+                    None => {
+                        let b = name(b);
+                        quote!(#base.powf(#b))
+                    }
+                }
+            }
+            Node::Func(f, a) => {
+                let a = recv(a);
+                let m = Ident::new(f.name(), Span::call_site());
+                quote!(#a.#m())
+            }
+            Node::Atan2(y, x) => {
+                let (y, x) = (recv(y), name(x));
+                quote!(#y.atan2(#x))
+            }
+            Node::Hypot(a, b) => {
+                let (a, b) = (recv(a), name(b));
+                quote!(#a.hypot(#b))
+            }
+            _ => unreachable!("leaves are named, not computed"),
+        }
+    }
+}
+
+/// The exponent as `i32` if it is an integer `powi` handles exactly.
+pub fn integer_exponent(b: f64) -> Option<i32> {
+    (b.fract() == 0.0 && b.abs() <= 64.0).then_some(b as i32)
+}
+
+/// Negative literals need parentheses as a method receiver (`(-2.0_f64).powf(x)`).
+fn receiver(tokens: &TokenStream, node: Node) -> TokenStream {
+    match node {
+        Node::Const(b) if f64::from_bits(b).is_sign_negative() => quote!((#tokens)),
+        _ => tokens.clone(),
+    }
+}
+
+/// Every node reachable from `roots`, in topological (ascending id) order, not descending
+/// below a node for which `stop` holds (it is listed, its children are not visited for it).
+pub(super) fn reachable_until(g: &Graph, roots: &[Id], stop: impl Fn(Id) -> bool) -> Vec<Id> {
+    let mut seen = vec![false; g.len()];
+    let mut stack: Vec<Id> = roots.to_vec();
+    while let Some(id) = stack.pop() {
+        if !std::mem::replace(&mut seen[id.index()], true) && !stop(id) {
+            stack.extend(g.node(id).children());
+        }
+    }
+    (0..g.len()).filter(|&i| seen[i]).map(|i| Id(i as u32)).collect()
+}

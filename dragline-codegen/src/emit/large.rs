@@ -1,0 +1,412 @@
+//! The large-model layout ([`super::is_large`]): no matrix on the stack, J as its nonzeros.
+//!
+//! - `NNZ` and `JACOBIAN_PATTERN: [(u32, u32); NNZ]`, J's structural nonzeros (entries that are
+//!   not the constant 0 in J or J_t), row-major; the trait's `jacobian_pattern` returns it.
+//! - Inherent functions write into `&mut [f64; K]` outputs instead of returning arrays:
+//!   `residual(q, t, u, out)`, `g_t`, `g_tt`, `gamma(q, qd, t, u, out)`, `points`,
+//!   `point_velocities`, `outputs`, `bound_values`, and for the matrices only their values in
+//!   pattern order: `jacobian_values(q, t, u, values)`, `j_t_values` (J_t at J's pattern,
+//!   zeros included) and `residual_jacobian_values(q, t, u, g, values)`. No `_checked` twins
+//!   (the run-time evaluator reports domain errors of any model).
+//! - The trait's dense `jacobian`, `residual_jacobian` and `j_t` write the values at the front
+//!   of the caller's m x n slice and spread them to their row-major places in place, zeros
+//!   elsewhere: no scratch storage.
+//! - Long functions are split into chunks of at most [`CHUNK`] operations, each its own
+//!   function writing its share of the outputs (recomputing what chunks share), so rustc and
+//!   LLVM see many small functions instead of one with tens of thousands of `let`s.
+
+use super::body::{Mode, Uses};
+use super::{idx, Args, Emitter};
+use crate::graph::Id;
+use proc_macro2::TokenStream;
+use quote::{format_ident, quote};
+
+/// Most operations per generated function before it is split.
+pub const CHUNK: usize = 2000;
+
+/// J's structural nonzeros, row-major: where J or J_t is not the constant 0.
+pub(super) fn pattern(e: &Emitter) -> Vec<(u32, u32)> {
+    let n = e.model.n();
+    let zero = |id: Id| e.g.is_const(id, 0.0);
+    (0..e.d.jacobian.len())
+        .filter(|&k| !zero(e.d.jacobian[k]) || !zero(e.d.j_t[k]))
+        .map(|k| ((k / n.max(1)) as u32, (k % n.max(1)) as u32))
+        .collect()
+}
+
+/// One output argument of a generated function.
+struct Out {
+    name: &'static str,
+    ty: TokenStream,
+}
+
+/// One value to write: `root` into `place` of output `out`.
+struct Target {
+    root: Id,
+    out: usize,
+    place: TokenStream,
+}
+
+/// Targets writing `roots` in order into output `out` (`out[k]`).
+fn flat(roots: &[Id], out: usize) -> Vec<Target> {
+    roots
+        .iter()
+        .enumerate()
+        .map(|(k, &root)| Target {
+            root,
+            out,
+            place: {
+                let k = idx(k);
+                quote!([#k])
+            },
+        })
+        .collect()
+}
+
+/// Targets writing 3 values per point (`out[i][k]`).
+fn triples(roots: &[Id], out: usize) -> Vec<Target> {
+    roots
+        .iter()
+        .enumerate()
+        .map(|(j, &root)| {
+            let (i, k) = (idx(j / 3), idx(j % 3));
+            Target { root, out, place: quote!([#i][#k]) }
+        })
+        .collect()
+}
+
+impl Emitter<'_> {
+    /// Consecutive groups of targets, each reaching at most about [`CHUNK`] operations.
+    fn chunks(&self, targets: &[Target]) -> Vec<std::ops::Range<usize>> {
+        let mut seen = vec![false; self.g.len()];
+        let mut touched = Vec::new();
+        let mut stack = Vec::new();
+        let mut out = Vec::new();
+        let (mut start, mut size) = (0, 0);
+        for (i, t) in targets.iter().enumerate() {
+            loop {
+                // operations this root adds to the chunk
+                let mut added = 0;
+                let mark = touched.len();
+                stack.push(t.root);
+                while let Some(id) = stack.pop() {
+                    if std::mem::replace(&mut seen[id.index()], true) {
+                        continue;
+                    }
+                    touched.push(id);
+                    let node = self.g.node(id);
+                    if node.is_leaf() || self.cache_slot.contains_key(&id) {
+                        continue;
+                    }
+                    added += 1;
+                    stack.extend(node.children());
+                }
+                if size + added <= CHUNK || i == start {
+                    size += added;
+                    break;
+                }
+                // close the chunk before this root; recount it in a fresh one
+                for id in touched.drain(..) {
+                    seen[id.index()] = false;
+                }
+                let _ = mark;
+                out.push(start..i);
+                (start, size) = (i, 0);
+            }
+        }
+        if start < targets.len() || out.is_empty() {
+            out.push(start..targets.len());
+        }
+        out
+    }
+
+    /// A function writing `targets` into `outs`, split into chunks if long.
+    fn writer(&self, name: &str, doc: &str, args: Args, outs: &[Out], targets: &[Target]) -> TokenStream {
+        let fname = format_ident!("{}", name);
+        let chunks = self.chunks(targets);
+        let all = Uses { q: true, qd: true, t: true, u: true, p: false, c: false };
+        if chunks.len() == 1 {
+            let (sig, body) = self.chunk(args, outs, targets);
+            return quote! {
+                #[doc = #doc]
+                pub fn #fname(&self, #sig) { #body }
+            };
+        }
+        let mut parts = Vec::new();
+        let mut calls = Vec::new();
+        let names: Vec<TokenStream> = outs
+            .iter()
+            .map(|o| {
+                let n = format_ident!("{}", o.name);
+                quote!(#n)
+            })
+            .collect();
+        let state = match args {
+            Args::Q => quote!(q, t, u),
+            Args::QQd => quote!(q, qd, t, u),
+        };
+        for (k, range) in chunks.into_iter().enumerate() {
+            let part = format_ident!("{}_part{}", name, k);
+            let (sig, body) = self.chunk(args, outs, &targets[range]);
+            parts.push(quote! {
+                #[inline(never)]
+                fn #part(&self, #sig) { #body }
+            });
+            calls.push(quote!(self.#part(#state, #(#names),*);));
+        }
+        let sig = self.out_signature(&all, args, outs, &vec![true; outs.len()]);
+        let doc = format!("{doc} (in {} parts)", calls.len());
+        quote! {
+            #[doc = #doc]
+            pub fn #fname(&self, #sig) { #(#calls)* }
+            #(#parts)*
+        }
+    }
+
+    /// Signature and body of one chunk.
+    fn chunk(&self, args: Args, outs: &[Out], targets: &[Target]) -> (TokenStream, TokenStream) {
+        let roots: Vec<Id> = targets.iter().map(|t| t.root).collect();
+        let body = self.body_with(&roots, Mode::FAST);
+        let mut written = vec![false; outs.len()];
+        let stores: Vec<TokenStream> = targets
+            .iter()
+            .zip(&body.exprs)
+            .map(|(t, e)| {
+                written[t.out] = true;
+                let name = format_ident!("{}", outs[t.out].name);
+                let place = &t.place;
+                quote!(#name #place = #e;)
+            })
+            .collect();
+        let sig = self.out_signature(&body.uses, args, outs, &written);
+        let pre = body.preamble();
+        let lets = &body.lets;
+        (sig, quote!(#pre #(#lets)* #(#stores)*))
+    }
+
+    fn out_signature(&self, uses: &Uses, args: Args, outs: &[Out], written: &[bool]) -> TokenStream {
+        let state = self.signature(uses, args);
+        let outs = outs.iter().zip(written).map(|(o, &w)| {
+            let name = if w { format_ident!("{}", o.name) } else { format_ident!("_{}", o.name) };
+            let ty = &o.ty;
+            quote!(#name: &mut #ty)
+        });
+        quote!(#state, #(#outs),*)
+    }
+}
+
+/// The inherent functions of a large model.
+pub(super) fn inherent_fns(e: &Emitter) -> Vec<TokenStream> {
+    let d = e.d;
+    let (n, m) = (e.model.n(), e.model.m());
+    let pat = pattern(e);
+    let nnz = pat.len();
+    let at =
+        |list: &[Id]| -> Vec<Id> { pat.iter().map(|&(r, c)| list[r as usize * n + c as usize]).collect() };
+    let (jv, jtv) = (at(&d.jacobian), at(&d.j_t));
+    let vec_ty = |len: usize| {
+        let len = idx(len);
+        quote!([f64; #len])
+    };
+    let tri_ty = |len: usize| {
+        let len = idx(len / 3);
+        quote!([[f64; 3]; #len])
+    };
+    let out = |ty| [Out { name: "out", ty }];
+    let rows: Vec<TokenStream> = pat.iter().map(|&(r, c)| quote!((#r, #c))).collect();
+    let nnz_lit = idx(nnz);
+    let consts = quote! {
+        /// Number of structural nonzeros of J (entries of `JACOBIAN_PATTERN`).
+        pub const NNZ: usize = #nnz_lit;
+        /// J's structural nonzeros as `(row, column)`, row-major: the order of every `_values`
+        /// function.
+        pub const JACOBIAN_PATTERN: [(u32, u32); #nnz_lit] = [#(#rows),*];
+
+        /// Spreads the `NNZ` values at the front of `j` to their row-major places, zeros
+        /// elsewhere (in place: each value moves to an index at or after its own).
+        fn scatter(j: &mut [f64]) {
+            let mut end = j.len();
+            for (k, &(r, c)) in Self::JACOBIAN_PATTERN.iter().enumerate().rev() {
+                let at = r as usize * Self::N + c as usize;
+                let v = j[k];
+                j[at + 1..end].fill(0.0);
+                j[at] = v;
+                end = at;
+            }
+            j[..end].fill(0.0);
+        }
+    };
+    let _ = m;
+    vec![
+        consts,
+        e.writer(
+            "residual",
+            " G(q, t) into `out`.",
+            Args::Q,
+            &out(vec_ty(d.residual.len())),
+            &flat(&d.residual, 0),
+        ),
+        e.writer(
+            "jacobian_values",
+            " J's entries at `JACOBIAN_PATTERN`, in its order.",
+            Args::Q,
+            &out(vec_ty(nnz)),
+            &flat(&jv, 0),
+        ),
+        e.writer(
+            "residual_jacobian_values",
+            " G into `g` and J's pattern entries into `values`, sharing their common subexpressions.",
+            Args::Q,
+            &[Out { name: "g", ty: vec_ty(d.residual.len()) }, Out { name: "values", ty: vec_ty(nnz) }],
+            &flat(&d.residual, 0).into_iter().chain(flat(&jv, 1)).collect::<Vec<_>>(),
+        ),
+        e.writer(
+            "g_t",
+            " G_t = dG/dt at fixed q into `out`.",
+            Args::Q,
+            &out(vec_ty(d.g_t.len())),
+            &flat(&d.g_t, 0),
+        ),
+        e.writer(
+            "g_tt",
+            " G_tt at fixed q into `out`.",
+            Args::Q,
+            &out(vec_ty(d.g_tt.len())),
+            &flat(&d.g_tt, 0),
+        ),
+        e.writer(
+            "j_t_values",
+            " J_t = dJ/dt at `JACOBIAN_PATTERN` (J_t is zero wherever J is structurally zero).",
+            Args::Q,
+            &out(vec_ty(nnz)),
+            &flat(&jtv, 0),
+        ),
+        e.writer(
+            "gamma",
+            " gamma = -(J qd)_q qd - 2 J_t qd - G_tt into `out` (J qdd = gamma).",
+            Args::QQd,
+            &out(vec_ty(d.gamma.len())),
+            &flat(&d.gamma, 0),
+        ),
+        e.writer(
+            "points",
+            " World positions of every point into `out`.",
+            Args::Q,
+            &out(tri_ty(d.points.len())),
+            &triples(&d.points, 0),
+        ),
+        e.writer(
+            "point_velocities",
+            " World velocities of every point into `out`.",
+            Args::QQd,
+            &out(tri_ty(d.point_velocities.len())),
+            &triples(&d.point_velocities, 0),
+        ),
+        e.writer(
+            "outputs",
+            " Every named output into `out`.",
+            Args::Q,
+            &out(vec_ty(d.outputs.len())),
+            &flat(&d.outputs, 0),
+        ),
+        e.writer(
+            "bound_values",
+            " The value of every bounded expression into `out`.",
+            Args::Q,
+            &out(vec_ty(d.bounds.len())),
+            &flat(&d.bounds, 0),
+        ),
+    ]
+}
+
+/// The trait's evaluation methods of a large model.
+pub(super) fn trait_fns(e: &Emitter) -> TokenStream {
+    let rt = &e.opts.runtime;
+    let (n, m) = (e.model.n(), e.model.m());
+    let (np, no, nb) = (e.model.points.len(), e.model.outputs.len(), e.model.bounds.len());
+    let [nm, m, np, no, nb] = [n * m, m, np, no, nb].map(idx);
+    let qu = quote! {
+        let q = #rt::__private::fixed(q);
+        let u = #rt::__private::fixed(u);
+    };
+    let qqdu = quote! {
+        let q = #rt::__private::fixed(q);
+        let qd = #rt::__private::fixed(qd);
+        let u = #rt::__private::fixed(u);
+    };
+    quote! {
+        fn jacobian_pattern(&self) -> Option<&[(u32, u32)]> {
+            Some(&Self::JACOBIAN_PATTERN)
+        }
+        fn jacobian_values(&self, q: &[f64], t: f64, u: &[[f64; 3]], values: &mut [f64]) {
+            #qu
+            let values = Self::out::<f64, { Self::NNZ }>(values);
+            Self::jacobian_values(self, q, t, u, values);
+        }
+        fn residual_jacobian_values(&self, q: &[f64], t: f64, u: &[[f64; 3]], g: &mut [f64], values: &mut [f64]) {
+            #qu
+            let g = Self::out::<f64, #m>(g);
+            let values = Self::out::<f64, { Self::NNZ }>(values);
+            Self::residual_jacobian_values(self, q, t, u, g, values);
+        }
+        fn residual(&self, q: &[f64], t: f64, u: &[[f64; 3]], g: &mut [f64]) {
+            #qu
+            let g = Self::out::<f64, #m>(g);
+            Self::residual(self, q, t, u, g);
+        }
+        fn jacobian(&self, q: &[f64], t: f64, u: &[[f64; 3]], j: &mut [f64]) {
+            #qu
+            let j = Self::out::<f64, #nm>(j);
+            Self::jacobian_values(self, q, t, u, Self::out::<f64, { Self::NNZ }>(j));
+            Self::scatter(j);
+        }
+        fn residual_jacobian(&self, q: &[f64], t: f64, u: &[[f64; 3]], g: &mut [f64], j: &mut [f64]) {
+            #qu
+            let g = Self::out::<f64, #m>(g);
+            let j = Self::out::<f64, #nm>(j);
+            Self::residual_jacobian_values(self, q, t, u, g, Self::out::<f64, { Self::NNZ }>(j));
+            Self::scatter(j);
+        }
+        fn g_t(&self, q: &[f64], t: f64, u: &[[f64; 3]], out: &mut [f64]) {
+            #qu
+            let out = Self::out::<f64, #m>(out);
+            Self::g_t(self, q, t, u, out);
+        }
+        fn g_tt(&self, q: &[f64], t: f64, u: &[[f64; 3]], out: &mut [f64]) {
+            #qu
+            let out = Self::out::<f64, #m>(out);
+            Self::g_tt(self, q, t, u, out);
+        }
+        fn j_t(&self, q: &[f64], t: f64, u: &[[f64; 3]], out: &mut [f64]) {
+            #qu
+            let out = Self::out::<f64, #nm>(out);
+            Self::j_t_values(self, q, t, u, Self::out::<f64, { Self::NNZ }>(out));
+            Self::scatter(out);
+        }
+        fn gamma(&self, q: &[f64], qd: &[f64], t: f64, u: &[[f64; 3]], out: &mut [f64]) {
+            #qqdu
+            let out = Self::out::<f64, #m>(out);
+            Self::gamma(self, q, qd, t, u, out);
+        }
+        fn points(&self, q: &[f64], t: f64, u: &[[f64; 3]], out: &mut [[f64; 3]]) {
+            #qu
+            let out = Self::out::<[f64; 3], #np>(out);
+            Self::points(self, q, t, u, out);
+        }
+        fn point_velocities(&self, q: &[f64], qd: &[f64], t: f64, u: &[[f64; 3]], out: &mut [[f64; 3]]) {
+            #qqdu
+            let out = Self::out::<[f64; 3], #np>(out);
+            Self::point_velocities(self, q, qd, t, u, out);
+        }
+        fn outputs(&self, q: &[f64], t: f64, u: &[[f64; 3]], out: &mut [f64]) {
+            #qu
+            let out = Self::out::<f64, #no>(out);
+            Self::outputs(self, q, t, u, out);
+        }
+        fn bound_values(&self, q: &[f64], t: f64, u: &[[f64; 3]], out: &mut [f64]) {
+            #qu
+            let out = Self::out::<f64, #nb>(out);
+            Self::bound_values(self, q, t, u, out);
+        }
+    }
+}
