@@ -2,6 +2,7 @@
 //!
 //! Clippy skips most lints in macro-expanded code, so a crate that calls `dragline::mechanism!`
 //! proves little. Instead, every `models/*.loop` is expanded exactly as the macro expands it
+//! (and once more forced into the large model's sparse layout, plus the large-model test's chain)
 //! (the `dragline expand` source plus the macro's `SOURCE` constant), formatted, and written
 //! as one module of a scratch crate under `target/expand-check/` that denies warnings, every
 //! clippy lint in `clippy::all` and missing docs. `cargo clippy --all-targets` (so the
@@ -12,7 +13,7 @@
 //! workspace's `Cargo.lock`, `--offline`, and its own target directory so it neither waits
 //! for the outer cargo's lock nor touches the network.
 
-use dragline_codegen::emit::{emit, EmitOptions};
+use dragline_codegen::emit::{emit, EmitOptions, JacobianStorage};
 use std::fs;
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -24,9 +25,17 @@ fn generated_code_passes_clippy_as_plain_source() {
     fs::create_dir_all(krate.join("src")).expect("create the scratch crate");
 
     let mut lib = String::from(LIB_HEADER);
+    // every shipped model as the macro expands it, and forced into the large model's layout;
+    // the 80-coordinate chain of the large-model test, large by size
+    let mut files: Vec<(PathBuf, JacobianStorage, &str)> = Vec::new();
     for path in models(&root.join("models")) {
-        let module = module_name(&path);
-        write_if_changed(&krate.join(format!("src/{module}.rs")), &expand(&path));
+        files.push((path.clone(), JacobianStorage::Auto, ""));
+        files.push((path, JacobianStorage::Sparse, "_sparse"));
+    }
+    files.push((root.join("tests/models/fourbar_chain40.loop"), JacobianStorage::Auto, ""));
+    for (path, storage, suffix) in files {
+        let module = format!("{}{suffix}", module_name(&path));
+        write_if_changed(&krate.join(format!("src/{module}.rs")), &expand(&path, storage));
         lib.push_str(&format!("\npub mod {module};"));
     }
     lib.push('\n');
@@ -72,12 +81,12 @@ fn models(dir: &Path) -> Vec<PathBuf> {
 }
 
 /// The formatted source `dragline::mechanism!` generates for `path`, as a documented module.
-fn expand(path: &Path) -> String {
+fn expand(path: &Path, jacobian: JacobianStorage) -> String {
     let src = fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
     let label = path.display().to_string();
     let c = dragline_codegen::compile(&src)
         .unwrap_or_else(|d| panic!("{}", dragline_codegen::diag::render_all(&d, &label, &src)));
-    let opts = EmitOptions { source_path: Some(label.clone()), ..EmitOptions::default() };
+    let opts = EmitOptions { source_path: Some(label.clone()), jacobian, ..EmitOptions::default() };
     let file: syn::File = syn::parse2(emit(&c.model, &c.derived, &opts))
         .unwrap_or_else(|e| panic!("{label}: the generated code does not parse: {e}"));
     format!("//! Generated from `{label}`.\n\n{}", prettyplease::unparse(&file))

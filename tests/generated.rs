@@ -9,6 +9,29 @@ mod gen {
     dragline::mechanism!("models/dragline_paper.loop");
 }
 
+/// Small models forced into the large model's layout (J as its nonzeros, outputs written
+/// through `&mut`), so that layout is checked on every construct the shipped models use.
+mod sparse {
+    dragline::mechanism!("models/dragline_paper.loop", jacobian = "sparse");
+    dragline::mechanism!("models/dragline_swing.loop", jacobian = "sparse");
+    dragline::mechanism!("models/cable_robot.loop", jacobian = "sparse");
+    dragline::mechanism!(
+        source = r#"
+mechanism supplied_drive "a supplied input and a parameter-only angle"
+param r = 0.3
+param phase = 20 deg
+input s(t) supplied
+coord x = 0.5
+coord y = 0.2
+constraint c1: x + r * cos(y + phase) - s = 0
+constraint c2: y - r * sin(x - 2 * phase) + s^2 / 10 = 0
+output sum = x + y
+bound 0 <= x <= 2
+"#,
+        jacobian = "sparse"
+    );
+}
+
 /// splitmix64 in [-1, 1).
 fn rand(state: &mut u64) -> f64 {
     *state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
@@ -95,15 +118,90 @@ fn dragline_paper_generated_agrees_with_evaluator() {
     agree(&gen::DraglinePaper::default(), &load("models/dragline_paper.loop"));
 }
 
+/// The sparse layout agrees with the evaluator (dense J through the trait), and its values
+/// are the dense J at the pattern, zero elsewhere.
+fn sparse_agrees(a: &dyn Mechanism, b: &dyn Mechanism) {
+    agree(a, b);
+    let d = a.dims();
+    let pattern = a.jacobian_pattern().expect("the sparse layout has a pattern");
+    assert!(pattern.windows(2).all(|w| w[0] < w[1]));
+    let mut q = vec![0.0; d.n];
+    a.initial_guess(&mut q);
+    let u: Vec<[f64; 3]> = (0..d.supplied).map(|k| [0.4 + k as f64, 0.1, -0.2]).collect();
+    let (mut g, mut values, mut dense) =
+        (vec![0.0; d.m], vec![0.0; pattern.len()], vec![f64::NAN; d.m * d.n]);
+    a.residual_jacobian_values(&q, 0.7, &u, &mut g, &mut values);
+    a.jacobian(&q, 0.7, &u, &mut dense);
+    let mut rest = dense.clone();
+    for (k, &(r, c)) in pattern.iter().enumerate() {
+        let at = r as usize * d.n + c as usize;
+        assert_eq!(values[k], dense[at]);
+        rest[at] = 0.0;
+    }
+    assert!(rest.iter().all(|&x| x == 0.0), "{} nonzero off the pattern", a.name());
+}
+
+#[test]
+fn sparse_layout_agrees_with_evaluator() {
+    sparse_agrees(&sparse::DraglinePaper::default(), &load("models/dragline_paper.loop"));
+    sparse_agrees(&sparse::DraglineSwing::default(), &load("models/dragline_swing.loop"));
+    sparse_agrees(&sparse::CableRobot::default(), &load("models/cable_robot.loop"));
+    let src = sparse::SuppliedDrive::default();
+    let mut evaluator = Model::from_source("supplied.loop", SUPPLIED).unwrap_or_else(|e| panic!("{e}"));
+    sparse_agrees(&src, &evaluator);
+    // and through a parameter change (phase is cached: sin and cos of it, of 2 phase)
+    let mut changed = sparse::SuppliedDrive::default();
+    changed.params_mut().phase = 0.5;
+    evaluator.set_param("phase", 0.5).unwrap();
+    sparse_agrees(&changed, &evaluator);
+}
+
+const SUPPLIED: &str = r#"
+mechanism supplied_drive "a supplied input and a parameter-only angle"
+param r = 0.3
+param phase = 20 deg
+input s(t) supplied
+coord x = 0.5
+coord y = 0.2
+constraint c1: x + r * cos(y + phase) - s = 0
+constraint c2: y - r * sin(x - 2 * phase) + s^2 / 10 = 0
+output sum = x + y
+bound 0 <= x <= 2
+"#;
+
 #[test]
 fn parameters_change_at_run_time() {
     let mut m = gen::Fourbar::default();
     let q = [0.3, 1.2];
     let before = m.residual(&q, 0.1, &[]);
-    *m.params.get_mut("a").unwrap() = 0.06;
+    *m.params_mut().get_mut("a").unwrap() = 0.06;
     let after = m.residual(&q, 0.1, &[]);
     // closure.x = a cos(th2) + b cos(th3) - d - c cos(th4): changes by 0.01 cos(th2)
     let th2 = 2.0 * std::f64::consts::PI * 0.1;
     assert!((after[0] - before[0] - 0.01 * th2.cos()).abs() < 1e-15);
-    assert!(m.params.get_mut("nope").is_none());
+    assert!(m.params_mut().get_mut("nope").is_none());
+}
+
+/// The parameter cache (sin and cos of the boom angle q2, L5 + L6, ...) follows every way of
+/// changing the parameters: the guard, `set_params` and `with_params` all agree with the
+/// evaluator given the same values.
+#[test]
+fn the_parameter_cache_is_never_stale() {
+    let mut evaluator = load("models/dragline_paper.loop");
+    evaluator.set_param("q2", 0.7).unwrap();
+    evaluator.set_param("L5", 40.0).unwrap();
+
+    let mut guarded = gen::DraglinePaper::default();
+    guarded.params_mut().q2 = 0.7;
+    *guarded.params_mut().get_mut("L5").unwrap() = 40.0;
+    agree(&guarded, &evaluator);
+
+    let mut p = *gen::DraglinePaper::new().params();
+    (p.q2, p.L5) = (0.7, 40.0);
+    let mut set = gen::DraglinePaper::default();
+    set.set_params(p);
+    agree(&set, &evaluator);
+    agree(&gen::DraglinePaper::with_params(p), &evaluator);
+    assert_eq!(set, gen::DraglinePaper::with_params(p));
+    assert_ne!(set, gen::DraglinePaper::default());
 }
