@@ -4,7 +4,8 @@
 //! `cargo run --release -p dragline-codegen --example large_models [LOOPS...]` prints, per size,
 //! the time of each stage (compile = parse + check + differentiate; emit = angle addition,
 //! cache, pattern and tokens), the generated size and J's nonzeros (median of 5 runs).
-//! `--write LOOPS PATH` writes the `.loop` text, `--expand LOOPS PATH` the formatted Rust.
+//! `--stages LOOPS` times parse, check and derive apart; `--write LOOPS PATH` writes the `.loop` text, `--expand LOOPS PATH` the formatted Rust
+//! (environment `CHUNK`: the most operations per generated function, default `emit::CHUNK`).
 
 use dragline_codegen::emit::{emit, EmitOptions};
 use std::time::Instant;
@@ -37,7 +38,10 @@ fn expand(src: &str) -> (String, f64, f64, usize) {
     let c = dragline_codegen::compile(src).unwrap_or_else(|d| panic!("{}", d[0].message));
     let compiled = start.elapsed().as_secs_f64();
     let start = Instant::now();
-    let tokens = emit(&c.model, &c.derived, &EmitOptions::default());
+    let chunk =
+        std::env::var("CHUNK").ok().and_then(|c| c.parse().ok()).unwrap_or(dragline_codegen::emit::CHUNK);
+    let opts = EmitOptions { max_function_ops: chunk, ..EmitOptions::default() };
+    let tokens = emit(&c.model, &c.derived, &opts);
     let emitted = start.elapsed().as_secs_f64();
     let nnz = (0..c.derived.jacobian.len())
         .filter(|&k| {
@@ -50,6 +54,25 @@ fn expand(src: &str) -> (String, f64, f64, usize) {
 
 fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
+    if args.len() == 2 && args[0] == "--stages" {
+        // where compile time goes: parse, check, differentiate
+        let src = chain(args[1].parse().expect("a number of loops"));
+        let start = Instant::now();
+        let (file, _) = dragline_codegen::parser::parse(&src);
+        let parsed = start.elapsed().as_secs_f64();
+        let (model, _) = dragline_codegen::check::check(&file, &src);
+        let checked = start.elapsed().as_secs_f64();
+        let mut model = model.expect("the chain checks");
+        let _ = dragline_codegen::derive::derive(&mut model);
+        let derived = start.elapsed().as_secs_f64();
+        println!(
+            "parse {:.1} ms, check {:.1} ms, derive {:.1} ms",
+            parsed * 1e3,
+            (checked - parsed) * 1e3,
+            (derived - checked) * 1e3
+        );
+        return;
+    }
     if args.len() == 3 && (args[0] == "--write" || args[0] == "--expand") {
         let loops: usize = args[1].parse().expect("a number of loops");
         let text = chain(loops);

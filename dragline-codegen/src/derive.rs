@@ -91,9 +91,16 @@ pub fn derive(model: &mut Model) -> Derived {
 
     let mut jacobian = Vec::with_capacity(residual.len() * n);
     let mut by_coord: Vec<Differ> = (0..n).map(|k| Differ::new(Wrt::Coord(k))).collect();
+    let zero = g.constant(0.0);
+    let mut depends = vec![false; n];
+    let mut seen = vec![false; g.len()];
     for &r in &residual {
-        for d in by_coord.iter_mut() {
-            jacobian.push(d.diff(g, r));
+        // only the coordinates a row reaches: differentiating a row in every coordinate would
+        // walk it n times, O(n^2) work for the chains and ladders whose rows reach a few
+        depends.fill(false);
+        coords_reached(g, r, &mut seen, &mut depends);
+        for (k, d) in by_coord.iter_mut().enumerate() {
+            jacobian.push(if depends[k] { d.diff(g, r) } else { zero });
         }
     }
     let mut by_time = Differ::new(Wrt::Time);
@@ -146,6 +153,29 @@ pub fn derive(model: &mut Model) -> Derived {
         outputs: lower.all(g, &outputs),
         bounds: lower.all(g, &bounds),
         with_inputs: WithInputs { residual, jacobian, g_t, g_tt, j_t, gamma },
+    }
+}
+
+/// Marks in `depends` every coordinate `root` reaches (`seen`, one flag per node, is left all
+/// false again: the walk costs the size of `root`'s graph, not of the whole graph).
+fn coords_reached(g: &Graph, root: Id, seen: &mut [bool], depends: &mut [bool]) {
+    let mut stack = vec![root];
+    let mut visited = Vec::new();
+    seen[root.index()] = true;
+    while let Some(id) = stack.pop() {
+        visited.push(id);
+        let node = g.node(id);
+        if let Node::Coord(k) = node {
+            depends[k as usize] = true;
+        }
+        for c in node.children() {
+            if !std::mem::replace(&mut seen[c.index()], true) {
+                stack.push(c);
+            }
+        }
+    }
+    for id in visited {
+        seen[id.index()] = false;
     }
 }
 

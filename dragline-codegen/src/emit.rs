@@ -17,6 +17,7 @@ mod body;
 mod large;
 
 pub use body::integer_exponent;
+pub use large::CHUNK;
 
 use crate::derive::Derived;
 use crate::graph::{Graph, Id, Node};
@@ -68,6 +69,9 @@ pub struct EmitOptions {
     pub source: Option<(String, String)>,
     /// Dense or sparse J (default: by size).
     pub jacobian: JacobianStorage,
+    /// Large models: most operations per generated function before it is split into parts
+    /// (default [`CHUNK`]).
+    pub max_function_ops: usize,
 }
 
 impl Default for EmitOptions {
@@ -78,6 +82,7 @@ impl Default for EmitOptions {
             test_module: true,
             source: None,
             jacobian: JacobianStorage::Auto,
+            max_function_ops: CHUNK,
         }
     }
 }

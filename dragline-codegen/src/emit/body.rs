@@ -6,7 +6,7 @@ use super::{idx, literal, Emitter};
 use crate::graph::{Func, Graph, Id, Node};
 use proc_macro2::{Ident, Literal, Span, TokenStream};
 use quote::{format_ident, quote};
-use std::collections::HashMap;
+use std::collections::{HashMap, HashSet};
 
 /// Which leaves a body uses (unused arguments get a leading underscore).
 #[derive(Clone, Copy, Default)]
@@ -285,12 +285,18 @@ fn receiver(tokens: &TokenStream, node: Node) -> TokenStream {
 /// Every node reachable from `roots`, in topological (ascending id) order, not descending
 /// below a node for which `stop` holds (it is listed, its children are not visited for it).
 pub(super) fn reachable_until(g: &Graph, roots: &[Id], stop: impl Fn(Id) -> bool) -> Vec<Id> {
-    let mut seen = vec![false; g.len()];
+    // a set, not a flag per graph node: a large model's chunks each reach a small part
+    let mut seen: HashSet<Id> = HashSet::with_capacity(4 * roots.len());
     let mut stack: Vec<Id> = roots.to_vec();
+    let mut out = Vec::new();
     while let Some(id) = stack.pop() {
-        if !std::mem::replace(&mut seen[id.index()], true) && !stop(id) {
-            stack.extend(g.node(id).children());
+        if seen.insert(id) {
+            out.push(id);
+            if !stop(id) {
+                stack.extend(g.node(id).children());
+            }
         }
     }
-    (0..g.len()).filter(|&i| seen[i]).map(|i| Id(i as u32)).collect()
+    out.sort_unstable();
+    out
 }

@@ -22,7 +22,7 @@ use proc_macro2::TokenStream;
 use quote::{format_ident, quote};
 
 /// Most operations per generated function before it is split.
-pub const CHUNK: usize = 2000;
+pub const CHUNK: usize = 500;
 
 /// J's structural nonzeros, row-major: where J or J_t is not the constant 0.
 pub(super) fn pattern(e: &Emitter) -> Vec<(u32, u32)> {
@@ -76,7 +76,7 @@ fn triples(roots: &[Id], out: usize) -> Vec<Target> {
 }
 
 impl Emitter<'_> {
-    /// Consecutive groups of targets, each reaching at most about [`CHUNK`] operations.
+    /// Consecutive groups of targets, each reaching at most about `max_function_ops` operations.
     fn chunks(&self, targets: &[Target]) -> Vec<std::ops::Range<usize>> {
         let mut seen = vec![false; self.g.len()];
         let mut touched = Vec::new();
@@ -87,7 +87,6 @@ impl Emitter<'_> {
             loop {
                 // operations this root adds to the chunk
                 let mut added = 0;
-                let mark = touched.len();
                 stack.push(t.root);
                 while let Some(id) = stack.pop() {
                     if std::mem::replace(&mut seen[id.index()], true) {
@@ -101,7 +100,7 @@ impl Emitter<'_> {
                     added += 1;
                     stack.extend(node.children());
                 }
-                if size + added <= CHUNK || i == start {
+                if size + added <= self.opts.max_function_ops || i == start {
                     size += added;
                     break;
                 }
@@ -109,7 +108,6 @@ impl Emitter<'_> {
                 for id in touched.drain(..) {
                     seen[id.index()] = false;
                 }
-                let _ = mark;
                 out.push(start..i);
                 (start, size) = (i, 0);
             }
