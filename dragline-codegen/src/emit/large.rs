@@ -196,7 +196,7 @@ impl Emitter<'_> {
 /// The inherent functions of a large model.
 pub(super) fn inherent_fns(e: &Emitter) -> Vec<TokenStream> {
     let d = e.d;
-    let (n, m) = (e.model.n(), e.model.m());
+    let n = e.model.n();
     let pat = pattern(e);
     let nnz = pat.len();
     let at =
@@ -234,7 +234,6 @@ pub(super) fn inherent_fns(e: &Emitter) -> Vec<TokenStream> {
             j[..end].fill(0.0);
         }
     };
-    let _ = m;
     vec![
         consts,
         e.writer(
