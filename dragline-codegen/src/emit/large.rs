@@ -153,7 +153,7 @@ impl Emitter<'_> {
             calls.push(quote!(self.#part(#state, #(#names),*);));
         }
         let sig = self.out_signature(&all, args, outs, &vec![true; outs.len()]);
-        let doc = format!("{doc} (in {} parts)", calls.len());
+        let doc = format!("{doc} Runs as {} parts, each a function of its own.", calls.len());
         quote! {
             #[doc = #doc]
             pub fn #fname(&self, #sig) { #(#calls)* }
