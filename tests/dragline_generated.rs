@@ -59,7 +59,13 @@ fn generated_eq3_matches_the_evaluator_on_the_loop() {
     let (mut g1, mut g2, mut j1, mut j2) = ([0.0; 3], [0.0; 3], [0.0; 9], [0.0; 9]);
     Mechanism::residual_jacobian(&generated, &q, 0.0, &[], &mut g1, &mut j1);
     runtime.residual_jacobian(&q, 0.0, &[], &mut g2, &mut j2);
-    for (x, y) in g1.iter().zip(&g2).chain(j1.iter().zip(&j2)) {
-        assert!((x - y).abs() <= 1e-12 * x.abs().max(1.0), "{x} vs {y}");
+    // G is near 0 here, a sum of terms up to ~2e4 (2 BD q7 cos(lambda - q6) ~ 1.6e4, -K): the
+    // generated code expands that cosine by angle addition, the evaluator does not, so G agrees
+    // to a few units in the last place of its terms, not of its value
+    for (x, y) in g1.iter().zip(&g2) {
+        assert!((x - y).abs() <= 1e-15 * 2e4, "G: {x} vs {y}");
+    }
+    for (x, y) in j1.iter().zip(&j2) {
+        assert!((x - y).abs() <= 1e-12 * x.abs().max(1.0), "J: {x} vs {y}");
     }
 }
