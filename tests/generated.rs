@@ -74,6 +74,44 @@ fn agree(a: &dyn Mechanism, b: &dyn Mechanism) {
             ("outputs", d.outputs, Box::new(|m, o| m.outputs(&q, t, &u, o))),
             ("bounds", d.bounds, Box::new(|m, o| m.bound_values(&q, t, &u, o))),
         ];
+        let mut cases = cases;
+        let square = d.m == d.n;
+        if square && a.jacobian_pattern().is_none() {
+            // the fused methods against the evaluator's defaults (the separate methods)
+            let (m, n) = (d.m, d.n);
+            let (q, qd, u) = (&q, &qd, &u);
+            cases.push((
+                "acceleration_terms",
+                3 * m + m * n,
+                Box::new(move |mech, o| {
+                    let (g, rest) = o.split_at_mut(m);
+                    let (j, rest) = rest.split_at_mut(m * n);
+                    let (gt, gamma) = rest.split_at_mut(m);
+                    mech.acceleration_terms(q, qd, t, u, g, j, gt, gamma);
+                }),
+            ));
+            let mut jac = vec![0.0; n * n];
+            b.jacobian(q, t, u, &mut jac);
+            let mut lu = dragline::linalg::Lu::new(n);
+            if lu.factor(&jac, 1e-10).is_ok() {
+                cases.push((
+                    "velocity_acceleration",
+                    2 * n,
+                    Box::new(move |mech, o| {
+                        let mut scratch = vec![0.0; n];
+                        let (qd_out, qdd_out) = o.split_at_mut(n);
+                        mech.velocity_acceleration(
+                            q,
+                            t,
+                            u,
+                            &mut |x| lu.solve_in_place(x, &mut scratch),
+                            qd_out,
+                            qdd_out,
+                        );
+                    }),
+                ));
+            }
+        }
         for (what, len, f) in &cases {
             let (mut x, mut y) = (vec![0.0; *len], vec![0.0; *len]);
             f(a, &mut x);

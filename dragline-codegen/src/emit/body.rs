@@ -57,8 +57,21 @@ impl Body {
 impl Emitter<'_> {
     /// Straight-line code for `roots` (see [`Mode`]).
     pub(super) fn body_with(&self, roots: &[Id], mode: Mode) -> Body {
+        self.body_after(roots, mode, &HashMap::new(), "v")
+    }
+
+    /// Straight-line code for `roots` that continues an earlier body: the nodes of `known`
+    /// are already bound (to the given expressions) and are not recomputed, and new locals are
+    /// named `<prefix>0, <prefix>1, ...` so they cannot shadow the earlier body's.
+    pub(super) fn body_after(
+        &self,
+        roots: &[Id],
+        mode: Mode,
+        known: &HashMap<Id, TokenStream>,
+        prefix: &str,
+    ) -> Body {
         let cached = |id: Id| mode.cached && self.cache_slot.contains_key(&id);
-        let order = reachable_until(self.g, roots, cached);
+        let order = reachable_until(self.g, roots, |id| cached(id) || known.contains_key(&id));
         let mut uses = Uses::default();
         let mut names: HashMap<Id, TokenStream> = HashMap::with_capacity(order.len());
         let mut lets = Vec::with_capacity(order.len());
@@ -66,13 +79,13 @@ impl Emitter<'_> {
         let mut next = 0usize;
         let mut fresh = || {
             next += 1;
-            format_ident!("v{}", next - 1)
+            format_ident!("{}{}", prefix, next - 1)
         };
         // sin/cos pairs of one argument share a sin_cos call
         let mut sin_of = HashMap::new();
         let mut cos_of = HashMap::new();
         for &id in &order {
-            if cached(id) {
+            if cached(id) || known.contains_key(&id) {
                 continue;
             }
             match self.g.node(id) {
@@ -87,6 +100,10 @@ impl Emitter<'_> {
         }
         for &id in &order {
             let node = self.g.node(id);
+            if let Some(name) = known.get(&id) {
+                names.insert(id, name.clone());
+                continue;
+            }
             if cached(id) {
                 uses.c = true;
                 let k = idx(self.cache_slot[&id]);

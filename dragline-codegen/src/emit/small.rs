@@ -1,11 +1,12 @@
 //! The small-model layout: fixed-size arrays in and out of every inherent function, J dense,
 //! and the trait methods as views, one call and one copy.
 
-use super::body::Mode;
+use super::body::{reachable_until, Body, Mode, Uses};
 use super::{idx, shaped_type, shaped_value, Args, Emitter, Shape, CHECKED};
-use crate::graph::Id;
+use crate::graph::{Id, Node};
 use proc_macro2::TokenStream;
 use quote::{format_ident, quote};
+use std::collections::HashMap;
 
 impl Emitter<'_> {
     /// The inherent evaluation functions of a small model.
@@ -80,7 +81,9 @@ impl Emitter<'_> {
             let qd = #rt::__private::fixed(qd);
             let u = #rt::__private::fixed(u);
         };
+        let fused = self.fused_trait_fns();
         quote! {
+            #fused
             #[inline]
             fn residual(&self, q: &[f64], t: f64, u: &[[f64; 3]], g: &mut [f64]) {
                 #qu
@@ -151,6 +154,133 @@ impl Emitter<'_> {
                 *out = Self::bound_values(self, q, t, u);
             }
         }
+    }
+
+    /// The trait methods that evaluate several quantities as one block, so the sines and
+    /// cosines they share are computed once: `acceleration_terms` (G, J, G_t and gamma: a
+    /// Baumgarte stage) and `velocity_acceleration` (G_t, the velocity solve, then gamma at the
+    /// solved velocity: a tracking step). Square models only; others keep the trait defaults.
+    fn fused_trait_fns(&self) -> TokenStream {
+        let (d, n, m) = (self.d, self.model.n(), self.model.m());
+        if n != m {
+            return TokenStream::new();
+        }
+        let rt = &self.opts.runtime;
+        let [n_lit, nm] = [n, n * m].map(idx);
+
+        // acceleration_terms: one body over all four
+        let roots: Vec<Id> =
+            [&d.residual, &d.jacobian, &d.g_t, &d.gamma].into_iter().flatten().copied().collect();
+        let all = self.body_with(&roots, Mode::FAST);
+        let [q, qd, t, u] = arg_names(&all.uses);
+        let ns = self.model.supplied();
+        let all_views = views(rt, &all.uses, n, ns);
+        let pre = all.preamble();
+        let lets = &all.lets;
+        let e = &all.exprs;
+        let (g, rest) = e.split_at(m);
+        let (j, rest) = rest.split_at(n * m);
+        let (gt, gamma) = rest.split_at(m);
+
+        // velocity_acceleration: G_t and every velocity-free part of gamma, the solve, then the
+        // rest of gamma at the solved velocity
+        let frontier = self.velocity_free_frontier(&d.gamma);
+        let first_roots: Vec<Id> = d.g_t.iter().chain(&frontier).copied().collect();
+        let first = self.body_with(&first_roots, Mode::FAST);
+        let known: HashMap<Id, TokenStream> =
+            frontier.iter().zip(&first.exprs[m..]).map(|(&id, e)| (id, e.clone())).collect();
+        let second = self.body_after(&d.gamma, Mode::FAST, &known, "w");
+        let uses = union(&first.uses, &second.uses);
+        let [vq, _, vt, vu] = arg_names(&uses);
+        let vviews = views(rt, &Uses { qd: false, ..uses }, n, ns);
+        let vpre = Body { lets: Vec::new(), exprs: Vec::new(), uses }.preamble();
+        let (lets1, lets2) = (&first.lets, &second.lets);
+        let minus_gt = first.exprs[..m].iter().map(|e| quote!(-(#e)));
+        let gamma2 = &second.exprs;
+        let qd_read = uses.qd.then(|| quote!(let qd: &[f64; #n_lit] = qd_out;));
+        quote! {
+            #[inline]
+            fn acceleration_terms(
+                &self,
+                #q: &[f64],
+                #qd: &[f64],
+                #t: f64,
+                #u: &[[f64; 3]],
+                g_out: &mut [f64],
+                j_out: &mut [f64],
+                g_t_out: &mut [f64],
+                gamma_out: &mut [f64],
+            ) {
+                #all_views
+                let g_out = Self::out::<f64, #n_lit>(g_out);
+                let j_out = Self::out::<f64, #nm>(j_out);
+                let g_t_out = Self::out::<f64, #n_lit>(g_t_out);
+                let gamma_out = Self::out::<f64, #n_lit>(gamma_out);
+                #pre
+                #(#lets)*
+                *g_out = [#(#g),*];
+                *j_out = [#(#j),*];
+                *g_t_out = [#(#gt),*];
+                *gamma_out = [#(#gamma),*];
+            }
+            #[inline]
+            fn velocity_acceleration(
+                &self,
+                #vq: &[f64],
+                #vt: f64,
+                #vu: &[[f64; 3]],
+                solve: &mut dyn FnMut(&mut [f64]),
+                qd_out: &mut [f64],
+                qdd_out: &mut [f64],
+            ) {
+                #vviews
+                let qd_out = Self::out::<f64, #n_lit>(qd_out);
+                let qdd_out = Self::out::<f64, #n_lit>(qdd_out);
+                #vpre
+                #(#lets1)*
+                *qd_out = [#(#minus_gt),*];
+                solve(&mut qd_out[..]);
+                #qd_read
+                #(#lets2)*
+                *qdd_out = [#(#gamma2),*];
+                solve(&mut qdd_out[..]);
+            }
+        }
+    }
+
+    /// The maximal velocity-free subexpressions of `roots` (which depend on the `Vel` leaves):
+    /// the children without velocities of nodes with them, and the roots without any.
+    fn velocity_free_frontier(&self, roots: &[Id]) -> Vec<Id> {
+        let order = reachable_until(self.g, roots, |_| false);
+        let mut has_vel: HashMap<Id, bool> = HashMap::with_capacity(order.len());
+        // ascending ids: children before parents
+        for &id in &order {
+            let node = self.g.node(id);
+            let v = matches!(node, Node::Vel(_)) || node.children().any(|c| has_vel[&c]);
+            has_vel.insert(id, v);
+        }
+        let mut frontier = Vec::new();
+        let push = |id: Id, frontier: &mut Vec<Id>| {
+            if !self.g.node(id).is_leaf() && !frontier.contains(&id) {
+                frontier.push(id);
+            }
+        };
+        for &id in &order {
+            if has_vel[&id] {
+                for c in self.g.node(id).children() {
+                    if !has_vel[&c] {
+                        push(c, &mut frontier);
+                    }
+                }
+            }
+        }
+        for &r in roots {
+            if !has_vel[&r] {
+                push(r, &mut frontier);
+            }
+        }
+        frontier.sort_unstable();
+        frontier
     }
 
     /// One generated function returning `roots` in `shape`, and its checked twin
@@ -232,4 +362,27 @@ impl Emitter<'_> {
             }
         }
     }
+}
+
+/// The names of the trait arguments q, qd, t, u: `_`-prefixed when the body does not read them.
+fn arg_names(uses: &Uses) -> [TokenStream; 4] {
+    let name = |used: bool, n: &str| {
+        let id = if used { format_ident!("{}", n) } else { format_ident!("_{}", n) };
+        quote!(#id)
+    };
+    [name(uses.q, "q"), name(uses.qd, "qd"), name(uses.t, "t"), name(uses.u, "u")]
+}
+
+/// The fixed-size views (n coordinates, ns supplied inputs) of the slice arguments a body reads.
+fn views(rt: &TokenStream, uses: &Uses, n: usize, ns: usize) -> TokenStream {
+    let (n, ns) = (idx(n), idx(ns));
+    let q = uses.q.then(|| quote!(let q = #rt::__private::fixed::<f64, #n>(q);));
+    let qd = uses.qd.then(|| quote!(let qd = #rt::__private::fixed::<f64, #n>(qd);));
+    let u = uses.u.then(|| quote!(let u = #rt::__private::fixed::<[f64; 3], #ns>(u);));
+    quote!(#q #qd #u)
+}
+
+/// What either of two bodies reads.
+fn union(a: &Uses, b: &Uses) -> Uses {
+    Uses { q: a.q || b.q, qd: a.qd || b.qd, t: a.t || b.t, u: a.u || b.u, p: a.p || b.p, c: a.c || b.c }
 }
