@@ -14,4 +14,4 @@ pub use dragline_macros::mechanism;
 #[cfg(feature = "runtime-model")]
 mod runtime_model;
 #[cfg(feature = "runtime-model")]
-pub use runtime_model::{DomainFailure, LoadError, Model};
+pub use runtime_model::{DomainFailure, LoadError, Model, PATTERN_THRESHOLD};

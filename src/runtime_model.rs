@@ -1,6 +1,11 @@
 //! [`Model`]: any `.loop` file loaded at run time, evaluated by the tape interpreter of
 //! `dragline-codegen`, behind the same [`Mechanism`] trait as generated code. This is what the
 //! CLI runs; tests assert it agrees with the generated code to 1e-12.
+//!
+//! Large models (`n * m >` [`PATTERN_THRESHOLD`], the generated code's rule) also report J's
+//! sparsity pattern ([`Mechanism::jacobian_pattern`]): the entries of J whose expression is not
+//! the constant 0 after simplification, row by row. Their values come from tapes that compute
+//! those entries only, so the solvers' sparse LU never sees (nor pays for) the dense J.
 
 use dragline_codegen::diag::{render_all, Diagnostic, Severity};
 use dragline_codegen::graph::Id;
@@ -64,6 +69,17 @@ struct Tapes {
     ranges: Tape,
 }
 
+/// Above this many entries of J (`n * m`), a model reports its sparsity pattern: the same
+/// threshold as the code generator's for emitting J's nonzeros only.
+pub const PATTERN_THRESHOLD: usize = 64 * 64;
+
+/// J's structural nonzeros and the programs that compute their values.
+struct SparseJacobian {
+    pattern: Vec<(u32, u32)>,
+    values: Tape,
+    residual_values: Tape,
+}
+
 /// Scratch space of the interpreter, reused across calls.
 #[derive(Default)]
 struct Scratch {
@@ -79,6 +95,8 @@ pub struct Model {
     source: String,
     params: Vec<f64>,
     tapes: Tapes,
+    /// J's pattern and value tapes, for large models.
+    sparse: Option<SparseJacobian>,
     /// Supplied slot -> input index.
     supplied: Vec<usize>,
     bound_names: Vec<String>,
@@ -210,6 +228,24 @@ impl Model {
             limits: tape(g, &limits)?,
             ranges: tape(g, &ranges)?,
         };
+        let (n, rows) = (m.n(), m.m());
+        let sparse = if n * rows > PATTERN_THRESHOLD {
+            let mut pattern = Vec::new();
+            let mut roots = Vec::new();
+            for (k, &id) in d.jacobian.iter().enumerate() {
+                if !g.is_const(id, 0.0) {
+                    let (i, j) = (k / n, k % n);
+                    let index =
+                        |x: usize| u32::try_from(x).map_err(|_| LoadError::Internal("J too large".into()));
+                    pattern.push((index(i)?, index(j)?));
+                    roots.push(id);
+                }
+            }
+            let with_g: Vec<Id> = d.residual.iter().chain(&roots).copied().collect();
+            Some(SparseJacobian { pattern, values: tape(g, &roots)?, residual_values: tape(g, &with_g)? })
+        } else {
+            None
+        };
         let supplied = m
             .inputs
             .iter()
@@ -225,6 +261,7 @@ impl Model {
             source: source.to_string(),
             params,
             tapes,
+            sparse,
             supplied,
             bound_names,
             scratch: RefCell::new(Scratch::default()),
@@ -385,6 +422,27 @@ impl Mechanism for Model {
             g.copy_from_slice(&v[..m]);
             j.copy_from_slice(&v[m..]);
         });
+    }
+    fn jacobian_pattern(&self) -> Option<&[(u32, u32)]> {
+        self.sparse.as_ref().map(|s| &s.pattern[..])
+    }
+    fn jacobian_values(&self, q: &[f64], t: f64, u: &[[f64; 3]], values: &mut [f64]) {
+        match &self.sparse {
+            Some(s) => self.run(&s.values, q, &[], t, u, values),
+            None => self.jacobian(q, t, u, values),
+        }
+    }
+    fn residual_jacobian_values(&self, q: &[f64], t: f64, u: &[[f64; 3]], g: &mut [f64], values: &mut [f64]) {
+        match &self.sparse {
+            Some(s) => {
+                let m = g.len();
+                self.run_with(&s.residual_values, q, &[], t, u, |v| {
+                    g.copy_from_slice(&v[..m]);
+                    values.copy_from_slice(&v[m..]);
+                });
+            }
+            None => self.residual_jacobian(q, t, u, g, values),
+        }
     }
     fn g_t(&self, q: &[f64], t: f64, u: &[[f64; 3]], out: &mut [f64]) {
         self.run(&self.tapes.g_t, q, &[], t, u, out);

@@ -13,6 +13,7 @@
 
 pub mod baumgarte;
 pub mod bounds;
+pub mod dense;
 pub mod diagnostics;
 mod domain;
 pub mod error;
@@ -21,6 +22,8 @@ pub mod linalg;
 pub mod lsq;
 mod mechanism;
 pub mod newton;
+pub mod solver;
+pub mod sparse;
 pub mod spline;
 pub mod track;
 pub mod trajectory;
@@ -35,6 +38,8 @@ pub use kinematics::{Kinematics, KinematicsReport};
 pub use lsq::{solve_lsq, LsqError, LsqOptions, LsqReport};
 pub use mechanism::{__private, BoundInfo, Dims, Mechanism};
 pub use newton::{Newton, NewtonOptions, NewtonReport};
+pub use solver::{choose_backend, Backend, BackendChoice, LinearSolver};
+pub use sparse::{scatter_dense, PatternError};
 pub use spline::{CubicSpline, SplineError, SplineInputs};
 pub use track::{track, InputSource, NoInputs, StepReport, TrackOptions, TrackOutcome, Tracker};
 pub use trajectory::{StepRecord, TimeGrid, Trajectory};
