@@ -70,3 +70,25 @@ fn a_small_model_stays_dense() {
     let model = Model::from_source("ladder.loop", &ladder::source(3)).unwrap();
     assert!(model.jacobian_pattern().is_none());
 }
+
+#[test]
+fn newton_on_the_loaded_model_uses_the_sparse_lu() {
+    use dragline::{Backend, BackendChoice, Newton, NewtonOptions};
+    let stages = 100;
+    let model = Model::from_source("ladder.loop", &ladder::source(stages)).unwrap();
+    let t = 0.3;
+    let mut roots = Vec::new();
+    for choice in [BackendChoice::Auto, BackendChoice::Force(Backend::FaerDense)] {
+        let mut newton = Newton::with_backend(&model, choice).unwrap();
+        let mut q: Vec<f64> =
+            (0..2 * stages).map(|k| if k % 2 == 1 { ladder::theta(t) + 0.02 } else { 0.02 }).collect();
+        newton.solve(&model, &mut q, t, &[], &NewtonOptions::default()).unwrap();
+        for (k, x) in q.iter().enumerate() {
+            let exact = if k % 2 == 1 { ladder::theta(t) } else { 0.0 };
+            assert!((x - exact).abs() < 1e-10, "{choice:?}: q[{k}] = {x}, closed form {exact}");
+        }
+        roots.push((newton.backend(), q));
+    }
+    assert_eq!(roots[0].0, Backend::FaerSparse);
+    assert!(roots[0].1.iter().zip(&roots[1].1).all(|(a, b)| (a - b).abs() < 1e-10));
+}

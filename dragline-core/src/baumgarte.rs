@@ -46,13 +46,16 @@
 //!   rho dt = 0.25 RK4 reproduces the per-step decay exp(-rho dt) to about 1e-5 relative.
 //!   (The adaptive method chooses its own steps, so it gets no such warning.)
 //!
-//! Every buffer is allocated once per run; the steps themselves do not allocate.
+//! Every buffer is allocated once per run; the steps themselves do not allocate (with the small
+//! dense backend; see [`crate::solver`]). Large patterned models evaluate J's pattern values
+//! and factor them with faer's sparse LU ([`BaumgarteOptions::backend`]).
 
 use std::fmt;
 
-use crate::linalg::Lu;
 use crate::lsq::{solve_lsq, LsqError, LsqOptions};
 use crate::newton::{Newton, NewtonOptions};
+use crate::solver::{BackendChoice, LinearSolver};
+use crate::sparse::PatternError;
 use crate::Mechanism;
 
 /// Largest rho * dt (see the module docs) for which RK4 gets no step warning.
@@ -146,6 +149,8 @@ pub struct BaumgarteOptions {
     pub start_lsq: LsqOptions,
     /// A pivot below `singular_tol * ||J||_inf` makes J singular.
     pub singular_tol: f64,
+    /// The linear solver of J (default [`BackendChoice::Auto`]).
+    pub backend: BackendChoice,
 }
 
 impl Default for BaumgarteOptions {
@@ -159,6 +164,7 @@ impl Default for BaumgarteOptions {
             method: Method::Rk4,
             start_lsq: LsqOptions::default(),
             singular_tol: 1e-12,
+            backend: BackendChoice::Auto,
         }
     }
 }
@@ -253,6 +259,9 @@ pub enum BaumgarteError {
         /// Columns.
         n: usize,
     },
+    /// The mechanism's Jacobian pattern does not fit its dimensions.
+    #[error("unusable Jacobian pattern: {0}")]
+    Pattern(#[from] PatternError),
     /// A slice had the wrong length.
     #[error("`{what}` has length {got}, the mechanism needs {expected}")]
     Dimension {
@@ -377,20 +386,22 @@ struct Rhs<'a, M: ?Sized, U> {
     singular_tol: f64,
     u: Vec<[f64; 3]>,
     g: Vec<f64>,
+    /// J in the solver's layout (dense row-major, or the pattern's values).
     jac: Vec<f64>,
     gt: Vec<f64>,
     b: Vec<f64>,
     scratch: Vec<f64>,
-    lu: Lu,
+    lu: LinearSolver,
     evaluations: usize,
 }
 
 impl<'a, M: Mechanism + ?Sized, U: FnMut(f64, &mut [[f64; 3]])> Rhs<'a, M, U> {
     /// Buffers for `mech` (square: checked by the caller) with the gains of `opts`.
-    fn new(mech: &'a M, inputs: U, opts: &BaumgarteOptions) -> Self {
+    fn new(mech: &'a M, inputs: U, opts: &BaumgarteOptions) -> Result<Self, BaumgarteError> {
         let dims = mech.dims();
         let n = dims.n;
-        Rhs {
+        let lu = LinearSolver::for_mechanism(mech, opts.backend)?;
+        Ok(Rhs {
             mech,
             inputs,
             n,
@@ -399,12 +410,30 @@ impl<'a, M: Mechanism + ?Sized, U: FnMut(f64, &mut [[f64; 3]])> Rhs<'a, M, U> {
             singular_tol: opts.singular_tol,
             u: vec![[0.0; 3]; dims.supplied],
             g: vec![0.0; n],
-            jac: vec![0.0; n * n],
+            jac: vec![0.0; lu.values_len()],
             gt: vec![0.0; n],
             b: vec![0.0; n],
             scratch: vec![0.0; n],
-            lu: Lu::new(n),
+            lu,
             evaluations: 0,
+        })
+    }
+
+    /// `out = J x` for J in the solver's layout.
+    fn jacobian_times(&self, x: &[f64], out: &mut [f64]) {
+        let n = self.n;
+        match self.lu.pattern() {
+            None => {
+                for (i, o) in out.iter_mut().enumerate() {
+                    *o = (0..n).map(|j| self.jac[i * n + j] * x[j]).sum();
+                }
+            }
+            Some(p) => {
+                out.fill(0.0);
+                for (&(i, j), v) in p.iter().zip(&self.jac) {
+                    out[i as usize] += v * x[j as usize];
+                }
+            }
         }
     }
 
@@ -413,18 +442,21 @@ impl<'a, M: Mechanism + ?Sized, U: FnMut(f64, &mut [[f64; 3]])> Rhs<'a, M, U> {
         let n = self.n;
         let (q, qd) = y.split_at(n);
         (self.inputs)(t, &mut self.u);
-        if self.mech.jacobian_pattern().is_none() {
-            let (g, jac, gt, b) = (&mut self.g, &mut self.jac, &mut self.gt, &mut self.b);
-            self.mech.acceleration_terms(q, qd, t, &self.u, g, jac, gt, b);
+        // J comes in the solver's layout: dense, or a patterned model's nonzeros
+        let (g, jac, gt, b) = (&mut self.g, &mut self.jac, &mut self.gt, &mut self.b);
+        self.mech.acceleration_terms(q, qd, t, &self.u, g, jac, gt, b);
+        if self.lu.pattern().is_none() {
+            for i in 0..n {
+                let jqd: f64 = (0..n).map(|j| self.jac[i * n + j] * qd[j]).sum();
+                self.b[i] -= self.alpha * (jqd + self.gt[i]) + self.beta * self.g[i];
+            }
         } else {
-            // a sparse model's fused terms hold J's pattern entries: this dense path wants J
-            self.mech.residual_jacobian(q, t, &self.u, &mut self.g, &mut self.jac);
-            self.mech.g_t(q, t, &self.u, &mut self.gt);
-            self.mech.gamma(q, qd, t, &self.u, &mut self.b);
-        }
-        for i in 0..n {
-            let jqd: f64 = (0..n).map(|j| self.jac[i * n + j] * qd[j]).sum();
-            self.b[i] -= self.alpha * (jqd + self.gt[i]) + self.beta * self.g[i];
+            let mut jqd = std::mem::take(&mut self.scratch);
+            self.jacobian_times(qd, &mut jqd);
+            for i in 0..n {
+                self.b[i] -= self.alpha * (jqd[i] + self.gt[i]) + self.beta * self.g[i];
+            }
+            self.scratch = jqd;
         }
         self.evaluations += 1;
         if self.b.iter().any(|x| !x.is_finite()) {
@@ -445,7 +477,7 @@ impl<'a, M: Mechanism + ?Sized, U: FnMut(f64, &mut [[f64; 3]])> Rhs<'a, M, U> {
     fn record(&mut self, t: f64, y: &[f64], run: &mut BaumgarteRun) -> Result<(), BaumgarteError> {
         let q = &y[..self.n];
         (self.inputs)(t, &mut self.u);
-        self.mech.residual_jacobian(q, t, &self.u, &mut self.g, &mut self.jac);
+        self.mech.residual_jacobian_values(q, t, &self.u, &mut self.g, &mut self.jac);
         self.mech.g_t(q, t, &self.u, &mut self.gt);
         self.record_evaluated(t, y, run)
     }
@@ -459,9 +491,17 @@ impl<'a, M: Mechanism + ?Sized, U: FnMut(f64, &mut [[f64; 3]])> Rhs<'a, M, U> {
             return Err(BaumgarteError::NonFinite { t });
         }
         let max_g = self.g.iter().fold(0.0, |a: f64, x| a.max(x.abs()));
-        let max_gdot = (0..n)
-            .map(|i| (0..n).map(|j| self.jac[i * n + j] * qd[j]).sum::<f64>() + self.gt[i])
-            .fold(0.0, |a: f64, x| a.max(x.abs()));
+        let max_gdot = if self.lu.pattern().is_none() {
+            (0..n)
+                .map(|i| (0..n).map(|j| self.jac[i * n + j] * qd[j]).sum::<f64>() + self.gt[i])
+                .fold(0.0, |a: f64, x| a.max(x.abs()))
+        } else {
+            let mut jqd = std::mem::take(&mut self.scratch);
+            self.jacobian_times(qd, &mut jqd);
+            let m = jqd.iter().zip(&self.gt).fold(0.0, |a: f64, (x, g)| a.max((x + g).abs()));
+            self.scratch = jqd;
+            m
+        };
         run.t.push(t);
         run.q_flat.extend_from_slice(q);
         run.qd_flat.extend_from_slice(qd);
@@ -484,7 +524,7 @@ pub fn acceleration<M: Mechanism + ?Sized>(
     qdd: &mut [f64],
 ) -> Result<(), BaumgarteError> {
     let n = mech.dims().n;
-    let mut rhs = Rhs::new(mech, |_: f64, slot: &mut [[f64; 3]]| slot.copy_from_slice(u), opts);
+    let mut rhs = Rhs::new(mech, |_: f64, slot: &mut [[f64; 3]]| slot.copy_from_slice(u), opts)?;
     let (mut y, mut ydot) = (q.to_vec(), vec![0.0; 2 * n]);
     y.extend_from_slice(qd);
     rhs.eval(t, &y, &mut ydot)?;
@@ -530,7 +570,7 @@ where
     }
     let steps = ((opts.t_end - opts.t0) / opts.dt * (1.0 + 1e-12)).floor() as usize;
 
-    let mut rhs = Rhs::new(mech, inputs, opts);
+    let mut rhs = Rhs::new(mech, inputs, opts)?;
 
     // the initial state
     let mut y = vec![0.0; 2 * n];
@@ -559,14 +599,14 @@ where
             // Newton reaches further from a poor guess; the least-squares Newton handles what it
             // cannot (rank-deficient sets)
             let guess = q.to_vec();
-            let newton_ok = Newton::new(mech)
+            let newton_ok = Newton::with_backend(mech, opts.backend)
                 .and_then(|mut nw| nw.solve(mech, q, t0, &rhs.u, &NewtonOptions::default()))
                 .is_ok();
             if !newton_ok {
                 q.copy_from_slice(&guess);
                 solve_lsq(mech, q, t0, &rhs.u, &opts.start_lsq)?;
             }
-            mech.jacobian(q, t0, &rhs.u, &mut rhs.jac);
+            mech.jacobian_values(q, t0, &rhs.u, &mut rhs.jac);
             mech.g_t(q, t0, &rhs.u, &mut rhs.gt);
             rhs.lu.factor(&rhs.jac, opts.singular_tol).map_err(|e| BaumgarteError::Singular {
                 t: t0,

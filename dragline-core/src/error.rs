@@ -7,6 +7,8 @@ use std::fmt;
 
 use crate::bounds::BoundViolation;
 use crate::linalg::singular_summary;
+use crate::solver::{LinearSolver, SVD_MAX_N};
+use crate::sparse::PatternError;
 use crate::Mechanism;
 
 /// A position, velocity or acceleration solve failed.
@@ -50,6 +52,9 @@ pub enum SolveError {
         /// Its name: the coordinate, the constraint row, or `row/column` for J.
         name: String,
     },
+    /// The mechanism's Jacobian pattern does not fit its dimensions.
+    #[error("unusable Jacobian pattern: {0}")]
+    Pattern(#[from] PatternError),
     /// The solver needs as many constraints as coordinates.
     #[error(
         "square system needed: {m} constraints for {n} coordinates (use the least-squares \
@@ -70,7 +75,7 @@ impl SolveError {
             SolveError::Singular { t, .. }
             | SolveError::NoConvergence { t, .. }
             | SolveError::NonFinite { t, .. } => Some(*t),
-            SolveError::NotSquare { .. } => None,
+            SolveError::NotSquare { .. } | SolveError::Pattern(_) => None,
         }
     }
 
@@ -90,6 +95,57 @@ impl SolveError {
             cond: if s.cond.is_nan() { f64::INFINITY } else { s.cond },
             col,
             coord: mech.coord_name(col).to_string(),
+        }
+    }
+
+    /// A `Singular` error for J given by `values` in `lu`'s layout. Up to [`SVD_MAX_N`]
+    /// unknowns as [`SolveError::singular`] (an SVD of the dense J); above, no SVD (too slow
+    /// for an error path that tracking's bisection may take dozens of times): the condition
+    /// number is `cond` (an estimate the caller has) or infinite, and a missing `col` is the
+    /// column of the smallest pivot of `lu`'s factorization if it has one.
+    pub(crate) fn singular_values<M: Mechanism + ?Sized>(
+        mech: &M,
+        t: f64,
+        lu: &LinearSolver,
+        values: &[f64],
+        col: Option<usize>,
+        cond: Option<f64>,
+    ) -> SolveError {
+        let n = lu.n();
+        if n <= SVD_MAX_N {
+            return match lu.pattern() {
+                None => SolveError::singular(mech, t, values, col),
+                Some(_) => SolveError::singular(mech, t, &lu.dense_matrix(values), col),
+            };
+        }
+        let col = col.unwrap_or_else(|| if lu.is_factored() { lu.min_pivot().1 } else { 0 });
+        SolveError::Singular {
+            t,
+            cond: cond.filter(|c| !c.is_nan()).unwrap_or(f64::INFINITY),
+            col,
+            coord: mech.coord_name(col).to_string(),
+        }
+    }
+
+    /// [`SolveError::check_finite`] for J's values in the layout of `pattern` (None: dense
+    /// row-major); a bad entry is named by its row and column either way.
+    #[inline]
+    pub(crate) fn check_finite_jacobian<M: Mechanism + ?Sized>(
+        mech: &M,
+        t: f64,
+        values: &[f64],
+        pattern: Option<&[(u32, u32)]>,
+    ) -> Result<(), SolveError> {
+        match pattern {
+            None => SolveError::check_finite(mech, t, "Jacobian", values),
+            Some(p) => SolveError::check_finite(mech, t, "Jacobian", values).map_err(|e| match e {
+                SolveError::NonFinite { t, what, index, .. } => {
+                    let (r, c) = p.get(index).map_or((0, 0), |&(r, c)| (r as usize, c as usize));
+                    let index = r * mech.dims().n + c;
+                    SolveError::NonFinite { t, what, index, name: entry_name(mech, what, index) }
+                }
+                other => other,
+            }),
         }
     }
 

@@ -9,19 +9,22 @@
 //!
 //! Both systems share the matrix J(q, t), so [`Kinematics::velocity_acceleration`] factors it
 //! once; [`Kinematics::velocity_acceleration_with`] reuses a factorization already at hand
-//! (the one [`crate::Newton`] leaves at its solution). Everything is allocation-free after
-//! [`Kinematics::new`]; a singular J gives [`SolveError::Singular`] naming the column.
+//! (the one [`crate::Newton`] leaves at its solution). J is evaluated by
+//! [`Mechanism::jacobian_values`] in the layout of the [`LinearSolver`] (dense, or the pattern's
+//! values for large patterned models). Everything is allocation-free after [`Kinematics::new`]
+//! with the small dense backend; a singular J gives [`SolveError::Singular`] naming the column.
 
 use crate::error::SolveError;
-use crate::linalg::Lu;
+use crate::solver::{BackendChoice, LinearSolver};
 use crate::Mechanism;
 
 /// Workspace for velocity and acceleration solves of one mechanism.
 #[derive(Clone, Debug)]
 pub struct Kinematics {
     n: usize,
+    /// J in the solver's layout.
     j: Vec<f64>,
-    lu: Lu,
+    lu: LinearSolver,
     scratch: Vec<f64>,
     singular_tol: f64,
 }
@@ -29,23 +32,30 @@ pub struct Kinematics {
 /// Result of a solve that factored J itself.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct KinematicsReport {
-    /// Cheap 1-norm condition estimate of J ([`Lu::condition_estimate_1norm`]).
+    /// Cheap 1-norm condition estimate of J ([`LinearSolver::condition_estimate_1norm`]).
     pub cond_estimate: f64,
-    /// `det J`, whose sign tells the assembly branch.
+    /// `det J`, whose sign tells the assembly branch (a product of n pivots: for large systems
+    /// it may overflow or underflow, but keeps its sign).
     pub determinant: f64,
 }
 
 impl Kinematics {
     /// A workspace sized for `mech`; fails with [`SolveError::NotSquare`] unless m = n.
     pub fn new<M: Mechanism + ?Sized>(mech: &M) -> Result<Self, SolveError> {
+        Kinematics::with_backend(mech, BackendChoice::Auto)
+    }
+
+    /// As [`Kinematics::new`] with the linear solver's backend chosen by `choice`.
+    pub fn with_backend<M: Mechanism + ?Sized>(mech: &M, choice: BackendChoice) -> Result<Self, SolveError> {
         let d = mech.dims();
         if d.m != d.n {
             return Err(SolveError::NotSquare { n: d.n, m: d.m });
         }
+        let lu = LinearSolver::for_mechanism(mech, choice)?;
         Ok(Kinematics {
             n: d.n,
-            j: vec![0.0; d.n * d.n],
-            lu: Lu::new(d.n),
+            j: vec![0.0; lu.values_len()],
+            lu,
             scratch: vec![0.0; d.n],
             singular_tol: 1e-13,
         })
@@ -67,10 +77,10 @@ impl Kinematics {
         u: &[[f64; 3]],
     ) -> Result<KinematicsReport, SolveError> {
         SolveError::check_finite(mech, t, "q", q)?;
-        mech.jacobian(q, t, u, &mut self.j);
-        SolveError::check_finite(mech, t, "Jacobian", &self.j)?;
+        mech.jacobian_values(q, t, u, &mut self.j);
+        SolveError::check_finite_jacobian(mech, t, &self.j, self.lu.pattern())?;
         if let Err(p) = self.lu.factor(&self.j, self.singular_tol) {
-            return Err(SolveError::singular(mech, t, &self.j, Some(p.col)));
+            return Err(SolveError::singular_values(mech, t, &self.lu, &self.j, Some(p.col), None));
         }
         Ok(KinematicsReport {
             cond_estimate: self.lu.condition_estimate_1norm(),
@@ -128,7 +138,7 @@ impl Kinematics {
     #[allow(clippy::too_many_arguments)]
     pub fn velocity_acceleration_with<M: Mechanism + ?Sized>(
         &mut self,
-        lu: &Lu,
+        lu: &LinearSolver,
         mech: &M,
         q: &[f64],
         t: f64,
@@ -151,18 +161,19 @@ impl Kinematics {
     }
 
     /// The factorization from the last successful [`Kinematics::factor`].
-    pub fn lu(&self) -> &Lu {
+    pub fn lu(&self) -> &LinearSolver {
         &self.lu
     }
 
-    /// J from the last [`Kinematics::factor`].
+    /// J from the last [`Kinematics::factor`], in the solver's layout (see
+    /// [`crate::Newton::jacobian`]).
     pub fn jacobian(&self) -> &[f64] {
         &self.j
     }
 }
 
 fn velocity_with<M: Mechanism + ?Sized>(
-    lu: &Lu,
+    lu: &LinearSolver,
     scratch: &mut [f64],
     mech: &M,
     q: &[f64],
@@ -181,7 +192,7 @@ fn velocity_with<M: Mechanism + ?Sized>(
 
 #[allow(clippy::too_many_arguments)]
 fn acceleration_with<M: Mechanism + ?Sized>(
-    lu: &Lu,
+    lu: &LinearSolver,
     scratch: &mut [f64],
     mech: &M,
     q: &[f64],

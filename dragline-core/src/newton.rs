@@ -1,6 +1,9 @@
 //! Position analysis: solve G(q, t) = 0 for q at a fixed time by Newton-Raphson.
 //!
-//! Each iteration solves `J(q) dq = -G(q)` by LU with partial pivoting and takes
+//! Each iteration solves `J(q) dq = -G(q)` by LU with partial pivoting ([`LinearSolver`]: the
+//! small dense LU, or faer's dense or sparse LU for large models, chosen from the size and
+//! [`Mechanism::jacobian_pattern`]; J is evaluated by [`Mechanism::residual_jacobian_values`]
+//! in the solver's layout, so a patterned model never forms its dense J) and takes
 //! `q <- q + lambda dq`, where `lambda` comes from a backtracking (Armijo) line search on
 //! `f(q) = |G(q)|^2`: since `dq` is the Newton direction, `f'(0) = -2 f`, and a step is accepted
 //! when `f(q + lambda dq) <= (1 - 2 c lambda) f(q)` with `c = 1e-4`. Rejected steps shrink
@@ -23,8 +26,9 @@
 //!
 //! Angles listed in [`NewtonOptions::wrap`] are wrapped into `[lo, hi)` after every step.
 //!
-//! [`Newton::solve`] does not allocate: every buffer lives in the [`Newton`] workspace, built
-//! once per mechanism. (Building an error allocates; errors are off the hot path.)
+//! [`Newton::solve`] does not allocate with the small dense backend: every buffer lives in the
+//! [`Newton`] workspace, built once per mechanism. (Building an error allocates; errors are off
+//! the hot path. The faer backends allocate only when the sparse factors grow.)
 //!
 //! A one-coordinate example, `x^2 - t = 0`:
 //!
@@ -67,7 +71,8 @@
 //! ```
 
 use crate::error::SolveError;
-use crate::linalg::Lu;
+use crate::linalg::SingularPivot;
+use crate::solver::{Backend, BackendChoice, LinearSolver};
 use crate::Mechanism;
 
 /// Armijo sufficient-decrease constant.
@@ -112,7 +117,8 @@ pub struct NewtonReport {
     pub iterations: usize,
     /// `max |G_i|` at the solution.
     pub residual: f64,
-    /// Cheap 1-norm condition estimate of J at the solution ([`Lu::condition_estimate_1norm`]);
+    /// Cheap 1-norm condition estimate of J at the solution
+    /// ([`LinearSolver::condition_estimate_1norm`]);
     /// infinite when J is singular there (a root was found but [`Newton::lu`] is `None`).
     pub cond_estimate: f64,
 }
@@ -122,37 +128,56 @@ pub struct NewtonReport {
 pub struct Newton {
     n: usize,
     g: Vec<f64>,
+    /// J in the solver's layout (dense row-major, or the pattern's values).
     j: Vec<f64>,
     g_trial: Vec<f64>,
     j_trial: Vec<f64>,
     q_trial: Vec<f64>,
     dq: Vec<f64>,
     scratch: Vec<f64>,
-    lu: Lu,
+    lu: LinearSolver,
     /// `lu` holds the factorization of J at the last solution.
     at_solution: bool,
+    /// Where the last failed factorization stopped.
+    last_singular: Option<SingularPivot>,
 }
 
 impl Newton {
-    /// A workspace sized for `mech`. Fails with [`SolveError::NotSquare`] unless m = n.
+    /// A workspace sized for `mech`, the linear solver chosen by size and pattern
+    /// ([`BackendChoice::Auto`]). Fails with [`SolveError::NotSquare`] unless m = n.
     pub fn new<M: Mechanism + ?Sized>(mech: &M) -> Result<Self, SolveError> {
+        Newton::with_backend(mech, BackendChoice::Auto)
+    }
+
+    /// As [`Newton::new`] with the linear solver's backend chosen (or forced) by `choice`.
+    /// Fails with [`SolveError::NotSquare`] unless m = n, and with [`SolveError::Pattern`] for a
+    /// Jacobian pattern that does not fit the dimensions.
+    pub fn with_backend<M: Mechanism + ?Sized>(mech: &M, choice: BackendChoice) -> Result<Self, SolveError> {
         let d = mech.dims();
         if d.m != d.n {
             return Err(SolveError::NotSquare { n: d.n, m: d.m });
         }
         let n = d.n;
+        let lu = LinearSolver::for_mechanism(mech, choice)?;
+        let len = lu.values_len();
         Ok(Newton {
             n,
             g: vec![0.0; n],
-            j: vec![0.0; n * n],
+            j: vec![0.0; len],
             g_trial: vec![0.0; n],
-            j_trial: vec![0.0; n * n],
+            j_trial: vec![0.0; len],
             q_trial: vec![0.0; n],
             dq: vec![0.0; n],
             scratch: vec![0.0; n],
-            lu: Lu::new(n),
+            lu,
             at_solution: false,
+            last_singular: None,
         })
+    }
+
+    /// The linear solver's backend.
+    pub fn backend(&self) -> Backend {
+        self.lu.backend()
     }
 
     /// Solves `G(q, t) = 0` starting from `q` (overwritten with the solution; on error it
@@ -169,9 +194,9 @@ impl Newton {
         self.at_solution = false;
         SolveError::check_finite(mech, t, "q", q)?;
         wrap_coordinates(q, &opts.wrap);
-        mech.residual_jacobian(q, t, u, &mut self.g, &mut self.j);
+        mech.residual_jacobian_values(q, t, u, &mut self.g, &mut self.j);
         SolveError::check_finite(mech, t, "residual", &self.g)?;
-        SolveError::check_finite(mech, t, "Jacobian", &self.j)?;
+        SolveError::check_finite_jacobian(mech, t, &self.j, self.lu.pattern())?;
         let mut res = max_abs(&self.g);
         let mut f = sum_sq(&self.g);
         let mut iterations = 0;
@@ -180,6 +205,9 @@ impl Newton {
         loop {
             // J at the current q is needed both for a step and for the final report
             let factored = self.lu.factor(&self.j, opts.singular_tol);
+            if let Err(p) = factored {
+                self.last_singular = Some(p);
+            }
             if step_converged && res > opts.tol_residual && res > self.rounding_floor(q) {
                 // the step is below tolerance only relative to a huge q: not a solution
                 return Err(SolveError::NoConvergence { t, iterations, residual: res });
@@ -215,7 +243,7 @@ impl Newton {
                 return Err(SolveError::NoConvergence { t, iterations, residual: res });
             }
             if let Err(p) = factored {
-                return Err(SolveError::singular(mech, t, &self.j, Some(p.col)));
+                return Err(self.singular_error(mech, t, Some(p.col), None));
             }
             let small = self.newton_step(q, opts);
             SolveError::check_finite(mech, t, "step", &self.dq)?;
@@ -259,9 +287,19 @@ impl Newton {
     /// it is below the step tolerance.
     /// The residual below which G cannot be resolved at `q` in floating point: a few ulps of
     /// the terms, whose size is about ||J||_inf (1 + max |q_i|).
-    fn rounding_floor(&self, q: &[f64]) -> f64 {
+    fn rounding_floor(&mut self, q: &[f64]) -> f64 {
         let n = q.len().max(1);
-        let j_inf = self.j.chunks(n).map(|row| row.iter().map(|x| x.abs()).sum::<f64>()).fold(0.0, f64::max);
+        let j_inf = match self.lu.pattern() {
+            None => self.j.chunks(n).map(|row| row.iter().map(|x| x.abs()).sum::<f64>()).fold(0.0, f64::max),
+            Some(p) => {
+                let rows = &mut self.scratch[..q.len()];
+                rows.fill(0.0);
+                for (&(i, _), v) in p.iter().zip(&self.j) {
+                    rows[i as usize] += v.abs();
+                }
+                rows.iter().copied().fold(0.0, f64::max)
+            }
+        };
         let q_inf = q.iter().fold(0.0f64, |a, x| a.max(x.abs()));
         16.0 * f64::EPSILON * j_inf * (1.0 + q_inf)
     }
@@ -289,7 +327,7 @@ impl Newton {
             *qt = x + lambda * d;
         }
         wrap_coordinates(&mut self.q_trial, &opts.wrap);
-        mech.residual_jacobian(&self.q_trial, t, u, &mut self.g_trial, &mut self.j_trial);
+        mech.residual_jacobian_values(&self.q_trial, t, u, &mut self.g_trial, &mut self.j_trial);
         if self.g_trial.iter().chain(&self.j_trial).all(|x| x.is_finite()) {
             sum_sq(&self.g_trial)
         } else {
@@ -300,7 +338,7 @@ impl Newton {
     /// The `NonFinite` error of a trial point.
     fn check_trial<M: Mechanism + ?Sized>(&self, mech: &M, t: f64) -> Result<(), SolveError> {
         SolveError::check_finite(mech, t, "residual", &self.g_trial)?;
-        SolveError::check_finite(mech, t, "Jacobian", &self.j_trial)
+        SolveError::check_finite_jacobian(mech, t, &self.j_trial, self.lu.pattern())
     }
 
     /// Moves to the trial point.
@@ -319,13 +357,45 @@ impl Newton {
 
     /// The LU factorization of J at the last solution, when that solve succeeded and J was
     /// regular there.
-    pub fn lu(&self) -> Option<&Lu> {
+    pub fn lu(&self) -> Option<&LinearSolver> {
         self.at_solution.then_some(&self.lu)
     }
 
-    /// J (row-major) at the last evaluated iterate: the solution after a successful solve.
+    /// The linear solver, whatever state it is in (its layout, pattern and backend).
+    pub fn solver(&self) -> &LinearSolver {
+        &self.lu
+    }
+
+    /// J at the last evaluated iterate (the solution after a successful solve), in the
+    /// solver's layout: row-major n x n, or the values of [`LinearSolver::pattern`]
+    /// ([`LinearSolver::to_dense`] scatters them).
     pub fn jacobian(&self) -> &[f64] {
         &self.j
+    }
+
+    /// Where the last failed factorization of J stopped (valid when [`Newton::lu`] is `None`
+    /// after a solve that reached a root with a singular J).
+    pub fn singular_pivot(&self) -> Option<SingularPivot> {
+        self.last_singular
+    }
+
+    /// The [`SolveError::Singular`] for J at the last iterate: column `col` (or, if `None`, the
+    /// weakest one), the condition number from an SVD up to [`crate::solver::SVD_MAX_N`]
+    /// unknowns, above it `cond` if given (an estimate), else infinite.
+    pub fn singular_error<M: Mechanism + ?Sized>(
+        &self,
+        mech: &M,
+        t: f64,
+        col: Option<usize>,
+        cond: Option<f64>,
+    ) -> SolveError {
+        let col = match col {
+            None if self.n > crate::solver::SVD_MAX_N && !self.lu.is_factored() => {
+                self.last_singular.map(|p| p.col)
+            }
+            col => col,
+        };
+        SolveError::singular_values(mech, t, &self.lu, &self.j, col, cond)
     }
 
     /// G at the last evaluated iterate.

@@ -37,6 +37,12 @@ pub const SMALL_DENSE_MAX_N: usize = 32;
 /// (above [`SMALL_DENSE_MAX_N`]).
 pub const SPARSE_MAX_DENSITY: f64 = 0.25;
 
+/// Up to this many unknowns, singular-Jacobian errors and tracking's singularity location run
+/// an SVD of the dense J (exact 2-norm condition number, weakest singular direction); above it,
+/// they use the factorization's 1-norm estimate and smallest pivot instead (an SVD of a large
+/// J costs seconds, and bisection may need dozens).
+pub const SVD_MAX_N: usize = 64;
+
 /// Which linear solver factors J.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Backend {

@@ -17,6 +17,11 @@
 //! (Hager's 1-norm estimate from the LU, or, with [`TrackOptions::exact_cond`], the 2-norm
 //! condition number from an SVD, which allocates).
 //!
+//! The linear solver is chosen by [`TrackOptions::backend`] (by default from the size and
+//! [`Mechanism::jacobian_pattern`]: faer's sparse LU for large patterned models). Above
+//! [`crate::solver::SVD_MAX_N`] unknowns, singularity location uses the LU's 1-norm condition
+//! estimate and its smallest pivot's column instead of an SVD.
+//!
 //! # Singularities
 //! A step *fails* when Newton fails, J is singular at the solution, or the condition estimate
 //! exceeds [`TrackOptions::cond_limit`]: the solution branch folds away (a limit point such as
@@ -48,6 +53,7 @@ use crate::error::{SingularityKind, SolveError, TrackError};
 use crate::kinematics::Kinematics;
 use crate::linalg::{singular_summary, SingularSummary};
 use crate::newton::{Newton, NewtonOptions};
+use crate::solver::{BackendChoice, SVD_MAX_N};
 use crate::trajectory::{Knot, StepRecord, TimeGrid, Trajectory};
 use crate::Mechanism;
 
@@ -91,6 +97,8 @@ pub struct TrackOptions {
     pub check_bounds: bool,
     /// Stop at the step that first violates a bound (default false: report and go on).
     pub stop_on_bound: bool,
+    /// The linear solver of J (default [`BackendChoice::Auto`]).
+    pub backend: BackendChoice,
 }
 
 impl Default for TrackOptions {
@@ -103,6 +111,7 @@ impl Default for TrackOptions {
             monitor_det: true,
             check_bounds: true,
             stop_on_bound: false,
+            backend: BackendChoice::Auto,
         }
     }
 }
@@ -226,19 +235,22 @@ impl Corrector {
             Err(first) => return Err(first),
         };
         let Some(lu) = self.newton.lu() else {
-            return Err(SolveError::singular(mech, t, self.newton.jacobian(), None));
+            return Err(self.newton.singular_error(mech, t, None, None));
         };
         if report.cond_estimate.is_nan() || report.cond_estimate > self.opts.cond_limit {
-            return Err(SolveError::singular(mech, t, self.newton.jacobian(), None));
+            return Err(self.newton.singular_error(mech, t, None, Some(report.cond_estimate)));
         }
         self.kin.velocity_acceleration_with(lu, mech, &out.q, t, &self.u, &mut out.qd, &mut out.qdd)?;
         out.t = t;
-        out.det_sign = lu.determinant().signum();
+        out.det_sign = lu.determinant_sign();
         out.residual = report.residual;
         out.iterations = report.iterations;
         out.cond = if self.opts.exact_cond {
             let n = out.q.len();
-            singular_summary(self.newton.jacobian(), n, n).cond
+            match lu.pattern() {
+                None => singular_summary(self.newton.jacobian(), n, n).cond,
+                Some(_) => singular_summary(&lu.dense_matrix(self.newton.jacobian()), n, n).cond,
+            }
         } else {
             report.cond_estimate
         };
@@ -285,8 +297,9 @@ impl Tracker {
         let d = mech.dims();
         Ok(Tracker {
             corrector: Corrector {
-                newton: Newton::new(mech)?,
-                kin: Kinematics::new(mech)?.with_singular_tol(opts.newton.singular_tol),
+                newton: Newton::with_backend(mech, opts.backend)?,
+                kin: Kinematics::with_backend(mech, opts.backend)?
+                    .with_singular_tol(opts.newton.singular_tol),
                 u: vec![[0.0; 3]; d.supplied],
                 opts: opts.clone(),
             },
@@ -515,7 +528,7 @@ impl Tracker {
                 hi = mid;
             }
         }
-        let at_lo = summary_at(mech, inputs, &mut self.corrector.u, &self.lo);
+        let at_lo = summary_at(mech, inputs, &mut self.corrector, &self.lo);
         // Is it a singularity? Then sigma_min(J) -> 0 toward the located time, like
         // sqrt(t* - t) at a fold or |t* - t| at a crossing, so the condition number a
         // thousand tolerances earlier is far smaller. A lost solution with a regular J
@@ -524,9 +537,9 @@ impl Tracker {
         let at_probe = if probe > self.cur.t
             && self.corrector.attempt(mech, inputs, &self.cur, None, &mut self.trial, probe).is_ok()
         {
-            summary_at(mech, inputs, &mut self.corrector.u, &self.trial)
+            summary_at(mech, inputs, &mut self.corrector, &self.trial)
         } else {
-            summary_at(mech, inputs, &mut self.corrector.u, &self.cur)
+            summary_at(mech, inputs, &mut self.corrector, &self.cur)
         };
         // a singular J (or one past the condition limit) at the failed point is evidence too
         let failed_singular = matches!(
@@ -554,18 +567,30 @@ impl Tracker {
     }
 }
 
-/// SVD summary of J at a solved point (allocates; error path only).
+/// SVD summary of J at a solved point (allocates; error path only). Above [`SVD_MAX_N`]
+/// unknowns, from the LU instead: the 1-norm condition estimate (infinite when J is singular)
+/// and, as the weakest column, that of the smallest pivot (or of the failed one); the singular
+/// values are then NaN.
 fn summary_at<M: Mechanism + ?Sized, I: InputSource + ?Sized>(
     mech: &M,
     inputs: &mut I,
-    u: &mut [[f64; 3]],
+    corrector: &mut Corrector,
     s: &State,
 ) -> SingularSummary {
     let n = s.q.len();
+    let u = &mut corrector.u;
     inputs.inputs_at(s.t, u);
-    let mut j = vec![0.0; n * n];
-    mech.jacobian(&s.q, s.t, u, &mut j);
-    singular_summary(&j, n, n)
+    if n <= SVD_MAX_N {
+        let mut j = vec![0.0; n * n];
+        mech.jacobian(&s.q, s.t, u, &mut j);
+        return singular_summary(&j, n, n);
+    }
+    let (cond, weakest_column) = match corrector.kin.factor(mech, &s.q, s.t, u) {
+        Ok(r) => (r.cond_estimate, corrector.kin.lu().min_pivot().1),
+        Err(SolveError::Singular { col, .. }) => (f64::INFINITY, col),
+        Err(_) => (f64::NAN, 0),
+    };
+    SingularSummary { cond, sigma_max: f64::NAN, sigma_min: f64::NAN, weakest_column }
 }
 
 /// Tracks `grid` for `mech` from the guess `q0` with fresh buffers: see [`Tracker::run`].
