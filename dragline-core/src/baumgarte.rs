@@ -453,8 +453,8 @@ impl<'a, M: Mechanism + ?Sized, U: FnMut(f64, &mut [[f64; 3]])> Rhs<'a, M, U> {
         } else {
             let mut jqd = std::mem::take(&mut self.scratch);
             self.jacobian_times(qd, &mut jqd);
-            for i in 0..n {
-                self.b[i] -= self.alpha * (jqd[i] + self.gt[i]) + self.beta * self.g[i];
+            for (((b, jqd), gt), g) in self.b.iter_mut().zip(&jqd).zip(&self.gt).zip(&self.g) {
+                *b -= self.alpha * (jqd + gt) + self.beta * g;
             }
             self.scratch = jqd;
         }

@@ -9,6 +9,10 @@
 //! ([`track`], the paper's section 4.2) and Baumgarte-stabilized integration
 //! `G'' + alpha G' + beta G = 0` ([`baumgarte`], section 4.1). Configuration diagnostics: rank,
 //! dependent constraints, undetermined coordinates ([`diagnose`]).
+//!
+//! Every square solve goes through a [`LinearSolver`]: the small hand-written LU for small
+//! systems (allocation-free), faer's dense LU for large dense ones and faer's sparse LU for
+//! large models that report a Jacobian pattern ([`solver`]).
 #![warn(missing_docs)]
 
 pub mod baumgarte;

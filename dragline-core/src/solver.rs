@@ -6,10 +6,11 @@
 //! | [`Backend::FaerDense`] | faer's blocked SIMD LU with partial pivoting ([`DenseLu`]) | larger, J dense (no pattern, or a pattern denser than [`SPARSE_MAX_DENSITY`]) |
 //! | [`Backend::FaerSparse`] | faer's sparse LU, COLAMD order, symbolic analysis once ([`SparseLu`]) | larger, J patterned and sparse |
 //!
-//! The thresholds come from `benches/solvers.rs` (see `docs/solvers.md`): the small LU is
-//! fastest up to a few dozen unknowns, where faer's blocking starts to pay; for the chain and
-//! ladder Jacobians of mechanisms (a handful of entries per row) the sparse LU beats both
-//! dense ones from about n = 32 on, by orders of magnitude at n = 1024.
+//! The thresholds come from `benches/solvers.rs` (see `docs/solvers.md`): on full matrices the
+//! small LU is faster up to n = 16 and faer's blocked LU from about n = 24 on (2x at 64 and
+//! 128); for the chain and ladder Jacobians of mechanisms (a handful of entries per row) the
+//! sparse LU beats both dense ones already at n = 64 (2.2x on a Newton step) and by two orders
+//! of magnitude at n = 1024.
 //! [`BackendChoice::Force`] picks one regardless (tests, benchmarks, odd matrices).
 //!
 //! Every backend takes J as the mechanism writes it: dense row-major m x n when
@@ -31,7 +32,7 @@ use crate::sparse::{scatter_dense, CscPattern, PatternError, SparseLu};
 use crate::Mechanism;
 
 /// Largest n that [`BackendChoice::Auto`] gives to the small dense [`Lu`].
-pub const SMALL_DENSE_MAX_N: usize = 32;
+pub const SMALL_DENSE_MAX_N: usize = 24;
 
 /// A pattern with at most this fraction of nonzeros (nnz / n^2) goes to the sparse LU
 /// (above [`SMALL_DENSE_MAX_N`]).
