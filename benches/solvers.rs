@@ -14,7 +14,9 @@
 //!
 //! `solvers/dense lu/<n>` factors and solves a random dense, diagonally dominant matrix at
 //! n = 8..128 with the two dense backends: where faer's blocking starts to beat the small LU
-//! (`solver::SMALL_DENSE_MAX_N`).
+//! (`solver::SMALL_DENSE_MAX_N`). `solvers/dispatch/<n>` is the price of the abstraction on
+//! the small path: factor + solve of the same 3 x 3 and 6 x 6 matrices through `linalg::Lu`
+//! directly and through `LinearSolver` (small backend).
 //!
 //! Run: `cargo bench --bench solvers`; results in `docs/solvers.md`.
 
@@ -22,6 +24,7 @@
 mod ladder;
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, SamplingMode};
+use dragline::linalg::Lu;
 use dragline::{Backend, BackendChoice, LinearSolver, Mechanism, NoInputs, TrackOptions, Tracker};
 use ladder::Ladder;
 use std::hint::black_box;
@@ -106,6 +109,35 @@ fn benches(c: &mut Criterion) {
                 })
             });
         }
+    }
+    group.finish();
+
+    let mut group = c.benchmark_group("solvers/dispatch");
+    group.sample_size(30).warm_up_time(Duration::from_millis(300));
+    for n in [3usize, 6] {
+        let a: Vec<f64> =
+            (0..n * n).map(|k| if k % (n + 1) == 0 { 4.0 } else { 1.0 / (1 + k) as f64 }).collect();
+        let rhs: Vec<f64> = (0..n).map(|k| k as f64 - 1.0).collect();
+        let (mut x, mut scratch) = (rhs.clone(), vec![0.0; n]);
+        let mut lu = Lu::new(n);
+        group.bench_with_input(BenchmarkId::new("Lu", n), &n, |b, _| {
+            b.iter(|| {
+                lu.factor(black_box(&a), 1e-13).unwrap();
+                x.copy_from_slice(&rhs);
+                lu.solve_in_place(&mut x, &mut scratch);
+                black_box(x[0])
+            })
+        });
+        let mut solver = LinearSolver::new(n, None, BackendChoice::Auto).unwrap();
+        assert_eq!(solver.backend(), Backend::SmallDense);
+        group.bench_with_input(BenchmarkId::new("LinearSolver", n), &n, |b, _| {
+            b.iter(|| {
+                solver.factor(black_box(&a), 1e-13).unwrap();
+                x.copy_from_slice(&rhs);
+                solver.solve_in_place(&mut x, &mut scratch);
+                black_box(x[0])
+            })
+        });
     }
     group.finish();
 
