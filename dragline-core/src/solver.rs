@@ -179,6 +179,7 @@ impl LinearSolver {
     }
 
     /// The backend in use.
+    #[inline]
     pub fn backend(&self) -> Backend {
         match self.kind {
             Kind::Small(..) => Backend::SmallDense,
@@ -193,16 +194,19 @@ impl LinearSolver {
     }
 
     /// The number of J values `factor` takes: the pattern's length, or n * n.
+    #[inline]
     pub fn values_len(&self) -> usize {
         self.pattern.as_ref().map_or(self.n * self.n, Vec::len)
     }
 
     /// The pattern of the values (None: dense row-major).
+    #[inline]
     pub fn pattern(&self) -> Option<&[(u32, u32)]> {
         self.pattern.as_deref()
     }
 
     /// The small dense factorization, when that is the backend (the fast path of small models).
+    #[inline]
     pub fn small(&self) -> Option<&Lu> {
         match &self.kind {
             Kind::Small(lu, _) => Some(lu),
@@ -229,6 +233,7 @@ impl LinearSolver {
     /// Factors J given by `values` ([`LinearSolver::values_len`] of them). A pivot below
     /// `tiny * ||J||_inf`, or a non-finite one, is singular: the error names the column
     /// (coordinate) where elimination failed.
+    #[inline]
     pub fn factor(&mut self, values: &[f64], tiny: f64) -> Result<(), SingularPivot> {
         match &mut self.kind {
             Kind::Small(lu, None) => lu.factor(values, tiny),
@@ -240,27 +245,32 @@ impl LinearSolver {
     }
 
     /// Whether the last `factor` succeeded.
+    #[inline]
     pub fn is_factored(&self) -> bool {
         each!(self, lu => lu.is_factored())
     }
 
     /// Solves `J x = b` in place (b becomes x); `scratch` has length n.
+    #[inline]
     pub fn solve_in_place(&self, b: &mut [f64], scratch: &mut [f64]) {
         each!(self, lu => lu.solve_in_place(b, scratch))
     }
 
     /// Solves `J^T x = b` in place; `scratch` has length n.
+    #[inline]
     pub fn solve_transpose_in_place(&self, b: &mut [f64], scratch: &mut [f64]) {
         each!(self, lu => lu.solve_transpose_in_place(b, scratch))
     }
 
     /// `det J` (a product of n pivots: it overflows or underflows for large n; the sign is
     /// [`LinearSolver::determinant_sign`]).
+    #[inline]
     pub fn determinant(&self) -> f64 {
         each!(self, lu => lu.determinant())
     }
 
     /// The sign of `det J`, +1 or -1, valid at any size (the det monitor of tracking).
+    #[inline]
     pub fn determinant_sign(&self) -> f64 {
         match &self.kind {
             Kind::Small(lu, _) => {
@@ -276,21 +286,25 @@ impl LinearSolver {
     }
 
     /// The smallest pivot magnitude and its column (coordinate).
+    #[inline]
     pub fn min_pivot(&self) -> (f64, usize) {
         each!(self, lu => lu.min_pivot())
     }
 
     /// `||J||_1` of the last factored matrix.
+    #[inline]
     pub fn norm_1(&self) -> f64 {
         each!(self, lu => lu.norm_1())
     }
 
     /// `||J||_inf / min |u_kk|`.
+    #[inline]
     pub fn condition_estimate(&self) -> f64 {
         each!(self, lu => lu.condition_estimate())
     }
 
     /// Hager-Higham estimate of the 1-norm condition number (a few pairs of solves).
+    #[inline]
     pub fn condition_estimate_1norm(&mut self) -> f64 {
         each!(mut self, lu => lu.condition_estimate_1norm())
     }
