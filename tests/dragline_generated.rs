@@ -1,5 +1,6 @@
 //! The new models through `dragline::mechanism!` (compile-time code generation): each
-//! generated type tracks its run exactly as the run-time evaluator does (to 1e-12), and its
+//! generated type tracks its run as the run-time evaluator does (q and qd to 1e-12, qdd to
+//! 1e-10), and its
 //! generated finite-difference test module runs here too.
 
 use dragline::{track, Mechanism, Model, NoInputs, TimeGrid, TrackOptions};
@@ -32,9 +33,19 @@ fn same_run(generated: &dyn Mechanism, path: &str, t_end: f64) -> usize {
     let (ta, tb) = (&a.trajectory, &b.trajectory);
     assert_eq!(ta.len(), tb.len(), "{path}");
     for i in 0..ta.len() {
-        for (x, y) in [(ta.q(i), tb.q(i)), (ta.qd(i), tb.qd(i)), (ta.qdd(i), tb.qdd(i))] {
+        // the two round differently (generated code expands sines of sums by angle addition);
+        // q and qd agree to 1e-12, qdd to 1e-10: near the fixed hoist's dead point (its run
+        // ends 4 ms before it) qdd ~ (t* - t)^(-3/2) magnifies the rounding of q
+        for (x, y, tol) in
+            [(ta.q(i), tb.q(i), 1e-12), (ta.qd(i), tb.qd(i), 1e-12), (ta.qdd(i), tb.qdd(i), 1e-10)]
+        {
             for k in 0..x.len() {
-                assert!((x[k] - y[k]).abs() <= 1e-12 * x[k].abs().max(1.0), "{path} t = {}", ta.time(i));
+                assert!(
+                    (x[k] - y[k]).abs() <= tol * x[k].abs().max(1.0),
+                    "{path} t = {}: {x:?} vs {y:?}, cond {:e}",
+                    ta.time(i),
+                    ta.cond(i)
+                );
             }
         }
     }

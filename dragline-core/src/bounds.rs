@@ -14,6 +14,9 @@
 use std::fmt;
 use std::sync::Arc;
 
+/// Relative tolerance of a limit: `v > hi + BOUND_SLACK max(1, |hi|)` violates `v <= hi`.
+pub const BOUND_SLACK: f64 = 1e-12;
+
 use crate::track::InputSource;
 use crate::trajectory::{hermite, Knot};
 use crate::Mechanism;
@@ -119,14 +122,18 @@ impl BoundMonitor {
     }
 
     /// The excess of bound i's value `v` over its limits (positive: violated) and the side.
+    /// A value within [`BOUND_SLACK`] (relative) of a limit is on it, not past it: a run that
+    /// starts exactly on a limit (a rope at its full length) must not report a violation for
+    /// the last bits of a solve.
     fn excess(&self, i: usize, v: f64) -> Option<(BoundSide, f64, f64)> {
+        let slack = |limit: f64| BOUND_SLACK * limit.abs().max(1.0);
         if let Some(hi) = self.upper[i] {
-            if v > hi {
+            if v > hi + slack(hi) {
                 return Some((BoundSide::Upper, hi, v - hi));
             }
         }
         if let Some(lo) = self.lower[i] {
-            if v < lo {
+            if v < lo - slack(lo) {
                 return Some((BoundSide::Lower, lo, lo - v));
             }
         }

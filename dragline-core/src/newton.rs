@@ -20,7 +20,8 @@
 //! residual test passes, the correction `-J^-1 G` at that point is nearly free (J is factored
 //! there anyway); if it is not negligible, one *polishing* step is taken, provided it
 //! decreases `f` sufficiently, so a residual just under the tolerance becomes one at rounding
-//! level. The factorization of J at the final point is kept ([`Newton::lu`]) for the
+//! level. A negligible correction (below the step tolerance) is added without evaluating
+//! there; the reported residual is then the one measured just before it. The factorization of J at the final point is kept ([`Newton::lu`]) for the
 //! velocity and acceleration solves of [`crate::Kinematics`], and its condition estimate goes
 //! into the report.
 //!
@@ -226,7 +227,19 @@ impl Newton {
                 // only when it is not negligible and decreases |G|^2 sufficiently (near a
                 // singular J it may be noise), without re-checking afterwards.
                 polished = true;
-                if self.newton_step(q, opts) || !self.dq.iter().all(|d| d.is_finite()) {
+                let negligible = self.newton_step(q, opts);
+                if !self.dq.iter().all(|d| d.is_finite()) {
+                    return Ok(self.report(iterations, res, true));
+                }
+                if negligible {
+                    // Below the step tolerance the correction is applied as it is, without
+                    // evaluating G there (its effect on G is second order in a step this
+                    // small): q lands at the root's rounding level rather than anywhere within
+                    // the tolerance, so two implementations of the same G agree on q.
+                    for (x, d) in q.iter_mut().zip(&self.dq) {
+                        *x += d;
+                    }
+                    wrap_coordinates(q, &opts.wrap);
                     return Ok(self.report(iterations, res, true));
                 }
                 let f_trial = self.trial_point(mech, q, 1.0, t, u, opts);

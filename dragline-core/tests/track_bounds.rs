@@ -130,3 +130,27 @@ fn bound_times_are_located_between_coarse_grid_points() {
     assert_eq!(out.bound_violations.len(), 4);
     assert!(worst < 1e-5);
 }
+
+/// A run that starts exactly on a limit (within the solve's last bits, `BOUND_SLACK`) is on
+/// it, not past it; a nanometre past it is a violation at the start.
+#[test]
+fn a_start_on_the_limit_is_not_a_violation() {
+    let sc = SliderCrank { r: R, l: L, drive: Drive::linear(0.1, 2.0 * PI) };
+    let x0 = sc.closed_form(sc.drive.poly(0.0)).0[1];
+    // x falls from th = 0.1 on: starting at its limit, it only moves away
+    for (limit, violated) in [(x0, false), (x0 * (1.0 - 1e-13), false), (x0 - 1e-9, true)] {
+        let m = Hand::new(SliderCrank { r: R, l: L, drive: Drive::linear(0.1, 2.0 * PI) }).with_bound(bound(
+            "reach",
+            "x",
+            Quantity::Coord(1),
+            None,
+            Some(limit),
+        ));
+        let out = track(&m, &TimeGrid::new(0.0, 0.2, 0.01), &q0(&m), &mut NoInputs, &TrackOptions::default());
+        assert!(out.is_complete());
+        assert_eq!(!out.bound_violations.is_empty(), violated, "limit {limit}: {:?}", out.bound_violations);
+        if violated {
+            assert_eq!((out.bound_violations[0].t, out.bound_violations[0].side), (0.0, BoundSide::Upper));
+        }
+    }
+}
