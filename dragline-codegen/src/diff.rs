@@ -18,7 +18,6 @@
 use std::collections::HashMap;
 
 use crate::graph::{Func, Graph, Id, Node};
-use crate::order::pending;
 
 /// What to differentiate with respect to.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -35,16 +34,25 @@ pub enum Wrt {
 
 /// A memoized differentiator for one [`Wrt`]. Reuse it across many roots of the same graph
 /// (the rows of G, the entries of J) so shared subexpressions are differentiated once.
+///
+/// Nodes that cannot depend on the variable ([`Graph::deps`]) are never visited: their
+/// derivative is 0. So differentiating every row of a sparse model in every coordinate costs
+/// about what the nonzero entries cost, and a row that does not involve the variable at all is
+/// answered in constant time, without a traversal.
 #[derive(Clone, Debug)]
 pub struct Differ {
     wrt: Wrt,
     memo: HashMap<Id, Id>,
+    /// Traversal scratch, kept between calls so a call allocates nothing once warm.
+    stack: Vec<Id>,
+    order: Vec<Id>,
+    seen: std::collections::HashSet<Id>,
 }
 
 impl Differ {
     /// A differentiator with an empty memo.
     pub fn new(wrt: Wrt) -> Self {
-        Differ { wrt, memo: HashMap::new() }
+        Differ { wrt, memo: HashMap::new(), stack: Vec::new(), order: Vec::new(), seen: Default::default() }
     }
 
     /// What this differentiator differentiates with respect to.
@@ -55,13 +63,53 @@ impl Differ {
     /// The derivative of `root`, as a node of `g`. The memo stays valid as `g` grows, so the
     /// same `Differ` must only be used with the same graph.
     pub fn diff(&mut self, g: &mut Graph, root: Id) -> Id {
-        for id in pending(g, root, &self.memo) {
+        if let Some(&d) = self.memo.get(&root) {
+            return d;
+        }
+        if !self.may_depend(g, root) {
+            return g.constant(0.0);
+        }
+        self.collect(g, root);
+        let zero = g.constant(0.0);
+        let order = std::mem::take(&mut self.order);
+        for &id in &order {
             let first = g.len();
-            let d = self.rule(g, id);
+            let d = self.rule(g, id, zero);
             g.inherit_origin(first, id);
             self.memo.insert(id, d);
         }
+        self.order = order;
         self.memo[&root]
+    }
+
+    /// False if `id`'s derivative is certainly 0 (it depends on nothing this variable moves).
+    fn may_depend(&self, g: &Graph, id: Id) -> bool {
+        let deps = g.deps(id);
+        match self.wrt {
+            Wrt::Coord(k) => deps.may_use_coord(k),
+            Wrt::Time => deps.may_use_time(),
+            Wrt::Total => deps.may_use_time() || deps.uses_coords(),
+        }
+    }
+
+    /// Fills `self.order` with the nodes below `root` (not memoized, possibly depending on the
+    /// variable), ascending: children first. Like [`crate::order::pending`], without descending into nodes
+    /// whose derivative is known to be 0.
+    fn collect(&mut self, g: &Graph, root: Id) {
+        self.order.clear();
+        self.seen.clear();
+        self.stack.clear();
+        self.stack.push(root);
+        self.seen.insert(root);
+        while let Some(id) = self.stack.pop() {
+            self.order.push(id);
+            for c in g.node(id).children() {
+                if !self.memo.contains_key(&c) && self.may_depend(g, c) && self.seen.insert(c) {
+                    self.stack.push(c);
+                }
+            }
+        }
+        self.order.sort_unstable();
     }
 
     /// The derivatives of many roots, sharing the memo.
@@ -85,9 +133,10 @@ impl Differ {
     }
 
     /// The derivative of node `id`, its children's derivatives being memoized.
-    fn rule(&self, g: &mut Graph, id: Id) -> Id {
+    fn rule(&self, g: &mut Graph, id: Id, zero: Id) -> Id {
         let node = g.node(id);
-        let d = |c: Id| self.memo[&c];
+        // a child that was not visited cannot depend on the variable
+        let d = |c: Id| self.memo.get(&c).copied().unwrap_or(zero);
         match node {
             Node::Add(a, b) => {
                 let (da, db) = (d(a), d(b));
@@ -458,5 +507,36 @@ mod tests {
         assert_eq!(derivative(&mut g, &[r0], Wrt::Total)[0], {
             parse(&mut g, "qd0*cos(q1) - q0*(sin(q1)*qd1)")
         });
+    }
+
+    /// A row that does not involve the variable is answered without a traversal or new
+    /// nodes; one that does is differentiated without visiting its unrelated parts.
+    #[test]
+    fn unrelated_parts_are_not_visited() {
+        let mut g = Graph::new();
+        // a long chain in q1 (100 levels) beside a short term in q0
+        let mut chain = g.coord(1);
+        for _ in 0..100 {
+            let s = g.func(Func::Sin, chain);
+            chain = g.add(s, chain);
+        }
+        let q0 = g.coord(0);
+        let c = g.func(Func::Cos, q0);
+        let row = g.mul(c, chain);
+        let zero = g.constant(0.0);
+        let before = g.len();
+        let mut d2 = Differ::new(Wrt::Coord(2));
+        assert_eq!(d2.diff(&mut g, row), zero);
+        assert_eq!(g.len(), before);
+        assert!(d2.memo.is_empty());
+        let mut d0 = Differ::new(Wrt::Coord(0));
+        let d = d0.diff(&mut g, row);
+        // visited: the row, cos(q0) and q0 (the chain is independent of q0)
+        assert_eq!(d0.memo.len(), 3);
+        let s = g.func(Func::Sin, q0);
+        let expected = g.mul(s, chain);
+        assert_eq!(d, g.neg(expected));
+        // time: nothing here depends on it
+        assert_eq!(Differ::new(Wrt::Time).diff(&mut g, row), zero);
     }
 }

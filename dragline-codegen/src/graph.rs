@@ -205,10 +205,60 @@ impl Node {
     }
 }
 
+/// What a node can depend on, summarized when it is built: the range of coordinate indices
+/// below it, a 64-bit mask of those indices modulo 64, and whether time (or an input) is below
+/// it. The summary may over-approximate (the mask and the range are a superset of the true
+/// set) but never misses a dependency, so a derivative pass can skip, as identically zero,
+/// every node that cannot depend on its variable: the Jacobian of a sparse model costs
+/// what its nonzeros cost, not m x n traversals.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Deps {
+    lo: u32,
+    hi: u32,
+    mask: u64,
+    time: bool,
+}
+
+impl Deps {
+    /// Depends on nothing (constants, parameters, velocities).
+    pub const NONE: Deps = Deps { lo: u32::MAX, hi: 0, mask: 0, time: false };
+
+    fn coord(i: u32) -> Deps {
+        Deps { lo: i, hi: i, mask: 1 << (i % 64), time: false }
+    }
+
+    fn union(self, other: Deps) -> Deps {
+        Deps {
+            lo: self.lo.min(other.lo),
+            hi: self.hi.max(other.hi),
+            mask: self.mask | other.mask,
+            time: self.time || other.time,
+        }
+    }
+
+    /// False if the node certainly does not depend on coordinate `k`.
+    pub fn may_use_coord(self, k: usize) -> bool {
+        let k32 = k as u32;
+        k <= u32::MAX as usize && self.lo <= k32 && k32 <= self.hi && self.mask & (1 << (k % 64)) != 0
+    }
+
+    /// False if the node depends on no coordinate at all.
+    pub fn uses_coords(self) -> bool {
+        self.mask != 0
+    }
+
+    /// False if the node certainly depends on neither time nor any input.
+    pub fn may_use_time(self) -> bool {
+        self.time
+    }
+}
+
 /// The arena of hash-consed nodes.
 #[derive(Clone, Debug, Default)]
 pub struct Graph {
     nodes: Vec<Node>,
+    /// What each node may depend on (see [`Deps`]), parallel to `nodes`.
+    deps: Vec<Deps>,
     index: HashMap<Node, Id>,
     /// Where in the `.loop` source each node comes from (the first expression that built it;
     /// derived nodes inherit the span of the node they were derived from), for run-time
@@ -266,6 +316,11 @@ impl Graph {
         &self.nodes
     }
 
+    /// What node `id` may depend on (a cheap over-approximation, see [`Deps`]).
+    pub fn deps(&self, id: Id) -> Deps {
+        self.deps[id.index()]
+    }
+
     /// The node's value if it is a constant.
     pub fn as_const(&self, id: Id) -> Option<f64> {
         match self.node(id) {
@@ -286,6 +341,12 @@ impl Graph {
         }
         debug_assert!(node.children().all(|c| c.index() < self.nodes.len()));
         let id = Id(self.nodes.len() as u32);
+        let deps = match node {
+            Node::Coord(i) => Deps::coord(i),
+            Node::Time | Node::Input { .. } => Deps { time: true, ..Deps::NONE },
+            _ => node.children().fold(Deps::NONE, |d, c| d.union(self.deps[c.index()])),
+        };
+        self.deps.push(deps);
         self.nodes.push(node);
         self.origins.push(None);
         self.index.insert(node, id);
@@ -813,6 +874,27 @@ mod tests {
     use super::*;
     use crate::print::test_parse::parse;
     use crate::print::{to_math, DefaultNames};
+
+    #[test]
+    fn dependencies_are_summarized_and_never_missed() {
+        let mut g = Graph::new();
+        let e = parse(&mut g, "sin(q3)*q70 + p0*u0");
+        let d = g.deps(e);
+        for k in [3, 70] {
+            assert!(d.may_use_coord(k));
+        }
+        // outside the range [3, 70], or off the mask (k mod 64 in {3, 6})
+        for k in [0, 2, 4, 5, 66, 71, 1000] {
+            assert!(!d.may_use_coord(k), "{k}");
+        }
+        // an over-approximation: 67 = 3 mod 64 lies in the range
+        assert!(d.may_use_coord(67));
+        assert!(d.uses_coords() && d.may_use_time());
+        let p = parse(&mut g, "p0*p1 + 2");
+        assert_eq!(g.deps(p), Deps::NONE);
+        let v = parse(&mut g, "qd0*t");
+        assert!(!g.deps(v).uses_coords() && g.deps(v).may_use_time());
+    }
 
     /// `name: "input" => "printed form", ...;` builds each input through the constructors
     /// and checks how it prints; every failing row is reported at once.
