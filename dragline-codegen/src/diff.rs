@@ -135,41 +135,42 @@ impl Differ {
     /// The derivative of node `id`, its children's derivatives being memoized.
     fn rule(&self, g: &mut Graph, id: Id, zero: Id) -> Id {
         let node = g.node(id);
+        if node.is_leaf() {
+            return self.seed(g, node);
+        }
         // a child that was not visited cannot depend on the variable
         let d = |c: Id| self.memo.get(&c).copied().unwrap_or(zero);
+        let mut children = node.children();
+        let da = children.next().map_or(zero, d);
+        let db = children.next().map_or(zero, d);
+        chain(g, id, da, db)
+    }
+}
+
+/// The derivative of the non-leaf node `id` given its children's derivatives `da` and `db`
+/// (`db` unused for one child). Linear in `(da, db)`: forward mode passes the children's
+/// derivatives, reverse mode ([`reverse_gradient`]) the adjoint in one slot and 0 in the other.
+fn chain(g: &mut Graph, id: Id, da: Id, db: Id) -> Id {
+    let node = g.node(id);
+    {
         match node {
-            Node::Add(a, b) => {
-                let (da, db) = (d(a), d(b));
-                g.add(da, db)
-            }
-            Node::Sub(a, b) => {
-                let (da, db) = (d(a), d(b));
-                g.sub(da, db)
-            }
-            Node::Neg(a) => {
-                let da = d(a);
-                g.neg(da)
-            }
+            Node::Add(..) => g.add(da, db),
+            Node::Sub(..) => g.sub(da, db),
+            Node::Neg(_) => g.neg(da),
             // (a b)' = a' b + a b'
             Node::Mul(a, b) => {
-                let (da, db) = (d(a), d(b));
                 let l = g.mul(da, b);
                 let r = g.mul(a, db);
                 g.add(l, r)
             }
             // (a / b)' = (a' - (a / b) b') / b, reusing the quotient itself
-            Node::Div(a, b) => {
-                let (da, db) = (d(a), d(b));
+            Node::Div(_, b) => {
                 let t = g.mul(id, db);
                 let n = g.sub(da, t);
                 g.div(n, b)
             }
-            Node::Pow(a, b) => {
-                let (da, db) = (d(a), d(b));
-                power_rule(g, id, a, b, da, db)
-            }
+            Node::Pow(a, b) => power_rule(g, id, a, b, da, db),
             Node::Func(f, a) => {
-                let da = d(a);
                 if g.is_const(da, 0.0) {
                     return da;
                 }
@@ -177,7 +178,7 @@ impl Differ {
             }
             // atan2(y, x)' = (x y' - y x') / (x^2 + y^2)
             Node::Atan2(y, x) => {
-                let (dy, dx) = (d(y), d(x));
+                let (dy, dx) = (da, db);
                 if g.is_const(dy, 0.0) && g.is_const(dx, 0.0) {
                     return dy;
                 }
@@ -192,7 +193,6 @@ impl Differ {
             }
             // hypot(a, b)' = (a a' + b b') / hypot(a, b)
             Node::Hypot(a, b) => {
-                let (da, db) = (d(a), d(b));
                 if g.is_const(da, 0.0) && g.is_const(db, 0.0) {
                     return da;
                 }
@@ -201,7 +201,8 @@ impl Differ {
                 let n = g.add(l, r);
                 g.div(n, id)
             }
-            leaf => self.seed(g, leaf),
+            // leaves are seeded by the caller
+            _ => da,
         }
     }
 }
@@ -285,6 +286,95 @@ fn func_rule(g: &mut Graph, f: Func, e: Id, a: Id, da: Id) -> Id {
         // a' / a
         Func::Ln => g.div(da, a),
     }
+}
+
+/// The gradient of `root` in the coordinates `q[0..n]` by reverse accumulation: adjoints flow
+/// from the root to the leaves (nodes in decreasing `Id` order, each after all its parents),
+/// through the same rules as forward mode ([`chain`] with the adjoint in one child's slot). One
+/// pass over the nodes that depend on coordinates, whatever n: the right tool for a row that
+/// involves many coordinates (a rope's closure, a potential summed over N segments), where
+/// forward mode would walk the row once per coordinate.
+pub fn reverse_gradient(g: &mut Graph, root: Id, n: usize) -> Vec<Id> {
+    let zero = g.constant(0.0);
+    let mut grad = vec![zero; n];
+    if !g.deps(root).uses_coords() {
+        return grad;
+    }
+    let mut order = Vec::new();
+    let mut seen = std::collections::HashSet::new();
+    let mut stack = vec![root];
+    seen.insert(root);
+    while let Some(id) = stack.pop() {
+        order.push(id);
+        for c in g.node(id).children() {
+            if g.deps(c).uses_coords() && seen.insert(c) {
+                stack.push(c);
+            }
+        }
+    }
+    order.sort_unstable();
+    let mut adjoint: HashMap<Id, Id> = HashMap::with_capacity(order.len());
+    adjoint.insert(root, g.constant(1.0));
+    for &id in order.iter().rev() {
+        let Some(&adj) = adjoint.get(&id) else { continue };
+        let node = g.node(id);
+        if let Node::Coord(k) = node {
+            if let Some(slot) = grad.get_mut(k as usize) {
+                *slot = adj;
+            }
+            continue;
+        }
+        let children: Vec<Id> = node.children().collect();
+        for (slot, &c) in children.iter().enumerate() {
+            if !g.deps(c).uses_coords() {
+                continue;
+            }
+            let (da, db) = if slot == 0 { (adj, zero) } else { (zero, adj) };
+            let first = g.len();
+            let part = chain(g, id, da, db);
+            let sum = match adjoint.get(&c) {
+                Some(&old) => g.add(old, part),
+                None => part,
+            };
+            g.inherit_origin(first, id);
+            adjoint.insert(c, sum);
+        }
+    }
+    grad
+}
+
+/// Rows wider than this many coordinates (by [`Graph::deps`]'s range) are differentiated in
+/// reverse mode by [`jacobian_rows`].
+pub const REVERSE_MIN_WIDTH: usize = 16;
+
+/// The Jacobian of `roots` in `q[0..n]`, row by row: a row whose coordinates span more than
+/// [`REVERSE_MIN_WIDTH`] indices by reverse accumulation ([`reverse_gradient`], one pass), the
+/// others by forward mode with one memo per coordinate shared across those rows (each visits
+/// only the rows that may depend on it). Linear in the model's size for banded and for
+/// dense-row models alike; small models (n <= 16) get exactly the forward-mode graph.
+pub fn jacobian_rows(g: &mut Graph, roots: &[Id], n: usize) -> Vec<Vec<Id>> {
+    let zero = g.constant(0.0);
+    let mut forward: Vec<Option<Differ>> = (0..n).map(|_| None).collect();
+    roots
+        .iter()
+        .map(|&r| {
+            let deps = g.deps(r);
+            if !deps.uses_coords() {
+                return vec![zero; n];
+            }
+            if deps.width() > REVERSE_MIN_WIDTH {
+                return reverse_gradient(g, r, n);
+            }
+            (0..n)
+                .map(|k| {
+                    if !deps.may_use_coord(k) {
+                        return zero;
+                    }
+                    forward[k].get_or_insert_with(|| Differ::new(Wrt::Coord(k))).diff(g, r)
+                })
+                .collect()
+        })
+        .collect()
 }
 
 /// The gradient of `root` in the coordinates `q[0..n]`.

@@ -9,7 +9,7 @@
 //!
 //! Everything is built in the graph, so the new rows are differentiated like any other.
 
-use crate::diff::{Differ, Wrt};
+use crate::diff::{jacobian_rows, reverse_gradient, Differ, Wrt, REVERSE_MIN_WIDTH};
 use crate::graph::{Graph, Id};
 use std::collections::HashMap;
 
@@ -27,11 +27,20 @@ pub enum Closure {
 }
 
 /// Builds the closure for constraints `g` in `n` coordinates (`g.len() < n`).
+///
+/// Large models (more than [`REVERSE_MIN_WIDTH`] coordinates) take their Jacobian and the
+/// potential's gradient by [`jacobian_rows`] and reverse accumulation: a potential summed over N
+/// segments of a chain is one pass, not one walk down the chain per coordinate.
 pub fn closure(graph: &mut Graph, g: &[Id], n: usize, potential: Id) -> Closure {
-    let mut differs: Vec<Differ> = (0..n).map(|k| Differ::new(Wrt::Coord(k))).collect();
-    let jacobian: Vec<Vec<Id>> =
-        g.iter().map(|&r| differs.iter_mut().map(|d| d.diff(graph, r)).collect()).collect();
-    let gradient: Vec<Id> = differs.iter_mut().map(|d| d.diff(graph, potential)).collect();
+    let (jacobian, gradient) = if n > REVERSE_MIN_WIDTH {
+        (jacobian_rows(graph, g, n), reverse_gradient(graph, potential, n))
+    } else {
+        let mut differs: Vec<Differ> = (0..n).map(|k| Differ::new(Wrt::Coord(k))).collect();
+        let jacobian: Vec<Vec<Id>> =
+            g.iter().map(|&r| differs.iter_mut().map(|d| d.diff(graph, r)).collect()).collect();
+        let gradient: Vec<Id> = differs.iter_mut().map(|d| d.diff(graph, potential)).collect();
+        (jacobian, gradient)
+    };
     if g.len() + 1 == n && n <= MAX_DETERMINANT {
         let mut rows = jacobian;
         rows.push(gradient);

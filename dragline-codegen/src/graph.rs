@@ -242,6 +242,15 @@ impl Deps {
         k <= u32::MAX as usize && self.lo <= k32 && k32 <= self.hi && self.mask & (1 << (k % 64)) != 0
     }
 
+    /// How many coordinate indices the node's range spans (0 if it uses none).
+    pub fn width(self) -> usize {
+        if self.uses_coords() {
+            (self.hi - self.lo) as usize + 1
+        } else {
+            0
+        }
+    }
+
     /// False if the node depends on no coordinate at all.
     pub fn uses_coords(self) -> bool {
         self.mask != 0
