@@ -8,17 +8,22 @@
 //!   (`equilibrium ... minimize V`, Lagrange form: N angles and 2 multipliers). The paper's
 //!   finite-segment rope (section 3.1) with pin joints, whose limit is the catenary.
 //!
+//! - [`curl`]: a chain of N links with two coordinates, N points deep: a depth test for the
+//!   front end and the proc macro.
+//!
 //! The generated text stays within the parser's limits for any N: long sums are split into
 //! `let` blocks (a two-level tree) and every point is defined from the previous one, in file
 //! order. `docs/models.md` describes both families.
 #![warn(missing_docs)]
 
+mod curl;
 mod ladder;
 pub mod plot;
 mod rope;
 
+pub use curl::curl;
 pub use ladder::{ladder, ladder_closed_form, LadderGeometry, LADDER};
-pub use rope::{rope, rope_guess, RopeGeometry, ROPE};
+pub use rope::{rope, rope_guess, rope_multipliers, RopeGeometry, ROPE};
 
 use std::fmt;
 

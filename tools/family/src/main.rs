@@ -1,14 +1,15 @@
-//! `dragline-family ladder|rope N [-o FILE] [--force]`: writes a member of a scaling family as
+//! `dragline-family ladder|rope|curl N [-o FILE] [--force]`: writes a member of a scaling family as
 //! `.loop` text, to standard output or to FILE (an existing FILE is kept unless `--force`).
 
 use dragline_family::Family;
 use std::io::Write as _;
 use std::process::ExitCode;
 
-const USAGE: &str = "usage: dragline-family ladder|rope N [-o FILE] [--force]";
+const USAGE: &str = "usage: dragline-family ladder|rope|curl N [-o FILE] [--force]";
 
 struct Args {
-    family: Family,
+    /// `None`: the curl.
+    family: Option<Family>,
     n: usize,
     out: Option<String>,
     force: bool,
@@ -32,13 +33,22 @@ fn parse(args: &[String]) -> Result<Args, String> {
     let [family, n] = positional.as_slice() else {
         return Err(format!("expected a family and N, found {} arguments", positional.len()));
     };
-    let family = Family::from_name(family).ok_or(format!("unknown family `{family}` (ladder or rope)"))?;
+    let family = match family.as_str() {
+        "curl" => None,
+        name => {
+            Some(Family::from_name(name).ok_or(format!("unknown family `{name}` (ladder, rope or curl)"))?)
+        }
+    };
     let n = n.parse::<usize>().map_err(|_| format!("N must be a positive integer, found `{n}`"))?;
     Ok(Args { family, n, out, force })
 }
 
 fn run(args: &Args) -> Result<(), String> {
-    let text = args.family.source(args.n).map_err(|e| e.to_string())?;
+    let text = match args.family {
+        Some(f) => f.source(args.n),
+        None => dragline_family::curl(args.n, (0.5, 0.5)),
+    }
+    .map_err(|e| e.to_string())?;
     match &args.out {
         None => std::io::stdout().write_all(text.as_bytes()).map_err(|e| format!("cannot write: {e}")),
         Some(path) => {

@@ -115,6 +115,40 @@ pub fn rope_guess(n: usize, geom: &RopeGeometry, length: f64) -> Result<Vec<f64>
     )))
 }
 
+/// Starting values for the rope's multipliers: the file's guesses for them are 0, far from
+/// the tension they stand for, and Newton from there may find another stationary shape (one
+/// with a segment turned back). The stationarity rows are linear in the multipliers, so given
+/// the angles in `q[..n]` the least-squares multipliers follow from three evaluations of the
+/// residual: `q[n], q[n + 1]` are overwritten with them. `residual(q, g)` evaluates G (length
+/// n + 2, the 2 loop rows first).
+pub fn rope_multipliers(n: usize, q: &mut [f64], mut residual: impl FnMut(&[f64], &mut [f64])) {
+    let mut g = [vec![0.0; n + 2], vec![0.0; n + 2], vec![0.0; n + 2]];
+    for (k, gk) in g.iter_mut().enumerate() {
+        q[n] = if k == 1 { 1.0 } else { 0.0 };
+        q[n + 1] = if k == 2 { 1.0 } else { 0.0 };
+        residual(q, gk);
+    }
+    // rows 2.. : r(lambda) = g0 + A lambda, A = [g1 - g0, g2 - g0]; normal equations
+    let (mut ata, mut atb) = ([[0.0; 2]; 2], [0.0; 2]);
+    for i in 2..n + 2 {
+        let a = [g[1][i] - g[0][i], g[2][i] - g[0][i]];
+        for r in 0..2 {
+            atb[r] -= a[r] * g[0][i];
+            for c in 0..2 {
+                ata[r][c] += a[r] * a[c];
+            }
+        }
+    }
+    let det = ata[0][0] * ata[1][1] - ata[0][1] * ata[1][0];
+    let (lx, ly) = if det.abs() > 0.0 && det.is_finite() {
+        ((atb[0] * ata[1][1] - atb[1] * ata[0][1]) / det, (ata[0][0] * atb[1] - ata[1][0] * atb[0]) / det)
+    } else {
+        (0.0, 0.0)
+    };
+    q[n] = lx;
+    q[n + 1] = ly;
+}
+
 /// The `.loop` text of a rope of `n` segments (n + 2 coordinates and rows, with the
 /// multipliers). The initial guesses are the hanging shape at t = 0 rounded to 3 decimals.
 pub fn rope(n: usize, geom: &RopeGeometry) -> Result<String, FamilyError> {
