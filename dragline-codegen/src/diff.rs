@@ -629,4 +629,61 @@ mod tests {
         // time: nothing here depends on it
         assert_eq!(Differ::new(Wrt::Time).diff(&mut g, row), zero);
     }
+
+    /// Reverse accumulation gives the same gradient as forward mode, numerically, for every
+    /// kind of node, including a child used in both slots (`hypot(x, x)`, `x ^ x`).
+    #[test]
+    fn reverse_and_forward_gradients_agree() {
+        let mut g = Graph::new();
+        let exprs = [
+            "sin(q0*q1) + q2/(1 + q0^2) - atan2(q1, q2) + hypot(q0, q0)",
+            "exp(q0 - q2)*ln(q1) + sqrt(q0 + 2)*tan(q2) + q0^q1 + q1^q1 + asin(q2/3) - acos(q0/3) + atan(q1)",
+            "-(q0*q1*q2) + 2*q0 + p0*q1 + u0*q2",
+        ];
+        for src in exprs {
+            let e = parse(&mut g, src);
+            let rev = reverse_gradient(&mut g, e, 3);
+            let fwd = gradient(&mut g, e, 3);
+            let mut roots = rev.clone();
+            roots.extend(&fwd);
+            let tape = Tape::compile(&g, &roots).unwrap();
+            let mut out = [0.0; 6];
+            let inputs = [[0.4, -0.2, 0.9]];
+            let env = Env { q: &[0.31, 0.47, 0.23], qd: &[], t: 0.0, params: &[1.3], inputs: &inputs };
+            tape.eval(&env, &mut Vec::new(), &mut out);
+            for k in 0..3 {
+                let (r, f) = (out[k], out[3 + k]);
+                assert!((r - f).abs() <= 1e-14 * (1.0 + f.abs()), "{src}: d/dq{k} reverse {r}, forward {f}");
+            }
+        }
+        // nothing to differentiate: zeros, no traversal
+        let p = parse(&mut g, "p0*t");
+        let zero = g.constant(0.0);
+        assert_eq!(reverse_gradient(&mut g, p, 2), vec![zero; 2]);
+    }
+
+    /// The rows of a chain: a wide row goes in reverse (one pass), a narrow one forward; both
+    /// give what forward mode gives for every column.
+    #[test]
+    fn jacobian_rows_match_forward_mode() {
+        let mut g = Graph::new();
+        let n = 40;
+        let mut x = g.constant(0.0);
+        for k in 0..n {
+            let q = g.coord(k);
+            let c = g.func(Func::Cos, q);
+            x = g.add(x, c);
+        }
+        let narrow = parse(&mut g, "q3*sin(q4)");
+        let rows = jacobian_rows(&mut g, &[x, narrow], n);
+        let fwd = jacobian(&mut g, &[x, narrow], n);
+        let flat: Vec<Id> = rows.iter().chain(&fwd).flatten().copied().collect();
+        let tape = Tape::compile(&g, &flat).unwrap();
+        let q: Vec<f64> = (0..n).map(|k| 0.1 * k as f64 - 1.0).collect();
+        let mut out = vec![0.0; flat.len()];
+        tape.eval(&Env { q: &q, qd: &[], t: 0.0, params: &[], inputs: &[] }, &mut Vec::new(), &mut out);
+        let (a, b) = out.split_at(2 * n);
+        assert_eq!(a, b);
+        assert_eq!(a[7], -q[7].sin());
+    }
 }
