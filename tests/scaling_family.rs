@@ -184,10 +184,10 @@ fn rope_error(model: &Model, q: &[f64], t: f64, n: usize) -> (f64, f64) {
     let mut points = vec![[0.0; 3]; model.dims().points];
     model.points(q, t, &[], &mut points);
     let mut worst: f64 = 0.0;
-    for k in 0..=n {
+    for (k, p) in points.iter().enumerate().take(n + 1) {
         assert_eq!(model.point_name(k), format!("P{k}"));
         let (x, y) = cat.at(k as f64 * len / n as f64);
-        worst = worst.max((points[k][0] - x).hypot(points[k][1] - y));
+        worst = worst.max((p[0] - x).hypot(p[1] - y));
     }
     let lambda_x = q[n];
     assert_eq!(model.coord_name(n), "lambda.hoist.x");
@@ -216,6 +216,7 @@ fn the_rope_converges_to_the_catenary_at_second_order() {
     let (e128, h128) = rope_error(&m128, &q128, 0.0, 128);
     // O(1/N^2): a 4 times finer rope is about 16 times closer
     let rate = (e32 / e128).log(4.0);
+    eprintln!("off the catenary: {e32:.3e} m (N = 32), {e128:.3e} m (N = 128), rate {rate:.3}; tension {h32:.2e}, {h128:.2e}");
     assert!((1.8..2.3).contains(&rate), "rate {rate}: errors {e32} (N = 32), {e128} (N = 128)");
     assert!(e128 < 5e-3, "N = 128: {e128} m off the catenary (rope 40 m)");
     assert!(h128 < h32 && h128 < 1e-3, "horizontal tension off by {h32}, {h128} (relative)");

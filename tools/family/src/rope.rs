@@ -130,10 +130,11 @@ pub fn rope_multipliers(n: usize, q: &mut [f64], mut residual: impl FnMut(&[f64]
     }
     // rows 2.. : r(lambda) = g0 + A lambda, A = [g1 - g0, g2 - g0]; normal equations
     let (mut ata, mut atb) = ([[0.0; 2]; 2], [0.0; 2]);
-    for i in 2..n + 2 {
-        let a = [g[1][i] - g[0][i], g[2][i] - g[0][i]];
+    let [g0, g1, g2] = &g;
+    for ((r0, r1), r2) in g0.iter().zip(g1).zip(g2).skip(2) {
+        let a = [r1 - r0, r2 - r0];
         for r in 0..2 {
-            atb[r] -= a[r] * g[0][i];
+            atb[r] -= a[r] * r0;
             for c in 0..2 {
                 ata[r][c] += a[r] * a[c];
             }
