@@ -217,9 +217,9 @@ fn the_rope_converges_to_the_catenary_at_second_order() {
     // O(1/N^2): a 4 times finer rope is about 16 times closer
     let rate = (e32 / e128).log(4.0);
     eprintln!("off the catenary: {e32:.3e} m (N = 32), {e128:.3e} m (N = 128), rate {rate:.3}; tension {h32:.2e}, {h128:.2e}");
-    assert!((1.8..2.3).contains(&rate), "rate {rate}: errors {e32} (N = 32), {e128} (N = 128)");
-    assert!(e128 < 5e-3, "N = 128: {e128} m off the catenary (rope 40 m)");
-    assert!(h128 < h32 && h128 < 1e-3, "horizontal tension off by {h32}, {h128} (relative)");
+    assert!((1.9..2.1).contains(&rate), "rate {rate}: errors {e32} (N = 32), {e128} (N = 128)");
+    assert!(e128 < 4e-4, "N = 128: {e128} m off the catenary (rope 40 m)");
+    assert!(h128 < h32 / 10.0 && h128 < 1e-4, "horizontal tension off by {h32}, {h128} (relative)");
 }
 
 #[test]
