@@ -116,14 +116,12 @@ impl<'a> Checker<'a> {
         self.declare_all();
         self.build_params();
         self.build_coords_and_inputs();
-        for i in 0..self.frames.len() {
-            self.frame(i);
-        }
-        for i in 0..self.points.len() {
-            self.point(i);
-        }
-        for i in 0..self.lets.len() {
-            self.let_value(i);
+        for slot in self.definition_order() {
+            match slot {
+                Slot::Frame(i) => self.frame(i),
+                Slot::Point(i) => self.point(i),
+                Slot::Let(i) => self.let_value(i),
+            };
         }
         self.build_statements();
         self.build_points();
@@ -551,6 +549,82 @@ impl<'a> Checker<'a> {
     }
 
     // ---- lazily built definitions ----
+
+    /// Every frame, point and `let` (in that order, each in file order), rearranged so that a
+    /// definition comes after the definitions it names: a depth-first post-order over the
+    /// names in each definition, with an explicit stack. Built in this order, each definition
+    /// finds the ones it uses already built, so a chain of any length written in reverse order
+    /// builds without nesting (the lazy build and [`MAX_DEFINITION_DEPTH`] stay as the safety
+    /// net, and report cycles: a cycle is left in file order here).
+    fn definition_order(&self) -> Vec<Slot> {
+        let all: Vec<Slot> = (0..self.frames.len())
+            .map(Slot::Frame)
+            .chain((0..self.points.len()).map(Slot::Point))
+            .chain((0..self.lets.len()).map(Slot::Let))
+            .collect();
+        let key = |s: Slot| match s {
+            Slot::Frame(i) => i,
+            Slot::Point(i) => self.frames.len() + i,
+            Slot::Let(i) => self.frames.len() + self.points.len() + i,
+        };
+        // 0: not seen, 1: on the stack, 2: placed
+        let mut state = vec![0u8; all.len()];
+        let mut order = Vec::with_capacity(all.len());
+        let mut stack: Vec<(Slot, Vec<Slot>, usize)> = Vec::new();
+        for &root in &all {
+            if state[key(root)] != 0 {
+                continue;
+            }
+            state[key(root)] = 1;
+            stack.push((root, self.mentioned(root), 0));
+            while let Some((slot, deps, next)) = stack.last_mut() {
+                if let Some(&d) = deps.get(*next) {
+                    *next += 1;
+                    if state[key(d)] == 0 {
+                        state[key(d)] = 1;
+                        let deps = self.mentioned(d);
+                        stack.push((d, deps, 0));
+                    }
+                } else {
+                    state[key(*slot)] = 2;
+                    order.push(*slot);
+                    stack.pop();
+                }
+            }
+        }
+        order
+    }
+
+    /// The frames, points and `let`s a definition names (its expression and a point's `in`
+    /// frame), found without recursion.
+    fn mentioned(&self, slot: Slot) -> Vec<Slot> {
+        let (expr, frame) = match slot {
+            Slot::Let(i) => (self.lets[i].1, None),
+            Slot::Frame(i) => (self.frames[i].1, None),
+            Slot::Point(i) => (self.points[i].2, self.points[i].1),
+        };
+        let mut out = Vec::new();
+        let mut names: Vec<&str> = frame.map(|f| f.name.as_str()).into_iter().collect();
+        let mut stack = vec![expr];
+        while let Some(e) = stack.pop() {
+            match &e.kind {
+                ExprKind::Name(n) => names.push(n),
+                ExprKind::Neg(a) | ExprKind::Deg(a) => stack.push(a),
+                ExprKind::Binary(_, a, b) => stack.extend([a.as_ref(), b.as_ref()]),
+                ExprKind::Call(_, args) | ExprKind::Tuple(args) => stack.extend(args.iter()),
+                ExprKind::Number(_) => {}
+            }
+        }
+        for n in names {
+            match self.names.get(n) {
+                Some((Decl::Let(i), _)) => out.push(Slot::Let(*i)),
+                Some((Decl::Point(i), _)) => out.push(Slot::Point(*i)),
+                Some((Decl::Frame(i), _)) => out.push(Slot::Frame(*i)),
+                _ => {}
+            }
+        }
+        out
+    }
 
     /// The resolution state of a `let`, frame or point.
     fn state(&mut self, slot: Slot) -> &mut State {

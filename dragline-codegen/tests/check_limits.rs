@@ -1,5 +1,6 @@
-//! Long chains of definitions: in file order any length works; built inside each other (names
-//! used before they are defined) the depth is bounded with an error, never a stack overflow.
+//! Long chains of definitions: in file order and in reverse order (names used before they are
+//! defined) any length works, built in dependency order; a cycle is an error, never a stack
+//! overflow.
 
 /// `a0 .. a{n-1}`, each one more than the next (`reversed`: defined after its use) or the
 /// previous; the end of the chain is the coordinate.
@@ -27,21 +28,37 @@ fn a_long_chain_in_file_order_compiles() {
 }
 
 #[test]
-fn a_long_chain_used_before_defined_is_an_error_not_a_crash() {
+fn a_long_chain_used_before_defined_compiles_on_a_small_stack() {
     let src = chain(3000, true);
-    // a small stack, as a proc macro or a test thread may have
-    let result = std::thread::Builder::new()
-        .stack_size(4 << 20)
-        .spawn(move || {
-            let diags = dragline_codegen::compile(&src).err()?;
-            diags
-                .into_iter()
-                .find(|d| d.severity == dragline_codegen::diag::Severity::Error)
-                .map(|d| d.message)
-        })
+    // a small stack, as a proc macro or a test thread may have: definitions are built in
+    // dependency order, so the chain does not nest
+    let m = std::thread::Builder::new()
+        .stack_size(1 << 20)
+        .spawn(move || dragline_codegen::compile(&src).map(|c| c.model.m()).map_err(|d| d[0].message.clone()))
         .unwrap()
         .join()
         .expect("no stack overflow");
-    let message = result.expect("an error");
-    assert!(message.contains("nested more than 256 deep"), "{message}");
+    assert_eq!(m, Ok(1));
+}
+
+#[test]
+fn a_cycle_through_a_long_chain_is_reported_once_not_a_crash() {
+    // a0 = a1 + 1, ..., a2999 = a0 + 1: a cycle 3000 definitions long
+    let mut src = chain(3000, true);
+    src = src.replace("let a2999 = x", "let a2999 = a0 + x");
+    let diags = std::thread::Builder::new()
+        .stack_size(1 << 20)
+        .spawn(move || dragline_codegen::compile(&src).err())
+        .unwrap()
+        .join()
+        .expect("no stack overflow")
+        .expect("an error");
+    let errors: Vec<_> =
+        diags.iter().filter(|d| d.severity == dragline_codegen::diag::Severity::Error).collect();
+    assert!(
+        errors
+            .iter()
+            .any(|d| d.message.contains("refers to itself") || d.message.contains("nested more than")),
+        "{errors:?}"
+    );
 }

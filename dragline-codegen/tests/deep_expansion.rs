@@ -1,7 +1,7 @@
 //! The macro's whole job (`expand::expand`: parse, check, differentiate, emit) on a chain of
 //! 4096 points, each defined from the previous one, on a 1 MiB thread: proc macros may run on
 //! a thread with less stack than rustc's main thread, and nothing in the pipeline may recurse
-//! with the depth of the model. (Compiling such an expansion with full debuginfo is another
+//! with the depth of the model, whatever the order of the definitions. (Compiling such an expansion with full debuginfo is another
 //! matter: LLVM's debuginfo writer recurses once per nested `let` scope, see
 //! docs/benchmarks.md, "Scaling".)
 
@@ -38,13 +38,13 @@ fn a_chain_4096_deep_expands_on_a_small_stack() {
 }
 
 #[test]
-fn a_chain_used_before_it_is_defined_is_an_error_in_the_macro_too() {
-    // the same chain in reverse file order: nested definitions are bounded, with a message
+fn a_chain_used_before_it_is_defined_expands_too() {
+    // the same chain in reverse file order: definitions are built in dependency order
     let mut lines: Vec<String> = curl(1000).lines().map(str::to_string).collect();
     lines[5..1006].reverse();
     let src = lines.join("\n");
     let out = std::thread::Builder::new()
-        .stack_size(4 << 20)
+        .stack_size(1 << 20)
         .spawn(move || {
             let lit = Literal::string(&src);
             dragline_codegen::expand::expand(quote!(source = #lit)).to_string()
@@ -53,7 +53,7 @@ fn a_chain_used_before_it_is_defined_is_an_error_in_the_macro_too() {
         .join()
         .expect("no stack overflow");
     assert!(
-        out.contains("compile_error") && out.contains("nested more than"),
+        !out.contains("compile_error") && out.contains("Curl1000"),
         "{}",
         &out[..out.len().min(500)]
     );
