@@ -52,9 +52,5 @@ fn a_chain_used_before_it_is_defined_expands_too() {
         .unwrap()
         .join()
         .expect("no stack overflow");
-    assert!(
-        !out.contains("compile_error") && out.contains("Curl1000"),
-        "{}",
-        &out[..out.len().min(500)]
-    );
+    assert!(!out.contains("compile_error") && out.contains("Curl1000"), "{}", &out[..out.len().min(500)]);
 }
