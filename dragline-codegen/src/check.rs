@@ -116,12 +116,15 @@ impl<'a> Checker<'a> {
         self.declare_all();
         self.build_params();
         self.build_coords_and_inputs();
+        // dependencies first; then, in file order, whatever is left (definitions on or above a
+        // cycle, so the cycle is reported where the file order meets it)
         for slot in self.definition_order() {
-            match slot {
-                Slot::Frame(i) => self.frame(i),
-                Slot::Point(i) => self.point(i),
-                Slot::Let(i) => self.let_value(i),
-            };
+            self.build_definition(slot);
+        }
+        let frames = (0..self.frames.len()).map(Slot::Frame);
+        let points = (0..self.points.len()).map(Slot::Point);
+        for slot in frames.chain(points).chain((0..self.lets.len()).map(Slot::Let)).collect::<Vec<_>>() {
+            self.build_definition(slot);
         }
         self.build_statements();
         self.build_points();
@@ -550,12 +553,21 @@ impl<'a> Checker<'a> {
 
     // ---- lazily built definitions ----
 
+    fn build_definition(&mut self, slot: Slot) {
+        match slot {
+            Slot::Frame(i) => self.frame(i),
+            Slot::Point(i) => self.point(i),
+            Slot::Let(i) => self.let_value(i),
+        };
+    }
+
     /// Every frame, point and `let` (in that order, each in file order), rearranged so that a
     /// definition comes after the definitions it names: a depth-first post-order over the
     /// names in each definition, with an explicit stack. Built in this order, each definition
     /// finds the ones it uses already built, so a chain of any length written in reverse order
     /// builds without nesting (the lazy build and [`MAX_DEFINITION_DEPTH`] stay as the safety
-    /// net, and report cycles: a cycle is left in file order here).
+    /// net). Definitions that lie on a cycle or depend on one are left out: built afterwards in
+    /// file order, they report the cycle where they always did.
     fn definition_order(&self) -> Vec<Slot> {
         let all: Vec<Slot> = (0..self.frames.len())
             .map(Slot::Frame)
@@ -567,8 +579,9 @@ impl<'a> Checker<'a> {
             Slot::Point(i) => self.frames.len() + i,
             Slot::Let(i) => self.frames.len() + self.points.len() + i,
         };
-        // 0: not seen, 1: on the stack, 2: placed
+        // 0: not seen, 1: on the stack, 2: placed; `cyclic`: on or above a cycle
         let mut state = vec![0u8; all.len()];
+        let mut cyclic = vec![false; all.len()];
         let mut order = Vec::with_capacity(all.len());
         let mut stack: Vec<(Slot, Vec<Slot>, usize)> = Vec::new();
         for &root in &all {
@@ -578,17 +591,27 @@ impl<'a> Checker<'a> {
             state[key(root)] = 1;
             stack.push((root, self.mentioned(root), 0));
             while let Some((slot, deps, next)) = stack.last_mut() {
+                let (slot, k) = (*slot, key(*slot));
                 if let Some(&d) = deps.get(*next) {
                     *next += 1;
-                    if state[key(d)] == 0 {
-                        state[key(d)] = 1;
-                        let deps = self.mentioned(d);
-                        stack.push((d, deps, 0));
+                    match state[key(d)] {
+                        0 => {
+                            state[key(d)] = 1;
+                            let deps = self.mentioned(d);
+                            stack.push((d, deps, 0));
+                        }
+                        1 => cyclic[k] = true,
+                        _ => cyclic[k] |= cyclic[key(d)],
                     }
                 } else {
-                    state[key(*slot)] = 2;
-                    order.push(*slot);
+                    state[k] = 2;
+                    if !cyclic[k] {
+                        order.push(slot);
+                    }
                     stack.pop();
+                    if let Some((parent, _, _)) = stack.last() {
+                        cyclic[key(*parent)] |= cyclic[k];
+                    }
                 }
             }
         }
