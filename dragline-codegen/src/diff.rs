@@ -18,7 +18,6 @@
 use std::collections::HashMap;
 
 use crate::graph::{Func, Graph, Id, Node};
-use crate::order::pending;
 
 /// What to differentiate with respect to.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -35,16 +34,25 @@ pub enum Wrt {
 
 /// A memoized differentiator for one [`Wrt`]. Reuse it across many roots of the same graph
 /// (the rows of G, the entries of J) so shared subexpressions are differentiated once.
+///
+/// Nodes that cannot depend on the variable ([`Graph::deps`]) are never visited: their
+/// derivative is 0. So differentiating every row of a sparse model in every coordinate costs
+/// about what the nonzero entries cost, and a row that does not involve the variable at all is
+/// answered in constant time, without a traversal.
 #[derive(Clone, Debug)]
 pub struct Differ {
     wrt: Wrt,
     memo: HashMap<Id, Id>,
+    /// Traversal scratch, kept between calls so a call allocates nothing once warm.
+    stack: Vec<Id>,
+    order: Vec<Id>,
+    seen: std::collections::HashSet<Id>,
 }
 
 impl Differ {
     /// A differentiator with an empty memo.
     pub fn new(wrt: Wrt) -> Self {
-        Differ { wrt, memo: HashMap::new() }
+        Differ { wrt, memo: HashMap::new(), stack: Vec::new(), order: Vec::new(), seen: Default::default() }
     }
 
     /// What this differentiator differentiates with respect to.
@@ -55,13 +63,53 @@ impl Differ {
     /// The derivative of `root`, as a node of `g`. The memo stays valid as `g` grows, so the
     /// same `Differ` must only be used with the same graph.
     pub fn diff(&mut self, g: &mut Graph, root: Id) -> Id {
-        for id in pending(g, root, &self.memo) {
+        if let Some(&d) = self.memo.get(&root) {
+            return d;
+        }
+        if !self.may_depend(g, root) {
+            return g.constant(0.0);
+        }
+        self.collect(g, root);
+        let zero = g.constant(0.0);
+        let order = std::mem::take(&mut self.order);
+        for &id in &order {
             let first = g.len();
-            let d = self.rule(g, id);
+            let d = self.rule(g, id, zero);
             g.inherit_origin(first, id);
             self.memo.insert(id, d);
         }
+        self.order = order;
         self.memo[&root]
+    }
+
+    /// False if `id`'s derivative is certainly 0 (it depends on nothing this variable moves).
+    fn may_depend(&self, g: &Graph, id: Id) -> bool {
+        let deps = g.deps(id);
+        match self.wrt {
+            Wrt::Coord(k) => deps.may_use_coord(k),
+            Wrt::Time => deps.may_use_time(),
+            Wrt::Total => deps.may_use_time() || deps.uses_coords(),
+        }
+    }
+
+    /// Fills `self.order` with the nodes below `root` (not memoized, possibly depending on the
+    /// variable), ascending: children first. Like [`crate::order::pending`], without descending into nodes
+    /// whose derivative is known to be 0.
+    fn collect(&mut self, g: &Graph, root: Id) {
+        self.order.clear();
+        self.seen.clear();
+        self.stack.clear();
+        self.stack.push(root);
+        self.seen.insert(root);
+        while let Some(id) = self.stack.pop() {
+            self.order.push(id);
+            for c in g.node(id).children() {
+                if !self.memo.contains_key(&c) && self.may_depend(g, c) && self.seen.insert(c) {
+                    self.stack.push(c);
+                }
+            }
+        }
+        self.order.sort_unstable();
     }
 
     /// The derivatives of many roots, sharing the memo.
@@ -85,42 +133,44 @@ impl Differ {
     }
 
     /// The derivative of node `id`, its children's derivatives being memoized.
-    fn rule(&self, g: &mut Graph, id: Id) -> Id {
+    fn rule(&self, g: &mut Graph, id: Id, zero: Id) -> Id {
         let node = g.node(id);
-        let d = |c: Id| self.memo[&c];
+        if node.is_leaf() {
+            return self.seed(g, node);
+        }
+        // a child that was not visited cannot depend on the variable
+        let d = |c: Id| self.memo.get(&c).copied().unwrap_or(zero);
+        let mut children = node.children();
+        let da = children.next().map_or(zero, d);
+        let db = children.next().map_or(zero, d);
+        chain(g, id, da, db)
+    }
+}
+
+/// The derivative of the non-leaf node `id` given its children's derivatives `da` and `db`
+/// (`db` unused for one child). Linear in `(da, db)`: forward mode passes the children's
+/// derivatives, reverse mode ([`reverse_gradient`]) the adjoint in one slot and 0 in the other.
+fn chain(g: &mut Graph, id: Id, da: Id, db: Id) -> Id {
+    let node = g.node(id);
+    {
         match node {
-            Node::Add(a, b) => {
-                let (da, db) = (d(a), d(b));
-                g.add(da, db)
-            }
-            Node::Sub(a, b) => {
-                let (da, db) = (d(a), d(b));
-                g.sub(da, db)
-            }
-            Node::Neg(a) => {
-                let da = d(a);
-                g.neg(da)
-            }
+            Node::Add(..) => g.add(da, db),
+            Node::Sub(..) => g.sub(da, db),
+            Node::Neg(_) => g.neg(da),
             // (a b)' = a' b + a b'
             Node::Mul(a, b) => {
-                let (da, db) = (d(a), d(b));
                 let l = g.mul(da, b);
                 let r = g.mul(a, db);
                 g.add(l, r)
             }
             // (a / b)' = (a' - (a / b) b') / b, reusing the quotient itself
-            Node::Div(a, b) => {
-                let (da, db) = (d(a), d(b));
+            Node::Div(_, b) => {
                 let t = g.mul(id, db);
                 let n = g.sub(da, t);
                 g.div(n, b)
             }
-            Node::Pow(a, b) => {
-                let (da, db) = (d(a), d(b));
-                power_rule(g, id, a, b, da, db)
-            }
+            Node::Pow(a, b) => power_rule(g, id, a, b, da, db),
             Node::Func(f, a) => {
-                let da = d(a);
                 if g.is_const(da, 0.0) {
                     return da;
                 }
@@ -128,7 +178,7 @@ impl Differ {
             }
             // atan2(y, x)' = (x y' - y x') / (x^2 + y^2)
             Node::Atan2(y, x) => {
-                let (dy, dx) = (d(y), d(x));
+                let (dy, dx) = (da, db);
                 if g.is_const(dy, 0.0) && g.is_const(dx, 0.0) {
                     return dy;
                 }
@@ -143,7 +193,6 @@ impl Differ {
             }
             // hypot(a, b)' = (a a' + b b') / hypot(a, b)
             Node::Hypot(a, b) => {
-                let (da, db) = (d(a), d(b));
                 if g.is_const(da, 0.0) && g.is_const(db, 0.0) {
                     return da;
                 }
@@ -152,7 +201,8 @@ impl Differ {
                 let n = g.add(l, r);
                 g.div(n, id)
             }
-            leaf => self.seed(g, leaf),
+            // leaves are seeded by the caller
+            _ => da,
         }
     }
 }
@@ -236,6 +286,95 @@ fn func_rule(g: &mut Graph, f: Func, e: Id, a: Id, da: Id) -> Id {
         // a' / a
         Func::Ln => g.div(da, a),
     }
+}
+
+/// The gradient of `root` in the coordinates `q[0..n]` by reverse accumulation: adjoints flow
+/// from the root to the leaves (nodes in decreasing `Id` order, each after all its parents),
+/// through the same rules as forward mode ([`chain`] with the adjoint in one child's slot). One
+/// pass over the nodes that depend on coordinates, whatever n: the right tool for a row that
+/// involves many coordinates (a rope's closure, a potential summed over N segments), where
+/// forward mode would walk the row once per coordinate.
+pub fn reverse_gradient(g: &mut Graph, root: Id, n: usize) -> Vec<Id> {
+    let zero = g.constant(0.0);
+    let mut grad = vec![zero; n];
+    if !g.deps(root).uses_coords() {
+        return grad;
+    }
+    let mut order = Vec::new();
+    let mut seen = std::collections::HashSet::new();
+    let mut stack = vec![root];
+    seen.insert(root);
+    while let Some(id) = stack.pop() {
+        order.push(id);
+        for c in g.node(id).children() {
+            if g.deps(c).uses_coords() && seen.insert(c) {
+                stack.push(c);
+            }
+        }
+    }
+    order.sort_unstable();
+    let mut adjoint: HashMap<Id, Id> = HashMap::with_capacity(order.len());
+    adjoint.insert(root, g.constant(1.0));
+    for &id in order.iter().rev() {
+        let Some(&adj) = adjoint.get(&id) else { continue };
+        let node = g.node(id);
+        if let Node::Coord(k) = node {
+            if let Some(slot) = grad.get_mut(k as usize) {
+                *slot = adj;
+            }
+            continue;
+        }
+        let children: Vec<Id> = node.children().collect();
+        for (slot, &c) in children.iter().enumerate() {
+            if !g.deps(c).uses_coords() {
+                continue;
+            }
+            let (da, db) = if slot == 0 { (adj, zero) } else { (zero, adj) };
+            let first = g.len();
+            let part = chain(g, id, da, db);
+            let sum = match adjoint.get(&c) {
+                Some(&old) => g.add(old, part),
+                None => part,
+            };
+            g.inherit_origin(first, id);
+            adjoint.insert(c, sum);
+        }
+    }
+    grad
+}
+
+/// Rows wider than this many coordinates (by [`Graph::deps`]'s range) are differentiated in
+/// reverse mode by [`jacobian_rows`].
+pub const REVERSE_MIN_WIDTH: usize = 16;
+
+/// The Jacobian of `roots` in `q[0..n]`, row by row: a row whose coordinates span more than
+/// [`REVERSE_MIN_WIDTH`] indices by reverse accumulation ([`reverse_gradient`], one pass), the
+/// others by forward mode with one memo per coordinate shared across those rows (each visits
+/// only the rows that may depend on it). Linear in the model's size for banded and for
+/// dense-row models alike; small models (n <= 16) get exactly the forward-mode graph.
+pub fn jacobian_rows(g: &mut Graph, roots: &[Id], n: usize) -> Vec<Vec<Id>> {
+    let zero = g.constant(0.0);
+    let mut forward: Vec<Option<Differ>> = (0..n).map(|_| None).collect();
+    roots
+        .iter()
+        .map(|&r| {
+            let deps = g.deps(r);
+            if !deps.uses_coords() {
+                return vec![zero; n];
+            }
+            if deps.width() > REVERSE_MIN_WIDTH {
+                return reverse_gradient(g, r, n);
+            }
+            (0..n)
+                .map(|k| {
+                    if !deps.may_use_coord(k) {
+                        return zero;
+                    }
+                    forward[k].get_or_insert_with(|| Differ::new(Wrt::Coord(k))).diff(g, r)
+                })
+                .collect()
+        })
+        .collect()
 }
 
 /// The gradient of `root` in the coordinates `q[0..n]`.
@@ -458,5 +597,93 @@ mod tests {
         assert_eq!(derivative(&mut g, &[r0], Wrt::Total)[0], {
             parse(&mut g, "qd0*cos(q1) - q0*(sin(q1)*qd1)")
         });
+    }
+
+    /// A row that does not involve the variable is answered without a traversal or new
+    /// nodes; one that does is differentiated without visiting its unrelated parts.
+    #[test]
+    fn unrelated_parts_are_not_visited() {
+        let mut g = Graph::new();
+        // a long chain in q1 (100 levels) beside a short term in q0
+        let mut chain = g.coord(1);
+        for _ in 0..100 {
+            let s = g.func(Func::Sin, chain);
+            chain = g.add(s, chain);
+        }
+        let q0 = g.coord(0);
+        let c = g.func(Func::Cos, q0);
+        let row = g.mul(c, chain);
+        let zero = g.constant(0.0);
+        let before = g.len();
+        let mut d2 = Differ::new(Wrt::Coord(2));
+        assert_eq!(d2.diff(&mut g, row), zero);
+        assert_eq!(g.len(), before);
+        assert!(d2.memo.is_empty());
+        let mut d0 = Differ::new(Wrt::Coord(0));
+        let d = d0.diff(&mut g, row);
+        // visited: the row, cos(q0) and q0 (the chain is independent of q0)
+        assert_eq!(d0.memo.len(), 3);
+        let s = g.func(Func::Sin, q0);
+        let expected = g.mul(s, chain);
+        assert_eq!(d, g.neg(expected));
+        // time: nothing here depends on it
+        assert_eq!(Differ::new(Wrt::Time).diff(&mut g, row), zero);
+    }
+
+    /// Reverse accumulation gives the same gradient as forward mode, numerically, for every
+    /// kind of node, including a child used in both slots (`hypot(x, x)`, `x ^ x`).
+    #[test]
+    fn reverse_and_forward_gradients_agree() {
+        let mut g = Graph::new();
+        let exprs = [
+            "sin(q0*q1) + q2/(1 + q0^2) - atan2(q1, q2) + hypot(q0, q0)",
+            "exp(q0 - q2)*ln(q1) + sqrt(q0 + 2)*tan(q2) + q0^q1 + q1^q1 + asin(q2/3) - acos(q0/3) + atan(q1)",
+            "-(q0*q1*q2) + 2*q0 + p0*q1 + u0*q2",
+        ];
+        for src in exprs {
+            let e = parse(&mut g, src);
+            let rev = reverse_gradient(&mut g, e, 3);
+            let fwd = gradient(&mut g, e, 3);
+            let mut roots = rev.clone();
+            roots.extend(&fwd);
+            let tape = Tape::compile(&g, &roots).unwrap();
+            let mut out = [0.0; 6];
+            let inputs = [[0.4, -0.2, 0.9]];
+            let env = Env { q: &[0.31, 0.47, 0.23], qd: &[], t: 0.0, params: &[1.3], inputs: &inputs };
+            tape.eval(&env, &mut Vec::new(), &mut out);
+            for k in 0..3 {
+                let (r, f) = (out[k], out[3 + k]);
+                assert!((r - f).abs() <= 1e-14 * (1.0 + f.abs()), "{src}: d/dq{k} reverse {r}, forward {f}");
+            }
+        }
+        // nothing to differentiate: zeros, no traversal
+        let p = parse(&mut g, "p0*t");
+        let zero = g.constant(0.0);
+        assert_eq!(reverse_gradient(&mut g, p, 2), vec![zero; 2]);
+    }
+
+    /// The rows of a chain: a wide row goes in reverse (one pass), a narrow one forward; both
+    /// give what forward mode gives for every column.
+    #[test]
+    fn jacobian_rows_match_forward_mode() {
+        let mut g = Graph::new();
+        let n = 40;
+        let mut x = g.constant(0.0);
+        for k in 0..n {
+            let q = g.coord(k);
+            let c = g.func(Func::Cos, q);
+            x = g.add(x, c);
+        }
+        let narrow = parse(&mut g, "q3*sin(q4)");
+        let rows = jacobian_rows(&mut g, &[x, narrow], n);
+        let fwd = jacobian(&mut g, &[x, narrow], n);
+        let flat: Vec<Id> = rows.iter().chain(&fwd).flatten().copied().collect();
+        let tape = Tape::compile(&g, &flat).unwrap();
+        let q: Vec<f64> = (0..n).map(|k| 0.1 * k as f64 - 1.0).collect();
+        let mut out = vec![0.0; flat.len()];
+        tape.eval(&Env { q: &q, qd: &[], t: 0.0, params: &[], inputs: &[] }, &mut Vec::new(), &mut out);
+        let (a, b) = out.split_at(2 * n);
+        assert_eq!(a, b);
+        assert_eq!(a[7], -q[7].sin());
     }
 }

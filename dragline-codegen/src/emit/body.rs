@@ -75,6 +75,9 @@ impl Emitter<'_> {
         let mut uses = Uses::default();
         let mut names: HashMap<Id, TokenStream> = HashMap::with_capacity(order.len());
         let mut lets = Vec::with_capacity(order.len());
+        // the nodes (and locals) each statement of `lets` binds, and the nodes it reads
+        let mut bound: Vec<Vec<(Id, Ident)>> = Vec::with_capacity(order.len());
+        let mut reads: Vec<Vec<Id>> = Vec::with_capacity(order.len());
         // locals numbered in order of appearance, so a change in the graph renames little
         let mut next = 0usize;
         let mut fresh = || {
@@ -123,6 +126,8 @@ impl Emitter<'_> {
                     let (sv, cv) = (fresh(), fresh());
                     let arg = receiver(&names[&a], self.g.node(a));
                     lets.push(quote!(let (#sv, #cv) = #arg.sin_cos();));
+                    bound.push(vec![(s, sv.clone()), (c, cv.clone())]);
+                    reads.push(vec![a]);
                     names.insert(s, quote!(#sv));
                     names.insert(c, quote!(#cv));
                     continue;
@@ -131,9 +136,13 @@ impl Emitter<'_> {
             let var = fresh();
             let expr = self.op(node, &names);
             lets.push(quote!(let #var: f64 = #expr;));
+            bound.push(vec![(id, var.clone())]);
+            reads.push(node.children().collect());
             if mode.checked {
                 if let Some(check) = self.domain_check(node, id, &var, &names) {
                     lets.push(check);
+                    bound.push(Vec::new());
+                    reads.push(node.children().chain([id]).collect());
                     // the error reports the state it was evaluated at
                     uses.t = true;
                     uses.q = true;
@@ -142,6 +151,7 @@ impl Emitter<'_> {
             names.insert(id, quote!(#var));
         }
         let exprs = roots.iter().map(|r| names[r].clone()).collect();
+        let lets = if lets.len() > FLAT_LETS_MAX { grouped(lets, &bound, &reads, roots) } else { lets };
         Body { lets, exprs, uses }
     }
 
@@ -284,6 +294,51 @@ impl Emitter<'_> {
             _ => unreachable!("leaves are named, not computed"),
         }
     }
+}
+
+/// Bodies with more statements than this are [`grouped`].
+const FLAT_LETS_MAX: usize = 256;
+/// Statements per group of a grouped body.
+const GROUP: usize = 64;
+
+/// The statements regrouped as `let (v3, v7, ...) = { let v0 = ...; ...; (v3, v7, ...) };`
+/// blocks of [`GROUP`] statements, each handing on the locals read after it. Every `let`
+/// opens a lexical scope nested in the previous one, and LLVM's debug-info writer recurses
+/// once per level: a flat body of thousands of `let`s overflows rustc's stack in debug builds
+/// (the 256-deep chain of `tests/scaling_family.rs`). Grouped, the nesting is the number of
+/// groups plus one group's length; the values are the same.
+fn grouped(
+    lets: Vec<TokenStream>,
+    bound: &[Vec<(Id, Ident)>],
+    reads: &[Vec<Id>],
+    roots: &[Id],
+) -> Vec<TokenStream> {
+    // the last statement reading each node (roots are read after all of them)
+    let mut last_read: HashMap<Id, usize> = HashMap::new();
+    for (k, ids) in reads.iter().enumerate() {
+        for &id in ids {
+            last_read.insert(id, k);
+        }
+    }
+    for &r in roots {
+        last_read.insert(r, usize::MAX);
+    }
+    let mut out = Vec::with_capacity(lets.len() / GROUP + 1);
+    for (g, stmts) in lets.chunks(GROUP).enumerate() {
+        let end = (g + 1) * GROUP; // first statement after the group
+        let names: Vec<&Ident> = bound[g * GROUP..(g * GROUP + stmts.len())]
+            .iter()
+            .flatten()
+            .filter(|(id, _)| last_read.get(id).is_some_and(|&k| k >= end))
+            .map(|(_, name)| name)
+            .collect();
+        out.push(if names.is_empty() {
+            quote!({ #(#stmts)* })
+        } else {
+            quote!(let (#(#names,)*) = { #(#stmts)* (#(#names,)*) };)
+        });
+    }
+    out
 }
 
 /// The exponent as `i32` if it is an integer `powi` handles exactly.
