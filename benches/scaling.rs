@@ -2,11 +2,12 @@
 //! `tools/family` (a ladder of N four-bars, a hoist rope of N segments in equilibrium):
 //! expansion time (what the macro does: compile and emit, in-process; split into its
 //! front end, derivatives and emission), generated lines, compile time of the generated code,
-//! G+J evaluation and one tracking step with the run-time evaluator.
+//! G+J evaluation (J in the model's layout: its nonzeros above 64 x 64) and one tracking step
+//! with the run-time evaluator, on the linear solver `--backend` chooses.
 //!
 //! ```text
 //! cargo bench --bench scaling -- [--n 4,16,64,256,1024] [--family ladder,rope]
-//!     [--compile-max-n 64] [--reps 5] [--backend dense] [--svg docs/figures/scaling.svg]
+//!     [--compile-max-n 64] [--reps 5] [--backend auto|small|dense|sparse] [--svg docs/figures/scaling.svg]
 //! ```
 //! Prints Markdown tables (medians). Compile time builds the expansion as a crate of its own
 //! under `target/scaling/`, depending on this workspace's `dragline` by path, with its own
@@ -22,30 +23,38 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::time::Instant;
 
-/// The linear solver of the tracking step. One variant today (dense LU with partial
-/// pivoting, `dragline_core::linalg`); the sparse LU lands as a second variant.
+/// The linear solver of the tracking step: dragline's automatic choice (the small dense LU
+/// up to n = 24, faer's sparse LU for the patterns of these families above) or one forced.
 #[derive(Clone, Copy, Debug, PartialEq)]
 enum Backend {
-    Dense,
+    Auto,
+    Forced(dragline::Backend),
 }
 
 impl Backend {
     fn from_name(s: &str) -> Option<Backend> {
         match s {
-            "dense" => Some(Backend::Dense),
+            "auto" => Some(Backend::Auto),
+            "small" => Some(Backend::Forced(dragline::Backend::SmallDense)),
+            "dense" => Some(Backend::Forced(dragline::Backend::FaerDense)),
+            "sparse" => Some(Backend::Forced(dragline::Backend::FaerSparse)),
             _ => None,
         }
     }
 
     fn name(self) -> &'static str {
         match self {
-            Backend::Dense => "dense LU",
+            Backend::Auto => "automatic backend",
+            Backend::Forced(dragline::Backend::SmallDense) => "small dense LU",
+            Backend::Forced(dragline::Backend::FaerDense) => "faer dense LU",
+            Backend::Forced(dragline::Backend::FaerSparse) => "faer sparse LU",
         }
     }
 
-    fn tracker(self, model: &Model, opts: &TrackOptions) -> Tracker {
+    fn choice(self) -> dragline::BackendChoice {
         match self {
-            Backend::Dense => Tracker::new(model, opts).expect("square model"),
+            Backend::Auto => dragline::BackendChoice::Auto,
+            Backend::Forced(b) => dragline::BackendChoice::Force(b),
         }
     }
 }
@@ -68,7 +77,7 @@ fn options() -> Result<Options, String> {
         compile_max_n: 64,
         expand_only: false,
         reps: 5,
-        backend: Backend::Dense,
+        backend: Backend::Auto,
         svg: None,
     };
     let args: Vec<String> = std::env::args().skip(1).filter(|a| a != "--bench").collect();
@@ -93,7 +102,8 @@ fn options() -> Result<Options, String> {
             "--reps" => o.reps = value()?.parse::<usize>().map_err(|_| "bad --reps")?.max(1),
             "--backend" => {
                 let v = value()?;
-                o.backend = Backend::from_name(v).ok_or(format!("unknown backend `{v}` (dense)"))?
+                o.backend = Backend::from_name(v)
+                    .ok_or(format!("unknown backend `{v}` (auto, small, dense, sparse)"))?
             }
             "--svg" => o.svg = Some(PathBuf::from(value()?)),
             other => return Err(format!("unknown argument `{other}`")),
@@ -236,15 +246,19 @@ fn measure(family: Family, n: usize, o: &Options, baseline: Option<f64>) -> Row 
     if family == Family::Rope {
         dragline_family::rope_multipliers(n, &mut q, |q, g| model.residual(q, 0.0, &[], g));
     }
-    let (mut g, mut j) = (vec![0.0; d.m], vec![0.0; d.m * d.n]);
-    row.gj = per_call(o.reps, || model.residual_jacobian(std::hint::black_box(&q), 0.0, &[], &mut g, &mut j));
+    // J in the model's own layout: its nonzeros when it reports a pattern (above 64 x 64)
+    let nnz = model.jacobian_pattern().map_or(d.m * d.n, |p| p.len());
+    let (mut g, mut j) = (vec![0.0; d.m], vec![0.0; nnz]);
+    row.gj = per_call(o.reps, || {
+        model.residual_jacobian_values(std::hint::black_box(&q), 0.0, &[], &mut g, &mut j)
+    });
     // tracking steps of 1 ms of crank revolution (ladder) or 10 ms of pay-out (rope)
     let dt = match family {
         Family::Ladder => 1e-3,
         Family::Rope => 1e-2,
     };
-    let opts = TrackOptions { check_bounds: false, ..TrackOptions::default() };
-    let mut tracker = o.backend.tracker(&model, &opts);
+    let opts = TrackOptions { check_bounds: false, backend: o.backend.choice(), ..TrackOptions::default() };
+    let mut tracker = Tracker::new(&model, &opts).expect("square model");
     tracker.start(&model, 0.0, &q, &mut NoInputs).expect("the start solves");
     let steps = if d.n > 500 { 3 } else { 10 };
     let (mut times, mut iters) = (Vec::new(), 0usize);

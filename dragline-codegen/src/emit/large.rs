@@ -76,8 +76,27 @@ fn triples(roots: &[Id], out: usize) -> Vec<Target> {
 }
 
 impl Emitter<'_> {
-    /// Consecutive groups of targets, each reaching at most about `max_function_ops` operations.
+    /// Consecutive groups of targets, each reaching at most about `max_function_ops`
+    /// operations, or more where that limit would make the chunks recompute much of each
+    /// other's work: each chunk evaluates everything its targets reach, so targets that share
+    /// long subexpressions (the rope's equilibrium rows share the running sums of its chain)
+    /// would be recomputed once per chunk, quadratic in the model's size. The limit is doubled
+    /// until the chunks together do at most twice the distinct operations.
     fn chunks(&self, targets: &[Target]) -> Vec<std::ops::Range<usize>> {
+        let distinct = self.chunks_with(targets, usize::MAX).1;
+        let mut limit = self.opts.max_function_ops;
+        loop {
+            let (chunks, total) = self.chunks_with(targets, limit);
+            if total <= 2 * distinct || chunks.len() == 1 {
+                return chunks;
+            }
+            limit = limit.saturating_mul(2);
+        }
+    }
+
+    /// [`Emitter::chunks`] for one limit, and the operations all its chunks evaluate.
+    fn chunks_with(&self, targets: &[Target], limit: usize) -> (Vec<std::ops::Range<usize>>, usize) {
+        let mut total = 0;
         let mut seen = vec![false; self.g.len()];
         let mut touched = Vec::new();
         let mut stack = Vec::new();
@@ -100,7 +119,7 @@ impl Emitter<'_> {
                     added += 1;
                     stack.extend(node.children());
                 }
-                if size + added <= self.opts.max_function_ops || i == start {
+                if size + added <= limit || i == start {
                     size += added;
                     break;
                 }
@@ -109,13 +128,14 @@ impl Emitter<'_> {
                     seen[id.index()] = false;
                 }
                 out.push(start..i);
+                total += size;
                 (start, size) = (i, 0);
             }
         }
         if start < targets.len() || out.is_empty() {
             out.push(start..targets.len());
         }
-        out
+        (out, total + size)
     }
 
     /// A function writing `targets` into `outs`, split into chunks if long.
