@@ -22,6 +22,9 @@
 pub struct Lu {
     n: usize,
     lu: Vec<f64>,
+    /// 1 / u_kk: the solves multiply instead of divide (a 3 x 3 factor and solve is
+    /// otherwise a chain of six divisions).
+    inv_diag: Vec<f64>,
     perm: Vec<usize>,
     /// Max-norm of the factored matrix's rows, for the cheap condition estimate.
     norm_inf: f64,
@@ -50,6 +53,7 @@ impl Lu {
         Lu {
             n,
             lu: vec![0.0; n * n],
+            inv_diag: vec![0.0; n],
             perm: (0..n).collect(),
             norm_inf: 0.0,
             norm_1: 0.0,
@@ -71,7 +75,10 @@ impl Lu {
         let n = self.n;
         debug_assert_eq!(a.len(), n * n);
         self.valid = false;
-        let f = by_size!(n, factor_sized(n, &mut self.lu, &mut self.perm, &a[..n * n], tiny))?;
+        let f = by_size!(
+            n,
+            factor_sized(n, &mut self.lu, &mut self.inv_diag, &mut self.perm, &a[..n * n], tiny)
+        )?;
         (self.norm_inf, self.norm_1, self.perm_sign) = (f.norm_inf, f.norm_1, f.perm_sign);
         self.valid = true;
         Ok(())
@@ -86,14 +93,14 @@ impl Lu {
     /// exist: [`Lu::is_factored`]). `scratch` must have length n.
     pub fn solve_in_place(&self, b: &mut [f64], scratch: &mut [f64]) {
         debug_assert!(self.valid, "Lu::solve_in_place without a successful factorization");
-        by_size!(self.n, lu_solve(self.n, &self.lu, &self.perm, b, scratch));
+        by_size!(self.n, lu_solve(self.n, &self.lu, &self.inv_diag, &self.perm, b, scratch));
     }
 
     /// Solves `A^T x = b` in place (b becomes x) with the current factorization.
     /// `scratch` must have length n.
     pub fn solve_transpose_in_place(&self, b: &mut [f64], scratch: &mut [f64]) {
         debug_assert!(self.valid, "Lu::solve_transpose_in_place without a factorization");
-        by_size!(self.n, lu_solve_transpose(self.n, &self.lu, &self.perm, b, scratch));
+        by_size!(self.n, lu_solve_transpose(self.n, &self.lu, &self.inv_diag, &self.perm, b, scratch));
     }
 
     /// `det A = sign(P) * prod u_kk` of the last successful factorization (1 for n = 0).
@@ -126,13 +133,14 @@ impl Lu {
             return 1.0;
         }
         if n <= SMALL {
-            let inv_norm = by_size!(n, inverse_norm_1(n, &self.lu, &self.perm, &mut self.work));
+            let inv_norm =
+                by_size!(n, inverse_norm_1(n, &self.lu, &self.inv_diag, &self.perm, &mut self.work));
             return if inv_norm.is_finite() { self.norm_1 * inv_norm } else { f64::INFINITY };
         }
         let (x, rest) = self.work.split_at_mut(n);
         let (y, rest) = rest.split_at_mut(n);
         let (z, scratch) = rest.split_at_mut(n);
-        let (lu, perm) = (&self.lu[..], &self.perm[..]);
+        let (lu, inv, perm) = (&self.lu[..], &self.inv_diag[..], &self.perm[..]);
         let norm1 = |v: &[f64]| v.iter().map(|a| a.abs()).sum::<f64>();
 
         x.fill(1.0 / n as f64);
@@ -140,7 +148,7 @@ impl Lu {
         let mut last_j = usize::MAX;
         for iter in 0..5 {
             y.copy_from_slice(x);
-            lu_solve::<0>(n, lu, perm, y, scratch);
+            lu_solve::<0>(n, lu, inv, perm, y, scratch);
             let ny = norm1(y);
             if iter > 0 && ny <= est {
                 break;
@@ -149,7 +157,7 @@ impl Lu {
             for (zi, yi) in z.iter_mut().zip(y.iter()) {
                 *zi = if *yi >= 0.0 { 1.0 } else { -1.0 };
             }
-            lu_solve_transpose::<0>(n, lu, perm, z, scratch);
+            lu_solve_transpose::<0>(n, lu, inv, perm, z, scratch);
             let (mut j, mut zmax) = (0, z[0].abs());
             for (i, zi) in z.iter().enumerate().skip(1) {
                 if zi.abs() > zmax {
@@ -171,7 +179,7 @@ impl Lu {
                 let s = if i % 2 == 0 { 1.0 } else { -1.0 };
                 *xi = s * (1.0 + i as f64 / (n - 1) as f64);
             }
-            lu_solve::<0>(n, lu, perm, x, scratch);
+            lu_solve::<0>(n, lu, inv, perm, x, scratch);
             est = est.max(2.0 * norm1(x) / (3.0 * n as f64));
         }
         if est.is_finite() {
@@ -240,12 +248,13 @@ struct Factored {
 fn factor_sized<const N: usize>(
     n: usize,
     lu: &mut [f64],
+    inv: &mut [f64],
     perm: &mut [usize],
     a: &[f64],
     tiny: f64,
 ) -> Result<Factored, SingularPivot> {
     let n = size::<N>(n);
-    let (lu, perm, a) = (&mut lu[..n * n], &mut perm[..n], &a[..n * n]);
+    let (lu, inv, perm, a) = (&mut lu[..n * n], &mut inv[..n], &mut perm[..n], &a[..n * n]);
     lu.copy_from_slice(a);
     for (i, p) in perm.iter_mut().enumerate() {
         *p = i;
@@ -282,9 +291,10 @@ fn factor_sized<const N: usize>(
             perm.swap(k, best);
             perm_sign = -perm_sign;
         }
-        let pivot = lu[k * n + k];
+        let inv_pivot = 1.0 / lu[k * n + k];
+        inv[k] = inv_pivot;
         for i in k + 1..n {
-            let f = lu[i * n + k] / pivot;
+            let f = lu[i * n + k] * inv_pivot;
             lu[i * n + k] = f;
             // skipping zero multipliers pays off only in the run-time-sized loops
             if N != 0 || f != 0.0 {
@@ -299,9 +309,16 @@ fn factor_sized<const N: usize>(
 
 /// Forward and back substitution with `P A = L U` stored compactly in `lu`.
 #[inline(always)]
-fn lu_solve<const N: usize>(n: usize, lu: &[f64], perm: &[usize], b: &mut [f64], scratch: &mut [f64]) {
+fn lu_solve<const N: usize>(
+    n: usize,
+    lu: &[f64],
+    inv: &[f64],
+    perm: &[usize],
+    b: &mut [f64],
+    scratch: &mut [f64],
+) {
     let n = size::<N>(n);
-    let (lu, perm, b, x) = (&lu[..n * n], &perm[..n], &mut b[..n], &mut scratch[..n]);
+    let (lu, inv, perm, b, x) = (&lu[..n * n], &inv[..n], &perm[..n], &mut b[..n], &mut scratch[..n]);
     for i in 0..n {
         x[i] = b[perm[i]];
     }
@@ -317,7 +334,7 @@ fn lu_solve<const N: usize>(n: usize, lu: &[f64], perm: &[usize], b: &mut [f64],
         for j in i + 1..n {
             s -= lu[i * n + j] * x[j];
         }
-        x[i] = s / lu[i * n + i];
+        x[i] = s * inv[i];
     }
     b.copy_from_slice(x);
 }
@@ -327,18 +344,19 @@ fn lu_solve<const N: usize>(n: usize, lu: &[f64], perm: &[usize], b: &mut [f64],
 fn lu_solve_transpose<const N: usize>(
     n: usize,
     lu: &[f64],
+    inv: &[f64],
     perm: &[usize],
     b: &mut [f64],
     scratch: &mut [f64],
 ) {
     let n = size::<N>(n);
-    let (lu, perm, b, x) = (&lu[..n * n], &perm[..n], &mut b[..n], &mut scratch[..n]);
+    let (lu, inv, perm, b, x) = (&lu[..n * n], &inv[..n], &perm[..n], &mut b[..n], &mut scratch[..n]);
     for i in 0..n {
         let mut s = b[i];
         for j in 0..i {
             s -= lu[j * n + i] * x[j];
         }
-        x[i] = s / lu[i * n + i];
+        x[i] = s * inv[i];
     }
     for i in (0..n).rev() {
         let mut s = x[i];
@@ -355,14 +373,20 @@ fn lu_solve_transpose<const N: usize>(
 /// The exact `||A^-1||_1` (largest column sum of the inverse), column by column from the
 /// factors: n solves, cheaper than Hager's estimate (at least five) for small n.
 #[inline(always)]
-fn inverse_norm_1<const N: usize>(n: usize, lu: &[f64], perm: &[usize], work: &mut [f64]) -> f64 {
+fn inverse_norm_1<const N: usize>(
+    n: usize,
+    lu: &[f64],
+    inv: &[f64],
+    perm: &[usize],
+    work: &mut [f64],
+) -> f64 {
     let n = size::<N>(n);
     let (col, scratch) = work[..2 * n].split_at_mut(n);
     let mut norm = 0.0f64;
     for j in 0..n {
         col.fill(0.0);
         col[j] = 1.0;
-        lu_solve::<N>(n, lu, perm, col, scratch);
+        lu_solve::<N>(n, lu, inv, perm, col, scratch);
         let sum: f64 = col.iter().map(|x| x.abs()).sum();
         // NaN (an unusable factorization) must not be dropped by `max`
         if sum > norm || sum.is_nan() {

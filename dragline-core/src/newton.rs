@@ -20,8 +20,9 @@
 //! residual test passes, the correction `-J^-1 G` at that point is nearly free (J is factored
 //! there anyway); if it is not negligible, one *polishing* step is taken, provided it
 //! decreases `f` sufficiently, so a residual just under the tolerance becomes one at rounding
-//! level. A negligible correction (below the step tolerance) is added without evaluating
-//! there; the reported residual is then the one measured just before it. The factorization of J at the final point is kept ([`Newton::lu`]) for the
+//! level. A negligible correction (below the step tolerance, relative and absolute) is added
+//! without evaluating there (its effect on G is of rounding size); the reported residual is
+//! the one measured just before it. The factorization of J at the final point is kept ([`Newton::lu`]) for the
 //! velocity and acceleration solves of [`crate::Kinematics`], and its condition estimate goes
 //! into the report.
 //!
@@ -232,14 +233,18 @@ impl Newton {
                     return Ok(self.report(iterations, res, true));
                 }
                 if negligible {
-                    // Below the step tolerance the correction is applied as it is, without
-                    // evaluating G there (its effect on G is second order in a step this
-                    // small): q lands at the root's rounding level rather than anywhere within
-                    // the tolerance, so two implementations of the same G agree on q.
-                    for (x, d) in q.iter_mut().zip(&self.dq) {
-                        *x += d;
+                    // A correction below the step tolerance in absolute terms too is applied
+                    // without evaluating G there: its effect on G is the LU's rounding plus a
+                    // second-order term of size |dq|^2, so q lands at the root's rounding level
+                    // rather than anywhere within the tolerance, and two implementations of the
+                    // same G agree on q. (Relative to a huge q, a "negligible" step can be
+                    // large in absolute terms: that one is left, q stays where G was measured.)
+                    if self.dq.iter().all(|d| d.abs() <= opts.tol_step) {
+                        for (x, d) in q.iter_mut().zip(&self.dq) {
+                            *x += d;
+                        }
+                        wrap_coordinates(q, &opts.wrap);
                     }
-                    wrap_coordinates(q, &opts.wrap);
                     return Ok(self.report(iterations, res, true));
                 }
                 let f_trial = self.trial_point(mech, q, 1.0, t, u, opts);
