@@ -137,51 +137,13 @@ impl Lu {
                 by_size!(n, inverse_norm_1(n, &self.lu, &self.inv_diag, &self.perm, &mut self.work));
             return if inv_norm.is_finite() { self.norm_1 * inv_norm } else { f64::INFINITY };
         }
-        let (x, rest) = self.work.split_at_mut(n);
-        let (y, rest) = rest.split_at_mut(n);
-        let (z, scratch) = rest.split_at_mut(n);
         let (lu, inv, perm) = (&self.lu[..], &self.inv_diag[..], &self.perm[..]);
-        let norm1 = |v: &[f64]| v.iter().map(|a| a.abs()).sum::<f64>();
-
-        x.fill(1.0 / n as f64);
-        let mut est = 0.0_f64;
-        let mut last_j = usize::MAX;
-        for iter in 0..5 {
-            y.copy_from_slice(x);
-            lu_solve::<0>(n, lu, inv, perm, y, scratch);
-            let ny = norm1(y);
-            if iter > 0 && ny <= est {
-                break;
-            }
-            est = ny;
-            for (zi, yi) in z.iter_mut().zip(y.iter()) {
-                *zi = if *yi >= 0.0 { 1.0 } else { -1.0 };
-            }
-            lu_solve_transpose::<0>(n, lu, inv, perm, z, scratch);
-            let (mut j, mut zmax) = (0, z[0].abs());
-            for (i, zi) in z.iter().enumerate().skip(1) {
-                if zi.abs() > zmax {
-                    j = i;
-                    zmax = zi.abs();
-                }
-            }
-            let ztx: f64 = z.iter().zip(x.iter()).map(|(a, b)| a * b).sum();
-            if iter > 0 && (zmax <= ztx || j == last_j) {
-                break;
-            }
-            last_j = j;
-            x.fill(0.0);
-            x[j] = 1.0;
-        }
-        // Higham's extra vector guards against the estimator's known blind spots.
-        if n > 1 {
-            for (i, xi) in x.iter_mut().enumerate() {
-                let s = if i % 2 == 0 { 1.0 } else { -1.0 };
-                *xi = s * (1.0 + i as f64 / (n - 1) as f64);
-            }
-            lu_solve::<0>(n, lu, inv, perm, x, scratch);
-            est = est.max(2.0 * norm1(x) / (3.0 * n as f64));
-        }
+        let est = crate::solver::inverse_norm_1_estimate(
+            n,
+            &mut self.work,
+            |b, scratch| lu_solve::<0>(n, lu, inv, perm, b, scratch),
+            |b, scratch| lu_solve_transpose::<0>(n, lu, inv, perm, b, scratch),
+        );
         if est.is_finite() {
             self.norm_1 * est
         } else {
