@@ -185,11 +185,11 @@ macro_rules! by_size {
         }
     };
 }
-use by_size;
+pub(crate) use by_size;
 
 /// The size a sized routine works at: `N`, or the run-time `n` when `N = 0`.
 #[inline(always)]
-fn size<const N: usize>(n: usize) -> usize {
+pub(crate) fn size<const N: usize>(n: usize) -> usize {
     if N == 0 {
         n
     } else {
@@ -215,7 +215,9 @@ fn factor_sized<const N: usize>(
     a: &[f64],
     tiny: f64,
 ) -> Result<Factored, SingularPivot> {
-    let n = size::<N>(n);
+    if N != 0 {
+        return factor_fixed::<N>(lu, inv, perm, a, tiny);
+    }
     let (lu, inv, perm, a) = (&mut lu[..n * n], &mut inv[..n], &mut perm[..n], &a[..n * n]);
     lu.copy_from_slice(a);
     for (i, p) in perm.iter_mut().enumerate() {
@@ -266,6 +268,78 @@ fn factor_sized<const N: usize>(
             }
         }
     }
+    Ok(Factored { norm_inf, norm_1, perm_sign })
+}
+
+/// [`factor_sized`] at a compile-time size: the matrix lives in a local array, and with every
+/// index a constant after unrolling (the row swap is a swap with each candidate row under a
+/// condition), LLVM keeps it in registers; `lu`, `inv` and `perm` are written once at the end.
+/// For 3 x 3 this is less than half the instructions of the in-memory loops.
+#[inline(always)]
+fn factor_fixed<const N: usize>(
+    lu: &mut [f64],
+    inv: &mut [f64],
+    perm: &mut [usize],
+    a: &[f64],
+    tiny: f64,
+) -> Result<Factored, SingularPivot> {
+    let a = &a[..N * N];
+    let mut m = [[0.0f64; N]; N];
+    let (mut norm_inf, mut norm_1) = (0.0f64, 0.0f64);
+    let mut cols = [0.0f64; N];
+    for i in 0..N {
+        let mut row = 0.0;
+        for j in 0..N {
+            let v = a[i * N + j];
+            m[i][j] = v;
+            row += v.abs();
+            cols[j] += v.abs();
+        }
+        norm_inf = norm_inf.max(row);
+    }
+    for c in cols {
+        norm_1 = norm_1.max(c);
+    }
+    let threshold = tiny * norm_inf.max(f64::MIN_POSITIVE);
+    let mut p: [usize; N] = std::array::from_fn(|i| i);
+    let mut d = [0.0f64; N];
+    let mut perm_sign = 1.0;
+    for k in 0..N {
+        let (mut best, mut best_abs) = (k, m[k][k].abs());
+        for i in k + 1..N {
+            let v = m[i][k].abs();
+            if v > best_abs {
+                best = i;
+                best_abs = v;
+            }
+        }
+        if !best_abs.is_finite() || best_abs <= threshold {
+            return Err(SingularPivot { col: k, pivot: best_abs });
+        }
+        if best != k {
+            for i in k + 1..N {
+                if i == best {
+                    m.swap(k, i);
+                    p.swap(k, i);
+                }
+            }
+            perm_sign = -perm_sign;
+        }
+        let inv_pivot = 1.0 / m[k][k];
+        d[k] = inv_pivot;
+        for i in k + 1..N {
+            let f = m[i][k] * inv_pivot;
+            m[i][k] = f;
+            for j in k + 1..N {
+                m[i][j] -= f * m[k][j];
+            }
+        }
+    }
+    for (dst, row) in lu[..N * N].chunks_exact_mut(N.max(1)).zip(&m) {
+        dst.copy_from_slice(row);
+    }
+    inv[..N].copy_from_slice(&d);
+    perm[..N].copy_from_slice(&p);
     Ok(Factored { norm_inf, norm_1, perm_sign })
 }
 
@@ -343,6 +417,9 @@ fn inverse_norm_1<const N: usize>(
     work: &mut [f64],
 ) -> f64 {
     let n = size::<N>(n);
+    if N != 0 {
+        return inverse_norm_1_fixed::<N>(&lu[..N * N], &inv[..N]);
+    }
     let (col, scratch) = work[..2 * n].split_at_mut(n);
     let mut norm = 0.0f64;
     for j in 0..n {
@@ -350,6 +427,40 @@ fn inverse_norm_1<const N: usize>(
         col[j] = 1.0;
         lu_solve::<N>(n, lu, inv, perm, col, scratch);
         let sum: f64 = col.iter().map(|x| x.abs()).sum();
+        // NaN (an unusable factorization) must not be dropped by `max`
+        if sum > norm || sum.is_nan() {
+            norm = sum;
+        }
+    }
+    norm
+}
+
+/// [`inverse_norm_1`] at a compile-time size, without the permutation: `A^-1 = U^-1 L^-1 P`,
+/// and multiplying by P from the right only reorders the columns, so `||A^-1||_1` is the
+/// largest column sum of `U^-1 L^-1`. Column j is `U^-1 L^-1 e_j`, whose forward part is zero
+/// above row j: about half the work of n full solves.
+#[inline(always)]
+fn inverse_norm_1_fixed<const N: usize>(lu: &[f64], inv: &[f64]) -> f64 {
+    let (lu, inv) = (&lu[..N * N], &inv[..N]);
+    let mut norm = 0.0f64;
+    for j in 0..N {
+        let mut x = [0.0f64; N];
+        x[j] = 1.0;
+        for i in j + 1..N {
+            let mut s = 0.0;
+            for l in j..i {
+                s -= lu[i * N + l] * x[l];
+            }
+            x[i] = s;
+        }
+        for i in (0..N).rev() {
+            let mut s = x[i];
+            for l in i + 1..N {
+                s -= lu[i * N + l] * x[l];
+            }
+            x[i] = s * inv[i];
+        }
+        let sum: f64 = x.iter().map(|v| v.abs()).sum();
         // NaN (an unusable factorization) must not be dropped by `max`
         if sum > norm || sum.is_nan() {
             norm = sum;

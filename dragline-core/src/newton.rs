@@ -73,7 +73,7 @@
 //! ```
 
 use crate::error::SolveError;
-use crate::linalg::SingularPivot;
+use crate::linalg::{by_size, size, SingularPivot};
 use crate::solver::{Backend, BackendChoice, LinearSolver};
 use crate::Mechanism;
 
@@ -197,10 +197,11 @@ impl Newton {
         SolveError::check_finite(mech, t, "q", q)?;
         wrap_coordinates(q, &opts.wrap);
         mech.residual_jacobian_values(q, t, u, &mut self.g, &mut self.j);
-        SolveError::check_finite(mech, t, "residual", &self.g)?;
-        SolveError::check_finite_jacobian(mech, t, &self.j, self.lu.pattern())?;
-        let mut res = max_abs(&self.g);
-        let mut f = sum_sq(&self.g);
+        let (mut res, mut f) = measure(&self.g, &self.j);
+        if !f.is_finite() {
+            SolveError::check_finite(mech, t, "residual", &self.g)?;
+            SolveError::check_finite_jacobian(mech, t, &self.j, self.lu.pattern())?;
+        }
         let mut iterations = 0;
         let mut step_converged = false;
         let mut polished = false;
@@ -247,14 +248,13 @@ impl Newton {
                     }
                     return Ok(self.report(iterations, res, true));
                 }
-                let f_trial = self.trial_point(mech, q, 1.0, t, u, opts);
+                let (f_trial, res_trial) = self.trial_point(mech, q, 1.0, t, u, opts);
                 if f_trial > (1.0 - 2.0 * ARMIJO_C) * f {
                     return Ok(self.report(iterations, res, true));
                 }
                 self.accept(q);
                 iterations += 1;
-                res = max_abs(&self.g);
-                f = sum_sq(&self.g);
+                (res, f) = (res_trial, f_trial);
                 continue;
             }
             if iterations >= opts.max_iter {
@@ -267,16 +267,16 @@ impl Newton {
             SolveError::check_finite(mech, t, "step", &self.dq)?;
 
             let mut lambda = 1.0;
-            loop {
-                let f_trial = self.trial_point(mech, q, lambda, t, u, opts);
+            let trial = loop {
+                let (f_trial, res_trial) = self.trial_point(mech, q, lambda, t, u, opts);
                 if small || !opts.line_search {
                     if !f_trial.is_finite() {
                         self.check_trial(mech, t)?;
                     }
-                    break;
+                    break (f_trial, res_trial);
                 }
                 if f_trial <= (1.0 - 2.0 * ARMIJO_C * lambda) * f {
-                    break;
+                    break (f_trial, res_trial);
                 }
                 // Minimizer of the quadratic through f(0), f'(0) = -2 f and f(lambda),
                 // kept within [0.1, 0.5] lambda.
@@ -292,11 +292,10 @@ impl Newton {
                     }
                     return Err(SolveError::NoConvergence { t, iterations, residual: res });
                 }
-            }
+            };
             self.accept(q);
             iterations += 1;
-            res = max_abs(&self.g);
-            f = sum_sq(&self.g);
+            (f, res) = trial;
             step_converged = small;
         }
     }
@@ -318,20 +317,21 @@ impl Newton {
                 rows.iter().copied().fold(0.0, f64::max)
             }
         };
-        let q_inf = q.iter().fold(0.0f64, |a, x| a.max(x.abs()));
+        let q_inf = max_abs(q);
         16.0 * f64::EPSILON * j_inf * (1.0 + q_inf)
     }
 
+    #[inline]
     fn newton_step(&mut self, q: &[f64], opts: &NewtonOptions) -> bool {
-        for (d, g) in self.dq.iter_mut().zip(&self.g) {
-            *d = -g;
-        }
+        let n = self.n;
+        by_size!(n, negate(n, &self.g, &mut self.dq));
         self.lu.solve_in_place(&mut self.dq, &mut self.scratch);
-        self.dq.iter().zip(q).all(|(d, x)| d.abs() <= opts.tol_step * (1.0 + x.abs()))
+        by_size!(n, step_is_small(n, &self.dq, q, opts.tol_step))
     }
 
     /// Evaluates G and J at `q + lambda dq` (wrapped) into the trial buffers; returns
-    /// `|G|^2` there, infinite when G or J is not finite.
+    /// `|G|^2` and `max |G_i|` there ([`measure`]: `|G|^2` is infinite when G or J is not).
+    #[inline]
     fn trial_point<M: Mechanism + ?Sized>(
         &mut self,
         mech: &M,
@@ -340,17 +340,15 @@ impl Newton {
         t: f64,
         u: &[[f64; 3]],
         opts: &NewtonOptions,
-    ) -> f64 {
-        for ((qt, x), d) in self.q_trial.iter_mut().zip(q).zip(&self.dq) {
-            *qt = x + lambda * d;
+    ) -> (f64, f64) {
+        let n = self.n;
+        by_size!(n, axpy(n, &mut self.q_trial, q, lambda, &self.dq));
+        if !opts.wrap.is_empty() {
+            wrap_coordinates(&mut self.q_trial, &opts.wrap);
         }
-        wrap_coordinates(&mut self.q_trial, &opts.wrap);
         mech.residual_jacobian_values(&self.q_trial, t, u, &mut self.g_trial, &mut self.j_trial);
-        if self.g_trial.iter().chain(&self.j_trial).all(|x| x.is_finite()) {
-            sum_sq(&self.g_trial)
-        } else {
-            f64::INFINITY
-        }
+        let (res, f) = measure(&self.g_trial, &self.j_trial);
+        (f, res)
     }
 
     /// The `NonFinite` error of a trial point.
@@ -360,6 +358,7 @@ impl Newton {
     }
 
     /// Moves to the trial point.
+    #[inline]
     fn accept(&mut self, q: &mut [f64]) {
         std::mem::swap(&mut self.g, &mut self.g_trial);
         std::mem::swap(&mut self.j, &mut self.j_trial);
@@ -447,8 +446,70 @@ pub(crate) fn max_abs(v: &[f64]) -> f64 {
     v.iter().fold(0.0, |m, x| m.max(x.abs()))
 }
 
-fn sum_sq(v: &[f64]) -> f64 {
-    v.iter().map(|x| x * x).sum()
+/// `(max |g_i|, |g|^2)` in one pass, with `|g|^2` infinite when g or j has a NaN or
+/// infinite entry (checked with one branch: the `&` of the entries' tests reassociates into a
+/// short tree, where a sum of `0 * x` would be a chain of dependent additions).
+#[inline]
+fn measure(g: &[f64], j: &[f64]) -> (f64, f64) {
+    let n = g.len();
+    if j.len() == n * n {
+        by_size!(n, measure_sized(n, g, j))
+    } else {
+        measure_sized::<0>(n, g, j)
+    }
+}
+
+// The per-iteration vector work at a compile-time size for n <= 6 (see `linalg::by_size`):
+// unrolled, without the loop set-up that dominates at n = 3.
+
+/// [`measure`] with J dense n x n when `N > 0`.
+#[inline(always)]
+fn measure_sized<const N: usize>(n: usize, g: &[f64], j: &[f64]) -> (f64, f64) {
+    let n = size::<N>(n);
+    let j = if N == 0 { j } else { &j[..N * N] };
+    let (mut res, mut f, mut finite) = (0.0f64, 0.0, true);
+    for &x in &g[..n] {
+        res = res.max(x.abs());
+        f += x * x;
+        finite &= x.is_finite();
+    }
+    for &x in j {
+        finite &= x.is_finite();
+    }
+    if finite {
+        (res, f)
+    } else {
+        (res, f64::INFINITY)
+    }
+}
+
+/// `out = -v`.
+#[inline(always)]
+fn negate<const N: usize>(n: usize, v: &[f64], out: &mut [f64]) {
+    let n = size::<N>(n);
+    for (o, x) in out[..n].iter_mut().zip(&v[..n]) {
+        *o = -x;
+    }
+}
+
+/// `out = x + a d`.
+#[inline(always)]
+fn axpy<const N: usize>(n: usize, out: &mut [f64], x: &[f64], a: f64, d: &[f64]) {
+    let n = size::<N>(n);
+    for ((o, x), d) in out[..n].iter_mut().zip(&x[..n]).zip(&d[..n]) {
+        *o = x + a * d;
+    }
+}
+
+/// `|dq_i| <= tol (1 + |q_i|)` for every i (one branch, not one per entry).
+#[inline(always)]
+fn step_is_small<const N: usize>(n: usize, dq: &[f64], q: &[f64], tol: f64) -> bool {
+    let n = size::<N>(n);
+    let mut small = true;
+    for (d, x) in dq[..n].iter().zip(&q[..n]) {
+        small &= d.abs() <= tol * (1.0 + x.abs());
+    }
+    small
 }
 
 #[cfg(test)]
