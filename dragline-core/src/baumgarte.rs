@@ -52,6 +52,7 @@
 
 use std::fmt;
 
+use crate::linalg::{by_size, size};
 use crate::lsq::{solve_lsq, LsqError, LsqOptions};
 use crate::newton::{Newton, NewtonOptions};
 use crate::solver::{BackendChoice, LinearSolver};
@@ -445,31 +446,26 @@ impl<'a, M: Mechanism + ?Sized, U: FnMut(f64, &mut [[f64; 3]])> Rhs<'a, M, U> {
         // J comes in the solver's layout: dense, or a patterned model's nonzeros
         let (g, jac, gt, b) = (&mut self.g, &mut self.jac, &mut self.gt, &mut self.b);
         self.mech.acceleration_terms(q, qd, t, &self.u, g, jac, gt, b);
-        if self.lu.pattern().is_none() {
-            for i in 0..n {
-                let jqd: f64 = (0..n).map(|j| self.jac[i * n + j] * qd[j]).sum();
-                self.b[i] -= self.alpha * (jqd + self.gt[i]) + self.beta * self.g[i];
-            }
+        let (alpha, beta) = (self.alpha, self.beta);
+        let finite = if self.lu.pattern().is_none() {
+            by_size!(n, stabilize(n, alpha, beta, &self.jac, qd, &self.gt, &self.g, &mut self.b))
         } else {
             let mut jqd = std::mem::take(&mut self.scratch);
             self.jacobian_times(qd, &mut jqd);
             for (((b, jqd), gt), g) in self.b.iter_mut().zip(&jqd).zip(&self.gt).zip(&self.g) {
-                *b -= self.alpha * (jqd + gt) + self.beta * g;
+                *b -= alpha * (jqd + gt) + beta * g;
             }
             self.scratch = jqd;
-        }
+            self.b.iter().all(|x| x.is_finite())
+        };
         self.evaluations += 1;
-        if self.b.iter().any(|x| !x.is_finite()) {
+        if !finite {
             return Err(BaumgarteError::NonFinite { t });
         }
-        self.lu.factor(&self.jac, self.singular_tol).map_err(|e| BaumgarteError::Singular {
-            t,
-            col: e.col,
-            pivot: e.pivot,
-        })?;
-        self.lu.solve_in_place(&mut self.b, &mut self.scratch);
-        ydot[..n].copy_from_slice(qd);
-        ydot[n..].copy_from_slice(&self.b);
+        self.lu
+            .factor_solve_in_place(&self.jac, self.singular_tol, &mut self.b, &mut self.scratch)
+            .map_err(|e| BaumgarteError::Singular { t, col: e.col, pivot: e.pivot })?;
+        by_size!(n, copy_halves(n, ydot, qd, &self.b));
         Ok(())
     }
 
@@ -492,9 +488,7 @@ impl<'a, M: Mechanism + ?Sized, U: FnMut(f64, &mut [[f64; 3]])> Rhs<'a, M, U> {
         }
         let max_g = self.g.iter().fold(0.0, |a: f64, x| a.max(x.abs()));
         let max_gdot = if self.lu.pattern().is_none() {
-            (0..n)
-                .map(|i| (0..n).map(|j| self.jac[i * n + j] * qd[j]).sum::<f64>() + self.gt[i])
-                .fold(0.0, |a: f64, x| a.max(x.abs()))
+            by_size!(n, max_velocity_error(n, &self.jac, qd, &self.gt))
         } else {
             let mut jqd = std::mem::take(&mut self.scratch);
             self.jacobian_times(qd, &mut jqd);
@@ -508,6 +502,74 @@ impl<'a, M: Mechanism + ?Sized, U: FnMut(f64, &mut [[f64; 3]])> Rhs<'a, M, U> {
         run.max_g.push(max_g);
         run.max_gdot.push(max_gdot);
         Ok(())
+    }
+}
+
+// Rhs's dense vector work at a compile-time size for n <= 6 (see `linalg::by_size`).
+
+/// `b -= alpha (J qd + G_t) + beta G` for a dense row-major J; returns whether every `b_i` is
+/// finite (a NaN or infinity in G, J, G_t or gamma shows there).
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn stabilize<const N: usize>(
+    n: usize,
+    alpha: f64,
+    beta: f64,
+    jac: &[f64],
+    qd: &[f64],
+    gt: &[f64],
+    g: &[f64],
+    b: &mut [f64],
+) -> bool {
+    let n = size::<N>(n);
+    let (jac, qd, gt, g, b) = (&jac[..n * n], &qd[..n], &gt[..n], &g[..n], &mut b[..n]);
+    let mut finite = true;
+    for i in 0..n {
+        let jqd: f64 = (0..n).map(|j| jac[i * n + j] * qd[j]).sum();
+        b[i] -= alpha * (jqd + gt[i]) + beta * g[i];
+        finite &= b[i].is_finite();
+    }
+    finite
+}
+
+/// `max |J qd + G_t|` for a dense row-major J.
+#[inline(always)]
+fn max_velocity_error<const N: usize>(n: usize, jac: &[f64], qd: &[f64], gt: &[f64]) -> f64 {
+    let n = size::<N>(n);
+    let (jac, qd, gt) = (&jac[..n * n], &qd[..n], &gt[..n]);
+    let mut m = 0.0f64;
+    for i in 0..n {
+        let jqd: f64 = (0..n).map(|j| jac[i * n + j] * qd[j]).sum();
+        m = m.max((jqd + gt[i]).abs());
+    }
+    m
+}
+
+/// `ydot = (qd, qdd)`.
+#[inline(always)]
+fn copy_halves<const N: usize>(n: usize, ydot: &mut [f64], qd: &[f64], qdd: &[f64]) {
+    let n = size::<N>(n);
+    let (a, b) = ydot[..2 * n].split_at_mut(n);
+    a.copy_from_slice(&qd[..n]);
+    b.copy_from_slice(&qdd[..n]);
+}
+
+/// `out = y + a k` over the state (length 2 n).
+#[inline(always)]
+fn stage_point<const N: usize>(n: usize, out: &mut [f64], y: &[f64], a: f64, k: &[f64]) {
+    let len = 2 * size::<N>(n);
+    for ((o, y), k) in out[..len].iter_mut().zip(&y[..len]).zip(&k[..len]) {
+        *o = y + a * k;
+    }
+}
+
+/// RK4's update `y += h / 6 (k1 + 2 (k2 + k3) + k4)` over the state (length 2 n).
+#[inline(always)]
+fn rk4_update<const N: usize>(n: usize, y: &mut [f64], h: f64, k: [&[f64]; 4]) {
+    let len = 2 * size::<N>(n);
+    let [k1, k2, k3, k4] = k.map(|k| &k[..len]);
+    for (i, y) in y[..len].iter_mut().enumerate() {
+        *y += h / 6.0 * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]);
     }
 }
 
@@ -650,6 +712,7 @@ fn rk4<M: Mechanism + ?Sized, U: FnMut(f64, &mut [[f64; 3]])>(
     run: &mut BaumgarteRun,
 ) -> Result<(), BaumgarteError> {
     let len = y.len();
+    let n = rhs.n;
     let mut k1 = vec![0.0; len];
     let mut k2 = vec![0.0; len];
     let mut k3 = vec![0.0; len];
@@ -664,21 +727,13 @@ fn rk4<M: Mechanism + ?Sized, U: FnMut(f64, &mut [[f64; 3]])>(
         let h = t1 - t;
         rhs.eval(t, y, &mut k1)?;
         rhs.record_evaluated(t, y, run)?;
-        for i in 0..len {
-            tmp[i] = y[i] + 0.5 * h * k1[i];
-        }
+        by_size!(n, stage_point(n, &mut tmp, y, 0.5 * h, &k1));
         rhs.eval(t + 0.5 * h, &tmp, &mut k2)?;
-        for i in 0..len {
-            tmp[i] = y[i] + 0.5 * h * k2[i];
-        }
+        by_size!(n, stage_point(n, &mut tmp, y, 0.5 * h, &k2));
         rhs.eval(t + 0.5 * h, &tmp, &mut k3)?;
-        for i in 0..len {
-            tmp[i] = y[i] + h * k3[i];
-        }
+        by_size!(n, stage_point(n, &mut tmp, y, h, &k3));
         rhs.eval(t1, &tmp, &mut k4)?;
-        for i in 0..len {
-            y[i] += h / 6.0 * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]);
-        }
+        by_size!(n, rk4_update(n, y, h, [&k1, &k2, &k3, &k4]));
         run.stats.steps += 1;
     }
     rhs.record(grid(steps), y, run)

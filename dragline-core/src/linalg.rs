@@ -84,6 +84,38 @@ impl Lu {
         Ok(())
     }
 
+    /// [`Lu::factor`], then [`Lu::solve_in_place`] on `b` (on success). For n <= 6 the solve
+    /// runs on the factors still in registers: cheaper than the two calls when a matrix is
+    /// factored for one solve (a Baumgarte stage).
+    pub fn factor_solve_in_place(
+        &mut self,
+        a: &[f64],
+        tiny: f64,
+        b: &mut [f64],
+        scratch: &mut [f64],
+    ) -> Result<(), SingularPivot> {
+        let n = self.n;
+        debug_assert_eq!(a.len(), n * n);
+        self.valid = false;
+        let (lu, inv, perm) = (&mut self.lu, &mut self.inv_diag, &mut self.perm);
+        let f = match n {
+            1 => factor_fixed::<1>(lu, inv, perm, a, tiny, Some(b)),
+            2 => factor_fixed::<2>(lu, inv, perm, a, tiny, Some(b)),
+            3 => factor_fixed::<3>(lu, inv, perm, a, tiny, Some(b)),
+            4 => factor_fixed::<4>(lu, inv, perm, a, tiny, Some(b)),
+            5 => factor_fixed::<5>(lu, inv, perm, a, tiny, Some(b)),
+            6 => factor_fixed::<6>(lu, inv, perm, a, tiny, Some(b)),
+            _ => {
+                let f = factor_sized::<0>(n, lu, inv, perm, &a[..n * n], tiny)?;
+                lu_solve::<0>(n, lu, inv, perm, b, scratch);
+                Ok(f)
+            }
+        }?;
+        (self.norm_inf, self.norm_1, self.perm_sign) = (f.norm_inf, f.norm_1, f.perm_sign);
+        self.valid = true;
+        Ok(())
+    }
+
     /// Whether the last call to [`Lu::factor`] succeeded (solves and estimates need it).
     pub fn is_factored(&self) -> bool {
         self.valid
@@ -216,7 +248,7 @@ fn factor_sized<const N: usize>(
     tiny: f64,
 ) -> Result<Factored, SingularPivot> {
     if N != 0 {
-        return factor_fixed::<N>(lu, inv, perm, a, tiny);
+        return factor_fixed::<N>(lu, inv, perm, a, tiny, None);
     }
     let (lu, inv, perm, a) = (&mut lu[..n * n], &mut inv[..n], &mut perm[..n], &a[..n * n]);
     lu.copy_from_slice(a);
@@ -274,7 +306,7 @@ fn factor_sized<const N: usize>(
 /// [`factor_sized`] at a compile-time size: the matrix lives in a local array, and with every
 /// index a constant after unrolling (the row swap is a swap with each candidate row under a
 /// condition), LLVM keeps it in registers; `lu`, `inv` and `perm` are written once at the end.
-/// For 3 x 3 this is less than half the instructions of the in-memory loops.
+/// With `rhs`, also solves `A x = rhs` in place from the factors still in registers.
 #[inline(always)]
 fn factor_fixed<const N: usize>(
     lu: &mut [f64],
@@ -282,6 +314,7 @@ fn factor_fixed<const N: usize>(
     perm: &mut [usize],
     a: &[f64],
     tiny: f64,
+    rhs: Option<&mut [f64]>,
 ) -> Result<Factored, SingularPivot> {
     let a = &a[..N * N];
     let mut m = [[0.0f64; N]; N];
@@ -340,6 +373,22 @@ fn factor_fixed<const N: usize>(
     }
     inv[..N].copy_from_slice(&d);
     perm[..N].copy_from_slice(&p);
+    if let Some(b) = rhs {
+        let b = &mut b[..N];
+        let mut x: [f64; N] = std::array::from_fn(|i| b[p[i]]);
+        for i in 0..N {
+            for j in 0..i {
+                x[i] -= m[i][j] * x[j];
+            }
+        }
+        for i in (0..N).rev() {
+            for j in i + 1..N {
+                x[i] -= m[i][j] * x[j];
+            }
+            x[i] *= d[i];
+        }
+        b.copy_from_slice(&x);
+    }
     Ok(Factored { norm_inf, norm_1, perm_sign })
 }
 
@@ -610,6 +659,13 @@ mod tests {
                 let mut b: Vec<f64> =
                     (&mat * nalgebra::DVector::from_column_slice(&x)).iter().copied().collect();
                 lu.solve_in_place(&mut b, &mut scratch);
+                // the fused factor + solve gives the same bits and the same factorization
+                let mut fused = Lu::new(n);
+                let mut bf: Vec<f64> =
+                    (&mat * nalgebra::DVector::from_column_slice(&x)).iter().copied().collect();
+                fused.factor_solve_in_place(&a, 1e-14, &mut bf, &mut scratch).unwrap();
+                assert_eq!(bf, b, "n = {n}");
+                assert_eq!(fused.determinant(), lu.determinant(), "n = {n}");
                 let mut bt: Vec<f64> =
                     (mat.transpose() * nalgebra::DVector::from_column_slice(&x)).iter().copied().collect();
                 lu.solve_transpose_in_place(&mut bt, &mut scratch);
@@ -675,5 +731,17 @@ mod tests {
         let a = [1.0, 2.0, 2.0, 4.0];
         let err = Lu::new(2).factor(&a, 1e-12).unwrap_err();
         assert_eq!(err.col, 1);
+        // the fused factor + solve reports the same pivot and leaves b alone
+        let mut lu = Lu::new(2);
+        let mut b = [1.0, 2.0];
+        assert_eq!(lu.factor_solve_in_place(&a, 1e-12, &mut b, &mut [0.0; 2]), Err(err));
+        assert!(!lu.is_factored());
+        assert_eq!(b, [1.0, 2.0]);
+        // a NaN is never a usable pivot, wherever it is
+        for k in 0..9 {
+            let mut a = [2.0, 1.0, 0.5, 1.0, 3.0, 1.0, 0.5, 1.0, 4.0];
+            a[k] = f64::NAN;
+            assert!(Lu::new(3).factor(&a, 1e-14).is_err(), "NaN at {k}");
+        }
     }
 }

@@ -195,7 +195,9 @@ impl Newton {
         assert_eq!(q.len(), self.n, "Newton::solve: q has the wrong length");
         self.at_solution = false;
         SolveError::check_finite(mech, t, "q", q)?;
-        wrap_coordinates(q, &opts.wrap);
+        if !opts.wrap.is_empty() {
+            wrap_coordinates(q, &opts.wrap);
+        }
         mech.residual_jacobian_values(q, t, u, &mut self.g, &mut self.j);
         let (mut res, mut f) = measure(&self.g, &self.j);
         if !f.is_finite() {
@@ -362,7 +364,7 @@ impl Newton {
     fn accept(&mut self, q: &mut [f64]) {
         std::mem::swap(&mut self.g, &mut self.g_trial);
         std::mem::swap(&mut self.j, &mut self.j_trial);
-        q.copy_from_slice(&self.q_trial);
+        by_size!(self.n, copy(self.n, q, &self.q_trial));
     }
 
     /// The report of a converged solve; `regular`: `lu` holds J at the solution.
@@ -481,6 +483,13 @@ fn measure_sized<const N: usize>(n: usize, g: &[f64], j: &[f64]) -> (f64, f64) {
     } else {
         (res, f64::INFINITY)
     }
+}
+
+/// `out = v` (inline: `copy_from_slice` calls `memcpy` for a run-time length).
+#[inline(always)]
+fn copy<const N: usize>(n: usize, out: &mut [f64], v: &[f64]) {
+    let n = size::<N>(n);
+    out[..n].copy_from_slice(&v[..n]);
 }
 
 /// `out = -v`.

@@ -244,6 +244,28 @@ impl LinearSolver {
         }
     }
 
+    /// `factor`, then `solve_in_place` on `b` (when the factorization succeeded): one call,
+    /// and for the small backend at n <= 6 the solve works on the factors in registers
+    /// ([`Lu::factor_solve_in_place`]).
+    #[inline]
+    pub fn factor_solve_in_place(
+        &mut self,
+        values: &[f64],
+        tiny: f64,
+        b: &mut [f64],
+        scratch: &mut [f64],
+    ) -> Result<(), SingularPivot> {
+        match &mut self.kind {
+            Kind::Small(lu, None) => lu.factor_solve_in_place(values, tiny, b, scratch),
+            Kind::Small(lu, Some(s)) => lu.factor_solve_in_place(s.fill(values), tiny, b, scratch),
+            _ => {
+                self.factor(values, tiny)?;
+                self.solve_in_place(b, scratch);
+                Ok(())
+            }
+        }
+    }
+
     /// Whether the last `factor` succeeded.
     #[inline]
     pub fn is_factored(&self) -> bool {
