@@ -307,6 +307,8 @@ fn factor_sized<const N: usize>(
 /// index a constant after unrolling (the row swap is a swap with each candidate row under a
 /// condition), LLVM keeps it in registers; `lu`, `inv` and `perm` are written once at the end.
 /// With `rhs`, also solves `A x = rhs` in place from the factors still in registers.
+// Indexed loops on purpose: rows k and i of `m` are read and written together.
+#[allow(clippy::needless_range_loop)]
 #[inline(always)]
 fn factor_fixed<const N: usize>(
     lu: &mut [f64],
