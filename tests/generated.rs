@@ -1,7 +1,7 @@
 //! Every shipped model through the macro: its generated finite-difference test module runs
 //! here, and the generated code must agree with the run-time evaluator to 1e-12 (relative).
 
-use dragline::{Mechanism, Model};
+use dragline::{Mechanism, Model, PointSolver};
 
 mod gen {
     dragline::mechanism!("models/fourbar.loop");
@@ -110,6 +110,28 @@ fn agree(a: &dyn Mechanism, b: &dyn Mechanism) {
                         );
                     }),
                 ));
+                for accepts in [true, false] {
+                    // G and J, then qd and qdd only when the solver accepts (7.0: untouched)
+                    cases.push((
+                        if accepts { "tracking_terms" } else { "tracking_terms, declined" },
+                        m + m * n + 2 * n + 1,
+                        Box::new(move |mech, o| {
+                            let (g, rest) = o.split_at_mut(m);
+                            let (j, rest) = rest.split_at_mut(m * n);
+                            let (qd_out, rest) = rest.split_at_mut(n);
+                            let (qdd_out, flag) = rest.split_at_mut(n);
+                            qd_out.fill(7.0);
+                            qdd_out.fill(7.0);
+                            let mut solver = Factoring {
+                                lu: dragline::linalg::Lu::new(n),
+                                scratch: vec![0.0; n],
+                                accepts,
+                            };
+                            let accepted = mech.tracking_terms(q, t, u, g, j, &mut solver, qd_out, qdd_out);
+                            flag[0] = if accepted { 1.0 } else { 0.0 };
+                        }),
+                    ));
+                }
             }
         }
         for (what, len, f) in &cases {
@@ -134,6 +156,23 @@ fn agree(a: &dyn Mechanism, b: &dyn Mechanism) {
         for (x, y) in p.iter().flatten().zip(pb.iter().flatten()) {
             assert!(close(*x, *y), "{} point: {x} vs {y}", a.name());
         }
+    }
+}
+
+/// The solver side of `tracking_terms` in the test: factors J and accepts, or declines.
+struct Factoring {
+    lu: dragline::linalg::Lu,
+    scratch: Vec<f64>,
+    accepts: bool,
+}
+
+impl PointSolver for Factoring {
+    fn accept(&mut self, _g: &[f64], j_values: &[f64]) -> bool {
+        self.accepts && self.lu.factor(j_values, 1e-10).is_ok()
+    }
+
+    fn solve(&mut self, b: &mut [f64]) {
+        self.lu.solve_in_place(b, &mut self.scratch);
     }
 }
 

@@ -40,7 +40,7 @@ pub use domain::DomainError;
 pub use error::{SampleError, SingularityKind, SolveError, TrackError};
 pub use kinematics::{Kinematics, KinematicsReport};
 pub use lsq::{solve_lsq, LsqError, LsqOptions, LsqReport};
-pub use mechanism::{__private, BoundInfo, Dims, Mechanism};
+pub use mechanism::{__private, BoundInfo, Dims, Mechanism, PointSolver};
 pub use newton::{Newton, NewtonOptions, NewtonReport};
 pub use solver::{choose_backend, Backend, BackendChoice, LinearSolver};
 pub use sparse::{scatter_dense, PatternError};

@@ -44,6 +44,17 @@ pub struct BoundInfo<'a> {
     pub upper: Option<f64>,
 }
 
+/// The solver side of [`Mechanism::tracking_terms`]: judges a point from its G and J, and
+/// then solves with that J.
+pub trait PointSolver {
+    /// Whether the point with residual `g` and Jacobian `j_values` (in the layout of
+    /// [`Mechanism::jacobian_values`]) is accepted; accepting means J is factored for
+    /// [`PointSolver::solve`].
+    fn accept(&mut self, g: &[f64], j_values: &[f64]) -> bool;
+    /// Overwrites `b` by `J^-1 b` with the accepted J.
+    fn solve(&mut self, b: &mut [f64]);
+}
+
 /// A closed-loop mechanism: constraints G(q, t) = 0 and their derivatives.
 pub trait Mechanism {
     /// Sizes of everything below.
@@ -131,6 +142,34 @@ pub trait Mechanism {
         solve(qd);
         self.gamma(q, qd, t, u, qdd);
         solve(qdd);
+    }
+
+    /// A whole tracking point at a predicted configuration: G and J (as
+    /// [`Mechanism::residual_jacobian_values`] writes them), then `solver.accept(g, j)`; when it
+    /// accepts the point (its residual is within tolerance and J is factored), `qd` from
+    /// `J qd = -G_t` and `qdd` from `J qdd = gamma(q, qd)`, both through `solver.solve`, as
+    /// [`Mechanism::velocity_acceleration`] does. Returns whether the point was accepted (`qd`
+    /// and `qdd` are untouched otherwise). The default calls the separate methods; generated
+    /// code evaluates everything as one block around the two solves, so the sines and cosines
+    /// of q are computed once per tracking step instead of twice.
+    #[allow(clippy::too_many_arguments)]
+    fn tracking_terms(
+        &self,
+        q: &[f64],
+        t: f64,
+        u: &[[f64; 3]],
+        g: &mut [f64],
+        j_values: &mut [f64],
+        solver: &mut dyn PointSolver,
+        qd: &mut [f64],
+        qdd: &mut [f64],
+    ) -> bool {
+        self.residual_jacobian_values(q, t, u, g, j_values);
+        if !solver.accept(g, j_values) {
+            return false;
+        }
+        self.velocity_acceleration(q, t, u, &mut |b| solver.solve(b), qd, qdd);
+        true
     }
 
     /// G, J (as [`Mechanism::jacobian_values`] writes it), G_t and gamma at one state together:

@@ -77,6 +77,8 @@ use crate::linalg::SingularPivot;
 use crate::solver::{Backend, BackendChoice, LinearSolver};
 use crate::Mechanism;
 
+mod predicted;
+
 /// Armijo sufficient-decrease constant.
 const ARMIJO_C: f64 = 1e-4;
 /// Smallest line-search step before Newton gives up as stalled.

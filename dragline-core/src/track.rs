@@ -52,7 +52,7 @@ use crate::bounds::{BoundMonitor, BoundViolation};
 use crate::error::{SingularityKind, SolveError, TrackError};
 use crate::kinematics::Kinematics;
 use crate::linalg::{singular_summary, SingularSummary};
-use crate::newton::{Newton, NewtonOptions};
+use crate::newton::{Newton, NewtonOptions, NewtonReport};
 use crate::solver::{BackendChoice, SVD_MAX_N};
 use crate::trajectory::{Knot, StepRecord, TimeGrid, Trajectory};
 use crate::Mechanism;
@@ -226,21 +226,22 @@ impl Corrector {
         predict(base, before, h, &mut out.q);
         inputs.inputs_at(t, &mut self.u);
         let newton_opts = &self.opts.newton;
-        let report = match self.newton.solve(mech, &mut out.q, t, &self.u, newton_opts) {
-            Ok(r) => r,
-            Err(first) if h != 0.0 => {
-                out.q.copy_from_slice(&base.q);
-                self.newton.solve(mech, &mut out.q, t, &self.u, newton_opts).map_err(|_| first)?
-            }
-            Err(first) => return Err(first),
+        let (cond_limit, (qd, qdd)) = (self.opts.cond_limit, (&mut out.qd, &mut out.qdd));
+        // most predicted points need no Newton step: one fused evaluation accepts them
+        let report = match self.newton.accept_prediction(
+            mech,
+            &mut out.q,
+            t,
+            &self.u,
+            newton_opts,
+            cond_limit,
+            qd,
+            qdd,
+        ) {
+            Some(report) => report,
+            None => self.solve(mech, base, out, t)?,
         };
-        let Some(lu) = self.newton.lu() else {
-            return Err(self.newton.singular_error(mech, t, None, None));
-        };
-        if report.cond_estimate.is_nan() || report.cond_estimate > self.opts.cond_limit {
-            return Err(self.newton.singular_error(mech, t, None, Some(report.cond_estimate)));
-        }
-        self.kin.velocity_acceleration_with(lu, mech, &out.q, t, &self.u, &mut out.qd, &mut out.qdd)?;
+        let lu = self.newton.solver();
         out.t = t;
         out.det_sign = lu.determinant_sign();
         out.residual = report.residual;
@@ -258,6 +259,36 @@ impl Corrector {
     }
 }
 
+impl Corrector {
+    /// Newton from the predicted `out.q` (from `base.q` if that fails), then the velocity and
+    /// acceleration there.
+    fn solve<M: Mechanism + ?Sized>(
+        &mut self,
+        mech: &M,
+        base: &State,
+        out: &mut State,
+        t: f64,
+    ) -> Result<NewtonReport, SolveError> {
+        let newton_opts = &self.opts.newton;
+        let report = match self.newton.solve(mech, &mut out.q, t, &self.u, newton_opts) {
+            Ok(r) => r,
+            Err(first) if t != base.t => {
+                out.q.copy_from_slice(&base.q);
+                self.newton.solve(mech, &mut out.q, t, &self.u, newton_opts).map_err(|_| first)?
+            }
+            Err(first) => return Err(first),
+        };
+        let Some(lu) = self.newton.lu() else {
+            return Err(self.newton.singular_error(mech, t, None, None));
+        };
+        if report.cond_estimate.is_nan() || report.cond_estimate > self.opts.cond_limit {
+            return Err(self.newton.singular_error(mech, t, None, Some(report.cond_estimate)));
+        }
+        self.kin.velocity_acceleration_with(lu, mech, &out.q, t, &self.u, &mut out.qd, &mut out.qdd)?;
+        Ok(report)
+    }
+}
+
 /// The predictor: the Taylor polynomial of q about `base` to second order from its exact qd
 /// and qdd, plus the third-order term with the jerk estimated by the backward difference of
 /// qdd from `before` when that point is given (and the step to it is not much longer than
@@ -269,9 +300,20 @@ fn predict(base: &State, before: Option<&State>, h: f64, q: &mut [f64]) {
         let back = base.t - b.t;
         back > 0.0 && back <= 4.0 * h.abs()
     });
-    for (i, qi) in q.iter_mut().enumerate() {
-        let jerk = jerk_from.map_or(0.0, |b| (base.qdd[i] - b.qdd[i]) / (base.t - b.t));
-        *qi = base.q[i] + h * (base.qd[i] + h * (0.5 * base.qdd[i] + h / 6.0 * jerk));
+    let (h2, h3) = (0.5 * h * h, h * h * h / 6.0);
+    match jerk_from {
+        Some(b) => {
+            let h3_back = h3 / (base.t - b.t);
+            for (i, qi) in q.iter_mut().enumerate() {
+                let jerk_h3 = h3_back * (base.qdd[i] - b.qdd[i]);
+                *qi = base.q[i] + h * base.qd[i] + h2 * base.qdd[i] + jerk_h3;
+            }
+        }
+        None => {
+            for (i, qi) in q.iter_mut().enumerate() {
+                *qi = base.q[i] + h * base.qd[i] + h2 * base.qdd[i];
+            }
+        }
     }
 }
 

@@ -198,6 +198,26 @@ impl Emitter<'_> {
         let minus_gt = first.exprs[..m].iter().map(|e| quote!(-(#e)));
         let gamma2 = &second.exprs;
         let qd_read = uses.qd.then(|| quote!(let qd: &[f64; #n_lit] = qd_out;));
+
+        // tracking_terms: G, J, G_t and the velocity-free part of gamma, the solver's verdict,
+        // then the two solves around the rest of gamma
+        let track_roots: Vec<Id> =
+            [&d.residual, &d.jacobian, &d.g_t, &frontier].into_iter().flatten().copied().collect();
+        let track = self.body_with(&track_roots, Mode::FAST);
+        let (tg, rest) = track.exprs.split_at(m);
+        let (tj, rest) = rest.split_at(n * m);
+        let (tgt, tfrontier) = rest.split_at(m);
+        let tknown: HashMap<Id, TokenStream> =
+            frontier.iter().zip(tfrontier).map(|(&id, e)| (id, e.clone())).collect();
+        let tsecond = self.body_after(&d.gamma, Mode::FAST, &tknown, "w");
+        let tuses = union(&track.uses, &tsecond.uses);
+        let [tq, _, tt, tu] = arg_names(&tuses);
+        let tviews = views(rt, &Uses { qd: false, ..tuses }, n, ns);
+        let tpre = Body { lets: Vec::new(), exprs: Vec::new(), uses: tuses }.preamble();
+        let (tlets1, tlets2) = (&track.lets, &tsecond.lets);
+        let tminus_gt = tgt.iter().map(|e| quote!(-(#e)));
+        let tgamma = &tsecond.exprs;
+        let tqd_read = tuses.qd.then(|| quote!(let qd: &[f64; #n_lit] = qd_out;));
         quote! {
             #[inline]
             fn acceleration_terms(
@@ -244,6 +264,38 @@ impl Emitter<'_> {
                 #(#lets2)*
                 *qdd_out = [#(#gamma2),*];
                 solve(&mut qdd_out[..]);
+            }
+            #[inline]
+            fn tracking_terms(
+                &self,
+                #tq: &[f64],
+                #tt: f64,
+                #tu: &[[f64; 3]],
+                g_out: &mut [f64],
+                j_out: &mut [f64],
+                solver: &mut dyn #rt::PointSolver,
+                qd_out: &mut [f64],
+                qdd_out: &mut [f64],
+            ) -> bool {
+                #tviews
+                let g_out = Self::out::<f64, #n_lit>(g_out);
+                let j_out = Self::out::<f64, #nm>(j_out);
+                let qd_out = Self::out::<f64, #n_lit>(qd_out);
+                let qdd_out = Self::out::<f64, #n_lit>(qdd_out);
+                #tpre
+                #(#tlets1)*
+                *g_out = [#(#tg),*];
+                *j_out = [#(#tj),*];
+                if !solver.accept(&g_out[..], &j_out[..]) {
+                    return false;
+                }
+                *qd_out = [#(#tminus_gt),*];
+                solver.solve(&mut qd_out[..]);
+                #tqd_read
+                #(#tlets2)*
+                *qdd_out = [#(#tgamma),*];
+                solver.solve(&mut qdd_out[..]);
+                true
             }
         }
     }
