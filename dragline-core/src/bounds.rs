@@ -78,6 +78,9 @@ pub struct BoundMonitor {
     exprs: Vec<Arc<str>>,
     lower: Vec<Option<f64>>,
     upper: Vec<Option<f64>>,
+    /// The values each bound accepts without a look at [`BoundMonitor::excess`]: the limits
+    /// widened by their slack (infinite where absent), the per-step test.
+    within: Vec<(f64, f64)>,
     values: Vec<f64>,
     trial_values: Vec<f64>,
     q: Vec<f64>,
@@ -96,6 +99,14 @@ impl BoundMonitor {
             exprs: infos.iter().map(|b| Arc::from(b.expr)).collect(),
             lower: infos.iter().map(|b| b.lower).collect(),
             upper: infos.iter().map(|b| b.upper).collect(),
+            within: infos
+                .iter()
+                .map(|b| {
+                    let lo = b.lower.map_or(f64::NEG_INFINITY, |lo| lo - slack(lo));
+                    let hi = b.upper.map_or(f64::INFINITY, |hi| hi + slack(hi));
+                    (lo, hi)
+                })
+                .collect(),
             values: vec![0.0; d.bounds],
             trial_values: vec![0.0; d.bounds],
             q: vec![0.0; d.n],
@@ -126,7 +137,6 @@ impl BoundMonitor {
     /// starts exactly on a limit (a rope at its full length) must not report a violation for
     /// the last bits of a solve.
     fn excess(&self, i: usize, v: f64) -> Option<(BoundSide, f64, f64)> {
-        let slack = |limit: f64| BOUND_SLACK * limit.abs().max(1.0);
         if let Some(hi) = self.upper[i] {
             if v > hi + slack(hi) {
                 return Some((BoundSide::Upper, hi, v - hi));
@@ -182,7 +192,8 @@ impl BoundMonitor {
         mech.bound_values(b.q, b.t, u, &mut self.values);
         let first_new = self.violations.len();
         for i in 0..self.values.len() {
-            if self.reported[i] {
+            let (lo, hi) = self.within[i];
+            if self.reported[i] || (lo..=hi).contains(&self.values[i]) {
                 continue;
             }
             let Some((side, limit, _)) = self.excess(i, self.values[i]) else {
@@ -224,4 +235,9 @@ impl BoundMonitor {
             detected_at: at,
         });
     }
+}
+
+/// How far a value may lie past `limit` and still be on it (see [`BoundMonitor::excess`]).
+fn slack(limit: f64) -> f64 {
+    BOUND_SLACK * limit.abs().max(1.0)
 }

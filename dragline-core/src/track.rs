@@ -301,17 +301,18 @@ fn predict(base: &State, before: Option<&State>, h: f64, q: &mut [f64]) {
         back > 0.0 && back <= 4.0 * h.abs()
     });
     let (h2, h3) = (0.5 * h * h, h * h * h / 6.0);
+    let (q0, qd, qdd) = (&base.q[..q.len()], &base.qd[..q.len()], &base.qdd[..q.len()]);
+    let taylor = q.iter_mut().zip(q0).zip(qd).zip(qdd);
     match jerk_from {
         Some(b) => {
             let h3_back = h3 / (base.t - b.t);
-            for (i, qi) in q.iter_mut().enumerate() {
-                let jerk_h3 = h3_back * (base.qdd[i] - b.qdd[i]);
-                *qi = base.q[i] + h * base.qd[i] + h2 * base.qdd[i] + jerk_h3;
+            for ((((x, &x0), &v), &a), &a_before) in taylor.zip(&b.qdd) {
+                *x = x0 + h * v + h2 * a + h3_back * (a - a_before);
             }
         }
         None => {
-            for (i, qi) in q.iter_mut().enumerate() {
-                *qi = base.q[i] + h * base.qd[i] + h2 * base.qdd[i];
+            for (((x, &x0), &v), &a) in taylor {
+                *x = x0 + h * v + h2 * a;
             }
         }
     }
