@@ -78,6 +78,7 @@ use crate::solver::{Backend, BackendChoice, LinearSolver};
 use crate::Mechanism;
 
 mod predicted;
+pub(crate) use predicted::TrackPoint;
 
 /// Armijo sufficient-decrease constant.
 const ARMIJO_C: f64 = 1e-4;

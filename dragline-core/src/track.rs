@@ -52,7 +52,7 @@ use crate::bounds::{BoundMonitor, BoundViolation};
 use crate::error::{SingularityKind, SolveError, TrackError};
 use crate::kinematics::Kinematics;
 use crate::linalg::{singular_summary, SingularSummary};
-use crate::newton::{Newton, NewtonOptions, NewtonReport};
+use crate::newton::{Newton, NewtonOptions, NewtonReport, TrackPoint};
 use crate::solver::{BackendChoice, SVD_MAX_N};
 use crate::trajectory::{Knot, StepRecord, TimeGrid, Trajectory};
 use crate::Mechanism;
@@ -227,19 +227,15 @@ impl Corrector {
         inputs.inputs_at(t, &mut self.u);
         let newton_opts = &self.opts.newton;
         let (cond_limit, (qd, qdd)) = (self.opts.cond_limit, (&mut out.qd, &mut out.qdd));
-        // most predicted points need no Newton step: one fused evaluation accepts them
-        let report = match self.newton.accept_prediction(
-            mech,
-            &mut out.q,
-            t,
-            &self.u,
-            newton_opts,
-            cond_limit,
-            qd,
-            qdd,
-        ) {
-            Some(report) => report,
-            None => self.solve(mech, base, out, t)?,
+        // fused evaluations, the last of which gives the kinematics too; the full solve for the
+        // rest (line searches, errors)
+        let point = self.newton.track_point(mech, &mut out.q, t, &self.u, newton_opts, cond_limit, qd, qdd);
+        let report = match point {
+            TrackPoint::Solved(report) => report,
+            TrackPoint::Declined { iterations } => {
+                let report = self.solve(mech, base, out, t)?;
+                NewtonReport { iterations: report.iterations + iterations, ..report }
+            }
         };
         let lu = self.newton.solver();
         out.t = t;

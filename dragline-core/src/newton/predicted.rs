@@ -1,24 +1,42 @@
-//! The tracker's fast path: a predicted point that already satisfies Newton's tolerances is
-//! accepted from one [`Mechanism::tracking_terms`] call, which evaluates G, J, G_t and gamma
-//! as one block around the solver's verdict and the two velocity solves.
+//! The tracker's fast path: Newton from a predicted point where every evaluation is one
+//! [`Mechanism::tracking_terms`] call, which evaluates G, J, G_t and gamma as one block
+//! around the solver's verdict and the two velocity solves. The evaluation that meets the
+//! tolerances yields the velocity and acceleration too, so a tracking step evaluates the
+//! sines and cosines of q once per Newton iterate, not once more for the kinematics.
 //!
-//! It makes exactly the checks and the polishing correction of a [`Newton::solve`] that stops
-//! at iteration 0, and declines everything else (a residual above tolerance, a non-finite
-//! value, a singular or ill-conditioned J, a correction that is not negligible): the caller
-//! then runs the full solve, which reports those cases with its usual errors.
+//! It makes the checks and the polishing correction of [`Newton::solve`], takes full Newton
+//! steps while they decrease |G|^2 sufficiently, and declines everything else (a non-finite
+//! value, a singular or ill-conditioned J, a step the line search would shorten, too many
+//! iterations): the caller then runs the full solve from the last good iterate, which
+//! reports those cases with its usual errors.
 
-use super::{max_abs, wrap_coordinates, Newton, NewtonOptions, NewtonReport};
+use super::{wrap_coordinates, Newton, NewtonOptions, NewtonReport, ARMIJO_C};
 use crate::solver::LinearSolver;
 use crate::{Mechanism, PointSolver};
 
+/// Full Newton steps the fast path takes before leaving a point to [`Newton::solve`].
+const MAX_FAST_STEPS: usize = 8;
+
+/// The outcome of [`Newton::track_point`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) enum TrackPoint {
+    /// Converged: `q`, `qd` and `qdd` hold the solution and its kinematics; the factorization
+    /// of J there is available as after a successful [`Newton::solve`].
+    Solved(NewtonReport),
+    /// Left to [`Newton::solve`] from `q` (the last iterate that was evaluated), after this many
+    /// steps.
+    Declined { iterations: usize },
+}
+
 impl Newton {
-    /// Accepts `q` (wrapped first) as the solution at `t` when G there is within
-    /// `opts.tol_residual`, J is regular with a condition estimate at most `cond_limit`, and
-    /// the polishing correction is negligible; writes the velocity and acceleration there into
-    /// `qd` and `qdd` and applies the correction to `q`. `None` leaves `q` (apart from the
-    /// wrap) for a full [`Newton::solve`], and `qd` and `qdd` unspecified.
+    /// Solves G(q, t) = 0 from the predicted `q` (wrapped first) by full Newton steps, each
+    /// iterate evaluated by [`Mechanism::tracking_terms`]. It stops at the iterate whose G is
+    /// within `opts.tol_residual` with a regular J (condition estimate at most `cond_limit`)
+    /// and a negligible polishing correction, applies that correction to `q`, and writes the
+    /// velocity and acceleration there into `qd` and `qdd`. When it declines, `qd` and `qdd`
+    /// are unspecified.
     #[allow(clippy::too_many_arguments)]
-    pub(crate) fn accept_prediction<M: Mechanism + ?Sized>(
+    pub(crate) fn track_point<M: Mechanism + ?Sized>(
         &mut self,
         mech: &M,
         q: &mut [f64],
@@ -28,70 +46,202 @@ impl Newton {
         cond_limit: f64,
         qd: &mut [f64],
         qdd: &mut [f64],
-    ) -> Option<NewtonReport> {
+    ) -> TrackPoint {
+        // (a q that is not finite makes G so, which the judge declines)
         self.at_solution = false;
-        if !q.iter().all(|x| x.is_finite()) {
-            return None;
-        }
         wrap_coordinates(q, &opts.wrap);
-        let mut judge = Judge {
-            lu: &mut self.lu,
-            dq: &mut self.dq,
-            scratch: &mut self.scratch,
-            opts,
-            cond_limit,
-            residual: 0.0,
-            cond: 0.0,
-        };
-        if !mech.tracking_terms(q, t, u, &mut self.g, &mut self.j, &mut judge, qd, qdd) {
-            return None;
+        // the Newton steps to the current iterate; what the last one was
+        let (mut steps, mut last) = (0, Step::None);
+        // |G|^2 must fall below this at the current iterate (the line search's test)
+        let mut f_limit = f64::INFINITY;
+        loop {
+            let mut judge = Judge {
+                lu: &mut self.lu,
+                dq: &mut self.dq,
+                scratch: &mut self.scratch,
+                q: &*q,
+                opts,
+                cond_limit,
+                f_limit,
+                as_is: matches!(last, Step::Polish | Step::Small | Step::Undone),
+                verdict: Verdict::Unusable,
+                residual: 0.0,
+                f: 0.0,
+                small: false,
+                cond: 0.0,
+            };
+            let accepted = mech.tracking_terms(q, t, u, &mut self.g, &mut self.j, &mut judge, qd, qdd);
+            let (verdict, residual, cond_estimate) = (judge.verdict, judge.residual, judge.cond);
+            let (f, judge_small) = (judge.f, judge.small);
+            match verdict {
+                Verdict::Accepted => {
+                    if !(accepted && all_finite(qd) && all_finite(qdd)) {
+                        return TrackPoint::Declined { iterations: steps };
+                    }
+                    move_by(q, &self.dq, &opts.wrap);
+                    self.at_solution = true;
+                    return TrackPoint::Solved(NewtonReport { iterations: steps, residual, cond_estimate });
+                }
+                Verdict::NoDecrease if last == Step::Polish => {
+                    // the polishing correction did not decrease |G|^2 (near a singular J it may
+                    // be noise): the iterate before stands as it is, evaluated once more
+                    q.copy_from_slice(&self.q_trial);
+                    (steps, last, f_limit) = (steps - 1, Step::Undone, f64::INFINITY);
+                }
+                Verdict::Unusable | Verdict::NoDecrease => {
+                    // the full solve takes over, from the iterate before a step (its line search
+                    // shortens the step, its errors name the failure)
+                    if matches!(last, Step::Full | Step::Small | Step::Polish) {
+                        q.copy_from_slice(&self.q_trial);
+                        return TrackPoint::Declined { iterations: steps - 1 };
+                    }
+                    return TrackPoint::Declined { iterations: steps };
+                }
+                Verdict::Far | Verdict::Correct => {
+                    if steps == MAX_FAST_STEPS {
+                        return TrackPoint::Declined { iterations: steps };
+                    }
+                    last = match verdict {
+                        Verdict::Correct => Step::Polish,
+                        _ if judge_small => Step::Small,
+                        _ => Step::Full,
+                    };
+                    // as in `Newton::solve`: a polishing step must decrease |G|^2, a full step
+                    // too when the line search is on, a step below the tolerance need not
+                    let armijo = last == Step::Polish || (last == Step::Full && opts.line_search);
+                    f_limit = if armijo { (1.0 - 2.0 * ARMIJO_C) * f } else { f64::INFINITY };
+                    self.q_trial.copy_from_slice(q);
+                    move_by(q, &self.dq, &opts.wrap);
+                    steps += 1;
+                }
+            }
         }
-        let (residual, cond_estimate) = (judge.residual, judge.cond);
-        if !qd.iter().chain(qdd.iter()).all(|x| x.is_finite()) {
-            return None;
-        }
-        for (x, d) in q.iter_mut().zip(&self.dq) {
-            *x += d;
-        }
-        wrap_coordinates(q, &opts.wrap);
-        self.at_solution = true;
-        Some(NewtonReport { iterations: 0, residual, cond_estimate })
     }
 }
 
-/// The verdict on a predicted point, and the solves with its J.
+/// The step that led to the current iterate.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Step {
+    /// None: the predicted point.
+    None,
+    /// A Newton step.
+    Full,
+    /// A Newton step below the step tolerance.
+    Small,
+    /// Newton's polishing correction at an iterate within tolerance.
+    Polish,
+    /// A polishing correction was taken back.
+    Undone,
+}
+
+/// `q += dq`, wrapped.
+#[inline]
+fn move_by(q: &mut [f64], dq: &[f64], wrap: &[(usize, f64, f64)]) {
+    for (x, d) in q.iter_mut().zip(dq) {
+        *x += d;
+    }
+    wrap_coordinates(q, wrap);
+}
+
+/// What the iterate is.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Verdict {
+    /// Non-finite G, J or correction, or a singular or ill-conditioned J: for the full solve.
+    Unusable,
+    /// |G|^2 did not decrease as the step's line search demands.
+    NoDecrease,
+    /// The residual is above tolerance; J is factored for a Newton step.
+    Far,
+    /// Within tolerance, but the polishing correction (in `dq`) is not negligible: a step.
+    Correct,
+    /// Accepted.
+    Accepted,
+}
+
+/// The verdict on an iterate, and the solves with its J.
 struct Judge<'a> {
     lu: &'a mut LinearSolver,
     dq: &'a mut [f64],
+    /// The iterate.
+    q: &'a [f64],
     scratch: &'a mut [f64],
     opts: &'a NewtonOptions,
     cond_limit: f64,
+    /// |G|^2 must not exceed this.
+    f_limit: f64,
+    /// Within tolerance, the iterate is accepted without a polishing correction (after a
+    /// polishing step or a step below the step tolerance, as [`Newton::solve`] does).
+    as_is: bool,
+    verdict: Verdict,
     residual: f64,
+    /// |G|^2.
+    f: f64,
+    /// The step `dq` is below the step tolerance (relative to q).
+    small: bool,
     cond: f64,
+}
+
+impl Judge<'_> {
+    fn verdict(&mut self, g: &[f64], j_values: &[f64]) -> Verdict {
+        // one pass over G: |G|^2 (not finite when G is not, or overflows: left to the full
+        // solve either way), max |G_i| and the right-hand side of the Newton step
+        let (mut f, mut residual) = (0.0, 0.0f64);
+        for (d, &x) in self.dq.iter_mut().zip(g) {
+            f += x * x;
+            residual = residual.max(x.abs());
+            *d = -x;
+        }
+        (self.f, self.residual) = (f, residual);
+        if !(f.is_finite() && all_finite(j_values)) {
+            return Verdict::Unusable;
+        }
+        if f > self.f_limit {
+            return Verdict::NoDecrease;
+        }
+        if self.lu.factor(j_values, self.opts.singular_tol).is_err() {
+            return Verdict::Unusable;
+        }
+        let within = residual <= self.opts.tol_residual;
+        if within && self.as_is {
+            self.dq.fill(0.0);
+        } else {
+            // the Newton step; within tolerance it is the polishing correction, decided as in
+            // `Newton::solve`: applied without evaluating G again when negligible relative to q
+            // and in absolute terms too (only relative: q stays where G was measured; not
+            // finite: noise near a singular J, q stays too), a step otherwise
+            self.lu.solve_in_place(self.dq, self.scratch);
+            // NaN fails both tests
+            let tol = self.opts.tol_step;
+            let (mut relative, mut absolute) = (true, true);
+            for (d, x) in self.dq.iter().zip(self.q) {
+                relative &= d.abs() <= tol * (1.0 + x.abs());
+                absolute &= d.abs() <= tol;
+            }
+            let finite = all_finite(self.dq);
+            self.small = relative;
+            if !within {
+                return if finite { Verdict::Far } else { Verdict::Unusable };
+            }
+            if finite && !relative {
+                return Verdict::Correct;
+            }
+            if !absolute {
+                self.dq.fill(0.0);
+            }
+        }
+        self.cond = self.lu.condition_estimate_1norm();
+        if self.cond <= self.cond_limit {
+            Verdict::Accepted
+        } else {
+            Verdict::Unusable
+        }
+    }
 }
 
 impl PointSolver for Judge<'_> {
     fn accept(&mut self, g: &[f64], j_values: &[f64]) -> bool {
-        if !(all_finite(g) && all_finite(j_values)) {
-            return false;
-        }
-        self.residual = max_abs(g);
-        if self.residual > self.opts.tol_residual || self.lu.factor(j_values, self.opts.singular_tol).is_err()
-        {
-            return false;
-        }
-        // Newton's polishing step (see `Newton::solve`), taken here only when negligible both
-        // relative to q and in absolute terms: |dq_i| <= tol_step (which implies the relative
-        // test |dq_i| <= tol_step (1 + |q_i|)); NaN fails it
-        for (d, g) in self.dq.iter_mut().zip(g) {
-            *d = -g;
-        }
-        self.lu.solve_in_place(self.dq, self.scratch);
-        if !self.dq.iter().all(|d| d.abs() <= self.opts.tol_step) {
-            return false;
-        }
-        self.cond = self.lu.condition_estimate_1norm();
-        self.cond <= self.cond_limit
+        self.verdict = self.verdict(g, j_values);
+        self.verdict == Verdict::Accepted
     }
 
     fn solve(&mut self, b: &mut [f64]) {
@@ -101,6 +251,7 @@ impl PointSolver for Judge<'_> {
 
 /// Whether every entry is finite: `0 * x` is 0 for a finite x and NaN otherwise, so one
 /// well-predicted branch per slice.
+#[inline]
 fn all_finite(v: &[f64]) -> bool {
     v.iter().fold(0.0, |acc, x| acc + 0.0 * x) == 0.0
 }
