@@ -255,3 +255,121 @@ impl PointSolver for Judge<'_> {
 fn all_finite(v: &[f64]) -> bool {
     v.iter().fold(0.0, |acc, x| acc + 0.0 * x) == 0.0
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{BoundInfo, Dims, Kinematics};
+
+    /// x^2 + y^2 = (1 + t)^2 and y = sin x + 0.3 t: two roots, and J singular along the curve
+    /// x + y cos x = 0, so starts around them meet full Newton steps and line searches.
+    struct Crossing;
+
+    impl Mechanism for Crossing {
+        fn dims(&self) -> Dims {
+            Dims { n: 2, m: 2, ..Dims::default() }
+        }
+        fn name(&self) -> &str {
+            "crossing"
+        }
+        fn coord_name(&self, i: usize) -> &str {
+            ["x", "y"][i]
+        }
+        fn constraint_name(&self, i: usize) -> &str {
+            ["circle", "curve"][i]
+        }
+        fn input_name(&self, _: usize) -> &str {
+            ""
+        }
+        fn supplied_input(&self, _: usize) -> usize {
+            0
+        }
+        fn point_name(&self, _: usize) -> &str {
+            ""
+        }
+        fn output_name(&self, _: usize) -> &str {
+            ""
+        }
+        fn bound_info(&self, _: usize) -> BoundInfo<'_> {
+            unreachable!()
+        }
+        fn initial_guess(&self, q: &mut [f64]) {
+            q.copy_from_slice(&[1.0, 1.0]);
+        }
+        fn coord_range(&self, _: usize) -> Option<(f64, f64)> {
+            None
+        }
+        fn inputs(&self, _: f64, _: &[[f64; 3]], _: &mut [[f64; 3]]) {}
+        fn residual(&self, q: &[f64], t: f64, _: &[[f64; 3]], g: &mut [f64]) {
+            g[0] = q[0] * q[0] + q[1] * q[1] - (1.0 + t) * (1.0 + t);
+            g[1] = q[0].sin() - q[1] + 0.3 * t;
+        }
+        fn jacobian(&self, q: &[f64], _: f64, _: &[[f64; 3]], j: &mut [f64]) {
+            j.copy_from_slice(&[2.0 * q[0], 2.0 * q[1], q[0].cos(), -1.0]);
+        }
+        fn g_t(&self, _: &[f64], t: f64, _: &[[f64; 3]], out: &mut [f64]) {
+            out.copy_from_slice(&[-2.0 * (1.0 + t), 0.3]);
+        }
+        fn g_tt(&self, _: &[f64], _: f64, _: &[[f64; 3]], out: &mut [f64]) {
+            out.copy_from_slice(&[-2.0, 0.0]);
+        }
+        fn j_t(&self, _: &[f64], _: f64, _: &[[f64; 3]], out: &mut [f64]) {
+            out.fill(0.0);
+        }
+        fn gamma(&self, q: &[f64], qd: &[f64], _: f64, _: &[[f64; 3]], out: &mut [f64]) {
+            out[0] = -2.0 * qd[0] * qd[0] - 2.0 * qd[1] * qd[1] + 2.0;
+            out[1] = q[0].sin() * qd[0] * qd[0];
+        }
+        fn points(&self, _: &[f64], _: f64, _: &[[f64; 3]], _: &mut [[f64; 3]]) {}
+        fn point_velocities(&self, _: &[f64], _: &[f64], _: f64, _: &[[f64; 3]], _: &mut [[f64; 3]]) {}
+        fn outputs(&self, _: &[f64], _: f64, _: &[[f64; 3]], _: &mut [f64]) {}
+        fn bound_values(&self, _: &[f64], _: f64, _: &[[f64; 3]], _: &mut [f64]) {}
+    }
+
+    /// From every start of a grid, the fast path followed (when it declines) by `Newton::solve`
+    /// from where it left q ends exactly where `Newton::solve` alone ends, after as many steps,
+    /// with the velocity and acceleration of `Kinematics` there.
+    #[test]
+    fn agrees_with_newton_solve_and_kinematics() {
+        let (m, t, opts) = (Crossing, 0.5, NewtonOptions::default());
+        let (mut solved, mut declined, mut failed) = (0, 0, 0);
+        for i in 0..15 {
+            for k in 0..15 {
+                let start = [-2.1 + 0.3 * i as f64, -2.05 + 0.3 * k as f64];
+                let mut alone = Newton::new(&m).unwrap();
+                let mut q_alone = start;
+                let reference = alone.solve(&m, &mut q_alone, t, &[], &opts);
+                let mut fast = Newton::new(&m).unwrap();
+                let (mut q, mut qd, mut qdd) = (start, [0.0; 2], [0.0; 2]);
+                let point = fast.track_point(&m, &mut q, t, &[], &opts, 1e12, &mut qd, &mut qdd);
+                let Ok(reference) = reference else {
+                    failed += 1;
+                    assert!(matches!(point, TrackPoint::Declined { .. }), "start {start:?}: {point:?}");
+                    continue;
+                };
+                let iterations = match point {
+                    TrackPoint::Solved(report) => {
+                        solved += 1;
+                        let (mut qd_ref, mut qdd_ref) = ([0.0; 2], [0.0; 2]);
+                        let mut kin = Kinematics::new(&m).unwrap();
+                        kin.velocity_acceleration(&m, &q_alone, t, &[], &mut qd_ref, &mut qdd_ref).unwrap();
+                        for (a, b) in qd.iter().chain(&qdd).zip(qd_ref.iter().chain(&qdd_ref)) {
+                            assert!((a - b).abs() <= 1e-12 * b.abs().max(1.0), "start {start:?}: {a} vs {b}");
+                        }
+                        assert_eq!(report.residual, reference.residual, "start {start:?}");
+                        assert!((report.cond_estimate / reference.cond_estimate - 1.0).abs() < 1e-12);
+                        report.iterations
+                    }
+                    TrackPoint::Declined { iterations } => {
+                        declined += 1;
+                        iterations + fast.solve(&m, &mut q, t, &[], &opts).unwrap().iterations
+                    }
+                };
+                assert_eq!(q, q_alone, "start {start:?}");
+                assert_eq!(iterations, reference.iterations, "start {start:?}");
+            }
+        }
+        // the grid meets both outcomes (108 and 117 of 225 starts when written)
+        assert!(solved > 50 && declined > 50, "{solved} solved, {declined} declined, {failed} failed");
+    }
+}
