@@ -828,7 +828,7 @@ impl Graph {
     /// `f(a)`
     pub fn func(&mut self, f: Func, a: Id) -> Id {
         if let Some(x) = self.as_const(a) {
-            if let Some(id) = self.folded(f.apply(x)) {
+            if let Some(id) = self.folded(quarter_turn(f, x).unwrap_or_else(|| f.apply(x))) {
                 return id;
             }
         }
@@ -878,9 +878,48 @@ impl Graph {
     }
 }
 
+/// sin and cos of a whole number of quarter turns, as written (`pi/2`, `90 deg`: the constant
+/// within rounding of k pi/2): exactly 0 or +-1. libm gives cos(pi/2) = 6.1e-17, a term that
+/// angle addition would otherwise carry into the generated code.
+fn quarter_turn(f: Func, x: f64) -> Option<f64> {
+    use std::f64::consts::FRAC_PI_2;
+    if !matches!(f, Func::Sin | Func::Cos) {
+        return None;
+    }
+    let k = (x / FRAC_PI_2).round();
+    let near = (x - k * FRAC_PI_2).abs() <= 4.0 * f64::EPSILON * x.abs().max(1.0);
+    if !near || k.abs() > 1e6 {
+        return None;
+    }
+    let quarter = (k as i64).rem_euclid(4) as usize;
+    let (sin, cos) = ([0.0, 1.0, 0.0, -1.0][quarter], [1.0, 0.0, -1.0, 0.0][quarter]);
+    Some(if f == Func::Sin { sin } else { cos })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn quarter_turns_fold_exactly() {
+        use std::f64::consts::{FRAC_PI_2, PI};
+        let mut g = Graph::default();
+        for (k, x) in [(0, 0.0), (1, FRAC_PI_2), (2, PI), (3, 1.5 * PI), (-1, -FRAC_PI_2), (5, 2.5 * PI)] {
+            let c = g.constant(x);
+            let (s, co) = (g.func(Func::Sin, c), g.func(Func::Cos, c));
+            let want = (f64::from(k) * FRAC_PI_2).sin_cos();
+            // exact zeros and units where libm leaves rounding (cos(pi/2) = 6.1e-17)
+            assert_eq!(g.as_const(s), Some(want.0.round()), "sin({k} pi/2)");
+            assert_eq!(g.as_const(co), Some(want.1.round()), "cos({k} pi/2)");
+        }
+        // other constants fold as libm has them
+        let c = g.constant(1.0);
+        let s = g.func(Func::Sin, c);
+        assert_eq!(g.as_const(s), Some(1f64.sin()));
+        let near = g.constant(FRAC_PI_2 + 1e-9);
+        let cn = g.func(Func::Cos, near);
+        assert_eq!(g.as_const(cn), Some((FRAC_PI_2 + 1e-9).cos()));
+    }
     use crate::print::test_parse::parse;
     use crate::print::{to_math, DefaultNames};
 
