@@ -77,6 +77,9 @@ use crate::linalg::{by_size, size, SingularPivot};
 use crate::solver::{Backend, BackendChoice, LinearSolver};
 use crate::Mechanism;
 
+mod predicted;
+pub(crate) use predicted::TrackPoint;
+
 /// Armijo sufficient-decrease constant.
 const ARMIJO_C: f64 = 1e-4;
 /// Smallest line-search step before Newton gives up as stalled.
