@@ -89,24 +89,22 @@ pub fn derive(model: &mut Model) -> Derived {
     let g = &mut model.graph;
     let residual: Vec<Id> = model.constraints.iter().map(|c| c.expr).collect();
 
-    let mut jacobian = Vec::with_capacity(residual.len() * n);
-    let mut by_coord: Vec<Differ> = (0..n).map(|k| Differ::new(Wrt::Coord(k))).collect();
     let zero = g.constant(0.0);
-    let mut depends = vec![false; n];
+    let mut jacobian = vec![zero; residual.len() * n];
+    let mut by_coord: Vec<Differ> = (0..n).map(|k| Differ::new(Wrt::Coord(k))).collect();
     let mut seen = vec![false; g.len()];
-    for &r in &residual {
+    for (i, &r) in residual.iter().enumerate() {
         // only the coordinates a row reaches: differentiating a row in every coordinate would
         // walk it n times, O(n^2) work for the chains and ladders whose rows reach a few
-        depends.fill(false);
-        coords_reached(g, r, &mut seen, &mut depends);
-        for (k, d) in by_coord.iter_mut().enumerate() {
-            jacobian.push(if depends[k] { d.diff(g, r) } else { zero });
+        for k in coords_reached(g, r, &mut seen) {
+            jacobian[i * n + k] = by_coord[k].diff(g, r);
         }
     }
     let mut by_time = Differ::new(Wrt::Time);
     let g_t: Vec<Id> = residual.iter().map(|&r| by_time.diff(g, r)).collect();
     let g_tt: Vec<Id> = g_t.iter().map(|&r| by_time.diff(g, r)).collect();
-    let j_t: Vec<Id> = jacobian.iter().map(|&r| by_time.diff(g, r)).collect();
+    // the structural zeros (most of a large J) are their own derivative: no memo look-up each
+    let j_t: Vec<Id> = jacobian.iter().map(|&r| if r == zero { zero } else { by_time.diff(g, r) }).collect();
     let mut total = Differ::new(Wrt::Total);
     let gamma: Vec<Id> = residual
         .iter()
@@ -156,17 +154,18 @@ pub fn derive(model: &mut Model) -> Derived {
     }
 }
 
-/// Marks in `depends` every coordinate `root` reaches (`seen`, one flag per node, is left all
-/// false again: the walk costs the size of `root`'s graph, not of the whole graph).
-fn coords_reached(g: &Graph, root: Id, seen: &mut [bool], depends: &mut [bool]) {
+/// The coordinates `root` reaches, ascending (`seen`, one flag per node, is left all false
+/// again: the walk costs the size of `root`'s graph, not of the whole graph or of n).
+fn coords_reached(g: &Graph, root: Id, seen: &mut [bool]) -> Vec<usize> {
     let mut stack = vec![root];
     let mut visited = Vec::new();
+    let mut coords = Vec::new();
     seen[root.index()] = true;
     while let Some(id) = stack.pop() {
         visited.push(id);
         let node = g.node(id);
         if let Node::Coord(k) = node {
-            depends[k as usize] = true;
+            coords.push(k as usize);
         }
         for c in node.children() {
             if !std::mem::replace(&mut seen[c.index()], true) {
@@ -177,6 +176,8 @@ fn coords_reached(g: &Graph, root: Id, seen: &mut [bool], depends: &mut [bool]) 
     for id in visited {
         seen[id.index()] = false;
     }
+    coords.sort_unstable();
+    coords
 }
 
 /// Replaces symbolic inputs' leaves by their definitions (memoized across all roots).
@@ -203,6 +204,10 @@ impl Lowering {
         roots
             .iter()
             .map(|&r| {
+                if let Node::Const(_) = g.node(r) {
+                    // J's structural zeros: skip the memo look-up (a constant lowers to itself)
+                    return r;
+                }
                 substitute(
                     g,
                     r,

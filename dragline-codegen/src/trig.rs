@@ -49,6 +49,10 @@ impl AngleSums {
 
     /// `root` with every sine and cosine of a sum expanded.
     pub fn rewrite(&mut self, g: &mut Graph, root: Id) -> Id {
+        if g.node(root).is_leaf() {
+            // a leaf is its own rewrite; J's structural zeros skip the memo look-up
+            return root;
+        }
         for id in pending(g, root, &self.memo) {
             let first = g.len();
             let node = g.node(id);

@@ -188,5 +188,7 @@ pub(super) fn cacheable(g: &Graph, roots: &[Id]) -> Vec<Id> {
         };
     }
     let stop = |id: Id| param_only[id.index()] && !g.node(id).is_leaf();
-    reachable_until(g, roots, stop).into_iter().filter(|&id| stop(id)).collect()
+    // leaf roots (J's structural zeros, most of a large J) reach nothing: not worth a set insert
+    let roots: Vec<Id> = roots.iter().copied().filter(|&r| !g.node(r).is_leaf()).collect();
+    reachable_until(g, &roots, stop).into_iter().filter(|&id| stop(id)).collect()
 }
