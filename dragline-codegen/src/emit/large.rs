@@ -83,19 +83,27 @@ impl Emitter<'_> {
     /// would be recomputed once per chunk, quadratic in the model's size. The limit is doubled
     /// until the chunks together do at most twice the distinct operations.
     fn chunks(&self, targets: &[Target]) -> Vec<std::ops::Range<usize>> {
-        let distinct = self.chunks_with(targets, usize::MAX).1;
+        let distinct = self.chunks_with(targets, usize::MAX, usize::MAX).map_or(0, |(_, total)| total);
         let mut limit = self.opts.max_function_ops;
         loop {
-            let (chunks, total) = self.chunks_with(targets, limit);
-            if total <= 2 * distinct || chunks.len() == 1 {
+            // (one chunk, at the latest when the limit saturates, does exactly `distinct`)
+            if let Some((chunks, _)) = self.chunks_with(targets, limit, distinct.saturating_mul(2)) {
                 return chunks;
             }
             limit = limit.saturating_mul(2);
         }
     }
 
-    /// [`Emitter::chunks`] for one limit, and the operations all its chunks evaluate.
-    fn chunks_with(&self, targets: &[Target], limit: usize) -> (Vec<std::ops::Range<usize>>, usize) {
+    /// [`Emitter::chunks`] for one limit, and the operations all its chunks evaluate; `None`
+    /// as soon as they exceed `budget`. A limit too small for chains like the rope's makes
+    /// chunks of one root each re-walking the shared part, quadratic in the model's size:
+    /// giving up at the budget keeps every attempt linear.
+    fn chunks_with(
+        &self,
+        targets: &[Target],
+        limit: usize,
+        budget: usize,
+    ) -> Option<(Vec<std::ops::Range<usize>>, usize)> {
         let mut total = 0;
         let mut seen = vec![false; self.g.len()];
         let mut touched = Vec::new();
@@ -121,6 +129,9 @@ impl Emitter<'_> {
                 }
                 if size + added <= limit || i == start {
                     size += added;
+                    if total + size > budget {
+                        return None;
+                    }
                     break;
                 }
                 // close the chunk before this root; recount it in a fresh one
@@ -135,7 +146,7 @@ impl Emitter<'_> {
         if start < targets.len() || out.is_empty() {
             out.push(start..targets.len());
         }
-        (out, total + size)
+        Some((out, total + size))
     }
 
     /// A function writing `targets` into `outs`, split into chunks if long.
