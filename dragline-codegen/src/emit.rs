@@ -490,7 +490,7 @@ pub fn literal(x: f64) -> TokenStream {
         quote!(::core::f64::consts::#name)
     } else {
         let text = format!("{a:?}");
-        if looks_like_known_constant(&text) {
+        if looks_like_known_constant(a, &text) {
             let bits = Literal::u64_suffixed(a.to_bits());
             quote!(f64::from_bits(#bits))
         } else {
@@ -505,13 +505,15 @@ pub fn literal(x: f64) -> TokenStream {
     }
 }
 
-/// Conservative version of clippy's `approx_constant` test: the literal's digits are a prefix
-/// or a rounding of a known constant's digits.
-fn looks_like_known_constant(text: &str) -> bool {
+/// Conservative version of clippy's `approx_constant` test: the literal's digits (`text`, the
+/// shortest round-trip form of `a`) are a prefix or a rounding of a known constant's digits.
+fn looks_like_known_constant(a: f64, text: &str) -> bool {
     if text.len() < 4 {
         return false;
     }
-    KNOWN_CONSTS.iter().any(|(c, _)| {
+    // a prefix or rounding of a constant's digits is within 1 of it (they are all below 10,
+    // without exponent): only the near ones are worth formatting, two strings each
+    KNOWN_CONSTS.iter().filter(|(c, _)| (a - c).abs() < 1.0).any(|(c, _)| {
         let full = format!("{c:?}");
         let decimals = text.split('.').nth(1).map_or(0, str::len);
         full.starts_with(text) || format!("{c:.decimals$}") == text
