@@ -227,6 +227,31 @@ impl Lowering {
 }
 
 impl Derived {
+    /// Every lowered root (all the quantities but [`Derived::with_inputs`]) that is not a leaf.
+    /// The leaves are left out because a large J is mostly the constant 0 (one entry per row
+    /// and coordinate), and the passes over all roots care about the operations below them.
+    pub fn operation_roots(&self, g: &Graph) -> Vec<Id> {
+        let lists: [&[Id]; 10] = [
+            &self.residual,
+            &self.jacobian,
+            &self.g_t,
+            &self.g_tt,
+            &self.j_t,
+            &self.gamma,
+            &self.points,
+            &self.point_velocities,
+            &self.outputs,
+            &self.bounds,
+        ];
+        lists
+            .into_iter()
+            .flatten()
+            .chain(self.inputs.iter().flatten())
+            .copied()
+            .filter(|&r| !g.node(r).is_leaf())
+            .collect()
+    }
+
     /// Graph sizes of each quantity.
     pub fn sizes(&self, g: &Graph) -> Sizes {
         let size = |roots: &[Id]| crate::order::size(g, roots);

@@ -313,7 +313,7 @@ impl<'a> Emitter<'a> {
             })
             .collect();
         let g = &model.graph;
-        let cached = params::cacheable(g, &params::hot_roots(d));
+        let cached = params::cacheable(g, &d.operation_roots(g));
         let cache_slot = cached.iter().enumerate().map(|(k, &id)| (id, k)).collect();
         let large = is_large(model, opts.jacobian);
         Emitter { model, d, g, slots, opts, large, cache_slot, cached }

@@ -80,7 +80,8 @@ impl AngleSums {
 
     /// Every root rewritten.
     pub fn rewrite_all(&mut self, g: &mut Graph, roots: &[Id]) -> Vec<Id> {
-        roots.iter().map(|&r| self.rewrite(g, r)).collect()
+        // leaves (J's structural zeros) inline: no call per entry of a large J
+        roots.iter().map(|&r| if g.node(r).is_leaf() { r } else { self.rewrite(g, r) }).collect()
     }
 
     /// `(sin a, cos a)` by angle addition, or `None` if `a` is a single atom (nothing to do).
@@ -179,21 +180,7 @@ impl AngleSums {
 /// Every generated quantity of `d` with its sines and cosines of sums expanded (the forms
 /// with symbolic inputs, [`Derived::with_inputs`], are kept as they are).
 pub fn expand_derived(g: &mut Graph, d: &Derived) -> Derived {
-    let lists: [&[Id]; 10] = [
-        &d.residual,
-        &d.jacobian,
-        &d.g_t,
-        &d.g_tt,
-        &d.j_t,
-        &d.gamma,
-        &d.points,
-        &d.point_velocities,
-        &d.outputs,
-        &d.bounds,
-    ];
-    let all: Vec<Id> =
-        lists.into_iter().flatten().copied().chain(d.inputs.iter().flatten().copied()).collect();
-    let mut r = AngleSums::new(g, &all);
+    let mut r = AngleSums::new(g, &d.operation_roots(g));
     let mut each = |roots: &[Id]| r.rewrite_all(g, roots);
     Derived {
         residual: each(&d.residual),

@@ -8,7 +8,6 @@
 
 use super::body::{reachable_until, Mode};
 use super::{idx, literal, Emitter};
-use crate::derive::Derived;
 use crate::graph::{Graph, Id, Node};
 use proc_macro2::{Ident, TokenStream};
 use quote::{format_ident, quote};
@@ -158,23 +157,6 @@ impl Emitter<'_> {
     }
 }
 
-/// The roots of every function on the hot path (everything but the parameter-only ones).
-pub(super) fn hot_roots(d: &Derived) -> Vec<Id> {
-    let lists: [&[Id]; 10] = [
-        &d.residual,
-        &d.jacobian,
-        &d.g_t,
-        &d.g_tt,
-        &d.j_t,
-        &d.gamma,
-        &d.points,
-        &d.point_velocities,
-        &d.outputs,
-        &d.bounds,
-    ];
-    lists.into_iter().flatten().copied().chain(d.inputs.iter().flatten().copied()).collect()
-}
-
 /// The parameter-only subexpressions worth caching: operations (not leaves) that depend on
 /// parameters and constants only, and that `roots` reach without passing through another such
 /// node. Every function's frontier is a subset of this, the frontier of all of them.
@@ -188,7 +170,5 @@ pub(super) fn cacheable(g: &Graph, roots: &[Id]) -> Vec<Id> {
         };
     }
     let stop = |id: Id| param_only[id.index()] && !g.node(id).is_leaf();
-    // leaf roots (J's structural zeros, most of a large J) reach nothing: not worth a set insert
-    let roots: Vec<Id> = roots.iter().copied().filter(|&r| !g.node(r).is_leaf()).collect();
-    reachable_until(g, &roots, stop).into_iter().filter(|&id| stop(id)).collect()
+    reachable_until(g, roots, stop).into_iter().filter(|&id| stop(id)).collect()
 }
