@@ -11,7 +11,7 @@
 //! Finally every root is *lowered*: a symbolic input's `Input{i, k}` leaf is replaced by the
 //! k-th time derivative of its definition, so back ends only ever see supplied inputs.
 
-use crate::diff::{Differ, Wrt};
+use crate::diff::{reverse_gradient, Differ, Wrt, REVERSE_MIN_WIDTH};
 use crate::graph::{Graph, Id, Node};
 use crate::model::{InputKind, Model};
 use crate::subst::substitute;
@@ -94,6 +94,12 @@ pub fn derive(model: &mut Model) -> Derived {
     let mut by_coord: Vec<Differ> = (0..n).map(|k| Differ::new(Wrt::Coord(k))).collect();
     let mut seen = vec![false; g.len()];
     for (i, &r) in residual.iter().enumerate() {
+        if g.deps(r).width() > REVERSE_MIN_WIDTH {
+            // a row reaching many coordinates (the rope's closure: a sum down the whole chain)
+            // in one reverse pass; forward mode would walk the chain once per coordinate
+            jacobian[i * n..(i + 1) * n].copy_from_slice(&reverse_gradient(g, r, n));
+            continue;
+        }
         // only the coordinates a row reaches: differentiating a row in every coordinate would
         // walk it n times, O(n^2) work for the chains and ladders whose rows reach a few
         for k in coords_reached(g, r, &mut seen) {
