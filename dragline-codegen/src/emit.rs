@@ -508,11 +508,12 @@ pub fn literal(x: f64) -> TokenStream {
 /// Conservative version of clippy's `approx_constant` test: the literal's digits (`text`, the
 /// shortest round-trip form of `a`) are a prefix or a rounding of a known constant's digits.
 fn looks_like_known_constant(a: f64, text: &str) -> bool {
-    if text.len() < 4 {
+    // the constants' digits have no exponent (they are all between 0.3 and 6.3)
+    if text.len() < 4 || text.contains('e') {
         return false;
     }
-    // a prefix or rounding of a constant's digits is within 1 of it (they are all below 10,
-    // without exponent): only the near ones are worth formatting, two strings each
+    // a prefix or rounding of a constant's digits is within 1 of it: only the near ones are
+    // worth formatting, two strings each
     KNOWN_CONSTS.iter().filter(|(c, _)| (a - c).abs() < 1.0).any(|(c, _)| {
         let full = format!("{c:?}");
         let decimals = text.split('.').nth(1).map_or(0, str::len);
