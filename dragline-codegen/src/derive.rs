@@ -11,7 +11,7 @@
 //! Finally every root is *lowered*: a symbolic input's `Input{i, k}` leaf is replaced by the
 //! k-th time derivative of its definition, so back ends only ever see supplied inputs.
 
-use crate::diff::{Differ, Wrt};
+use crate::diff::{reverse_gradient, Differ, Wrt, REVERSE_MIN_WIDTH};
 use crate::graph::{Graph, Id, Node};
 use crate::model::{InputKind, Model};
 use crate::subst::substitute;
@@ -89,24 +89,28 @@ pub fn derive(model: &mut Model) -> Derived {
     let g = &mut model.graph;
     let residual: Vec<Id> = model.constraints.iter().map(|c| c.expr).collect();
 
-    let mut jacobian = Vec::with_capacity(residual.len() * n);
-    let mut by_coord: Vec<Differ> = (0..n).map(|k| Differ::new(Wrt::Coord(k))).collect();
     let zero = g.constant(0.0);
-    let mut depends = vec![false; n];
+    let mut jacobian = vec![zero; residual.len() * n];
+    let mut by_coord: Vec<Differ> = (0..n).map(|k| Differ::new(Wrt::Coord(k))).collect();
     let mut seen = vec![false; g.len()];
-    for &r in &residual {
+    for (i, &r) in residual.iter().enumerate() {
+        if g.deps(r).width() > REVERSE_MIN_WIDTH {
+            // a row reaching many coordinates (the rope's closure: a sum down the whole chain)
+            // in one reverse pass; forward mode would walk the chain once per coordinate
+            jacobian[i * n..(i + 1) * n].copy_from_slice(&reverse_gradient(g, r, n));
+            continue;
+        }
         // only the coordinates a row reaches: differentiating a row in every coordinate would
         // walk it n times, O(n^2) work for the chains and ladders whose rows reach a few
-        depends.fill(false);
-        coords_reached(g, r, &mut seen, &mut depends);
-        for (k, d) in by_coord.iter_mut().enumerate() {
-            jacobian.push(if depends[k] { d.diff(g, r) } else { zero });
+        for k in coords_reached(g, r, &mut seen) {
+            jacobian[i * n + k] = by_coord[k].diff(g, r);
         }
     }
     let mut by_time = Differ::new(Wrt::Time);
     let g_t: Vec<Id> = residual.iter().map(|&r| by_time.diff(g, r)).collect();
     let g_tt: Vec<Id> = g_t.iter().map(|&r| by_time.diff(g, r)).collect();
-    let j_t: Vec<Id> = jacobian.iter().map(|&r| by_time.diff(g, r)).collect();
+    // the structural zeros (most of a large J) are their own derivative: no memo look-up each
+    let j_t: Vec<Id> = jacobian.iter().map(|&r| if r == zero { zero } else { by_time.diff(g, r) }).collect();
     let mut total = Differ::new(Wrt::Total);
     let gamma: Vec<Id> = residual
         .iter()
@@ -156,17 +160,18 @@ pub fn derive(model: &mut Model) -> Derived {
     }
 }
 
-/// Marks in `depends` every coordinate `root` reaches (`seen`, one flag per node, is left all
-/// false again: the walk costs the size of `root`'s graph, not of the whole graph).
-fn coords_reached(g: &Graph, root: Id, seen: &mut [bool], depends: &mut [bool]) {
+/// The coordinates `root` reaches, ascending (`seen`, one flag per node, is left all false
+/// again: the walk costs the size of `root`'s graph, not of the whole graph or of n).
+fn coords_reached(g: &Graph, root: Id, seen: &mut [bool]) -> Vec<usize> {
     let mut stack = vec![root];
     let mut visited = Vec::new();
+    let mut coords = Vec::new();
     seen[root.index()] = true;
     while let Some(id) = stack.pop() {
         visited.push(id);
         let node = g.node(id);
         if let Node::Coord(k) = node {
-            depends[k as usize] = true;
+            coords.push(k as usize);
         }
         for c in node.children() {
             if !std::mem::replace(&mut seen[c.index()], true) {
@@ -177,6 +182,8 @@ fn coords_reached(g: &Graph, root: Id, seen: &mut [bool], depends: &mut [bool]) 
     for id in visited {
         seen[id.index()] = false;
     }
+    coords.sort_unstable();
+    coords
 }
 
 /// Replaces symbolic inputs' leaves by their definitions (memoized across all roots).
@@ -203,6 +210,10 @@ impl Lowering {
         roots
             .iter()
             .map(|&r| {
+                if let Node::Const(_) = g.node(r) {
+                    // J's structural zeros: skip the memo look-up (a constant lowers to itself)
+                    return r;
+                }
                 substitute(
                     g,
                     r,
@@ -222,6 +233,31 @@ impl Lowering {
 }
 
 impl Derived {
+    /// Every lowered root (all the quantities but [`Derived::with_inputs`]) that is not a leaf.
+    /// The leaves are left out because a large J is mostly the constant 0 (one entry per row
+    /// and coordinate), and the passes over all roots care about the operations below them.
+    pub fn operation_roots(&self, g: &Graph) -> Vec<Id> {
+        let lists: [&[Id]; 10] = [
+            &self.residual,
+            &self.jacobian,
+            &self.g_t,
+            &self.g_tt,
+            &self.j_t,
+            &self.gamma,
+            &self.points,
+            &self.point_velocities,
+            &self.outputs,
+            &self.bounds,
+        ];
+        lists
+            .into_iter()
+            .flatten()
+            .chain(self.inputs.iter().flatten())
+            .copied()
+            .filter(|&r| !g.node(r).is_leaf())
+            .collect()
+    }
+
     /// Graph sizes of each quantity.
     pub fn sizes(&self, g: &Graph) -> Sizes {
         let size = |roots: &[Id]| crate::order::size(g, roots);

@@ -8,7 +8,6 @@
 
 use super::body::{reachable_until, Mode};
 use super::{idx, literal, Emitter};
-use crate::derive::Derived;
 use crate::graph::{Graph, Id, Node};
 use proc_macro2::{Ident, TokenStream};
 use quote::{format_ident, quote};
@@ -156,23 +155,6 @@ impl Emitter<'_> {
             }
         }
     }
-}
-
-/// The roots of every function on the hot path (everything but the parameter-only ones).
-pub(super) fn hot_roots(d: &Derived) -> Vec<Id> {
-    let lists: [&[Id]; 10] = [
-        &d.residual,
-        &d.jacobian,
-        &d.g_t,
-        &d.g_tt,
-        &d.j_t,
-        &d.gamma,
-        &d.points,
-        &d.point_velocities,
-        &d.outputs,
-        &d.bounds,
-    ];
-    lists.into_iter().flatten().copied().chain(d.inputs.iter().flatten().copied()).collect()
 }
 
 /// The parameter-only subexpressions worth caching: operations (not leaves) that depend on
