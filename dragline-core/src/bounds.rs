@@ -5,8 +5,12 @@
 //! q(t) is the cubic Hermite interpolant of the step (it matches q and qd at both ends, see
 //! [`crate::trajectory`]), inputs come from the [`InputSource`] at each trial time, and the
 //! signed excess `b_i - upper` (or `lower - b_i`) is bisected to the location tolerance. The
-//! reported time is the first one found violated, so the reported value lies on the violating
-//! side of the limit. Each bound is reported once per run (its first violation).
+//! tracker then locates each such crossing again on solved configurations (Newton at each
+//! bisection time: [`BoundMonitor::relocate_on_solutions`]), so the time is exact to the
+//! tolerance even where the interpolant is poor, as next to a singularity; a step that fails
+//! at a singularity is checked up to the last regular time located. The reported time is the
+//! first one found violated, so the reported value lies on the violating side of the limit.
+//! Each bound is reported once per run (its first violation).
 //!
 //! Checking allocates nothing: names are shared `Arc<str>`s made once in
 //! [`BoundMonitor::new`], and the violation list has room for every bound.
@@ -220,6 +224,49 @@ impl BoundMonitor {
         }
         self.violations[first_new..].sort_unstable_by(|x, y| x.t.total_cmp(&y.t));
         self.violations.len() - first_new
+    }
+
+    /// Locates again the violations recorded from `first` on, which [`BoundMonitor::check_step`]
+    /// placed on the Hermite interpolant of a step: by bisection of `[lo, hi]` (`lo` a solved
+    /// point within the limits, `hi` the point that revealed them) on the solved
+    /// configurations themselves. `values_at(t, out)` writes the bound values at the point
+    /// solved at `t`, or returns false when there is none (near a singularity): that violation
+    /// keeps the interpolant's time. The located times are then exact to `tol`, however far
+    /// the interpolant strays (near a fold qd grows without bound, and so does its error).
+    pub(crate) fn relocate_on_solutions(
+        &mut self,
+        first: usize,
+        lo: f64,
+        hi: f64,
+        tol: f64,
+        mut values_at: impl FnMut(f64, &mut [f64]) -> bool,
+    ) {
+        for k in first..self.violations.len() {
+            let (i, side) = (self.violations[k].index, self.violations[k].side);
+            // the excess is <= 0 at a, > 0 at b; the value at hi is the one check_step saw
+            let (mut a, mut b, mut v_b) = (lo, hi, self.values[i]);
+            let mut guard = 0;
+            let found = loop {
+                if b - a <= tol || guard == 200 {
+                    break true;
+                }
+                guard += 1;
+                let mid = 0.5 * (a + b);
+                if !values_at(mid, &mut self.trial_values) {
+                    break false;
+                }
+                let v = self.trial_values[i];
+                if self.excess(i, v).is_some_and(|(s, _, _)| s == side) {
+                    (b, v_b) = (mid, v);
+                } else {
+                    a = mid;
+                }
+            };
+            if found {
+                (self.violations[k].t, self.violations[k].value) = (b, v_b);
+            }
+        }
+        self.violations[first..].sort_unstable_by(|x, y| x.t.total_cmp(&y.t));
     }
 
     fn record(&mut self, i: usize, side: BoundSide, limit: f64, t: f64, value: f64, at: f64) {

@@ -437,29 +437,39 @@ impl Tracker {
         let before = (self.prev.t < self.cur.t).then_some(&self.prev);
         if let Err(cause) = self.corrector.attempt(mech, inputs, &self.cur, before, &mut self.trial, t) {
             let kind = SingularityKind::BranchLost { t_fail: t, cause: Box::new(cause) };
-            return Err(self.locate(mech, inputs, t, kind));
+            let err = self.locate(mech, inputs, t, kind);
+            self.check_bounds_to_located(mech, inputs);
+            return Err(err);
         }
         if self.corrector.opts.monitor_det && self.trial.det_sign != self.cur.det_sign {
             let kind = SingularityKind::DetSignChange { t_after: t };
-            return Err(self.locate(mech, inputs, t, kind));
+            let err = self.locate(mech, inputs, t, kind);
+            self.check_bounds_to_located(mech, inputs);
+            return Err(err);
         }
         std::mem::swap(&mut self.prev, &mut self.cur);
         std::mem::swap(&mut self.cur, &mut self.trial);
         let new_violations = if self.corrector.opts.check_bounds {
-            let opts = &self.corrector.opts;
-            self.bounds.check_step(
-                mech,
-                inputs,
-                &mut self.corrector.u,
-                self.prev.knot(),
-                self.cur.knot(),
-                &opts.newton.wrap,
-                opts.locate_tol,
-            )
+            let (corrector, bounds) = (&mut self.corrector, &mut self.bounds);
+            check_bounds_step(corrector, bounds, mech, inputs, &self.prev, &self.cur, &mut self.trial)
         } else {
             0
         };
         Ok(self.report(new_violations))
+    }
+
+    /// After a step failed and [`Tracker::locate`] found the last regular point `lo` past
+    /// `cur`: the bounds between the two, so a limit crossed just before a singularity is
+    /// reported with it. (`cur` stays the last accepted point.)
+    fn check_bounds_to_located<M: Mechanism + ?Sized, I: InputSource + ?Sized>(
+        &mut self,
+        mech: &M,
+        inputs: &mut I,
+    ) {
+        if self.corrector.opts.check_bounds && self.lo.t > self.cur.t {
+            let (corrector, bounds) = (&mut self.corrector, &mut self.bounds);
+            check_bounds_step(corrector, bounds, mech, inputs, &self.cur, &self.lo, &mut self.trial);
+        }
     }
 
     /// Tracks `grid` from the guess `q0`, writing into `trajectory` (cleared first; with
@@ -604,6 +614,53 @@ impl Tracker {
             kind,
         }
     }
+}
+
+/// The bounds along the step from the solved point `a` to the solved point `b`
+/// ([`BoundMonitor::check_step`]), each new crossing located again on points solved from `a`
+/// into `scratch` ([`relocate_crossings`]). Returns how many are new.
+#[inline]
+fn check_bounds_step<M: Mechanism + ?Sized, I: InputSource + ?Sized>(
+    corrector: &mut Corrector,
+    bounds: &mut BoundMonitor,
+    mech: &M,
+    inputs: &mut I,
+    a: &State,
+    b: &State,
+    scratch: &mut State,
+) -> usize {
+    let (wrap, tol) = (&corrector.opts.newton.wrap, corrector.opts.locate_tol);
+    let new = bounds.check_step(mech, inputs, &mut corrector.u, a.knot(), b.knot(), wrap, tol);
+    if new > 0 {
+        relocate_crossings(corrector, bounds, mech, inputs, a, b.t, scratch, new);
+    }
+    new
+}
+
+/// [`BoundMonitor::relocate_on_solutions`] for the `new` violations last recorded, between
+/// the solved point `a` and time `t_b`. (Out of line: a crossing is rare, a step is not.)
+#[cold]
+#[inline(never)]
+#[allow(clippy::too_many_arguments)]
+fn relocate_crossings<M: Mechanism + ?Sized, I: InputSource + ?Sized>(
+    corrector: &mut Corrector,
+    bounds: &mut BoundMonitor,
+    mech: &M,
+    inputs: &mut I,
+    a: &State,
+    t_b: f64,
+    scratch: &mut State,
+    new: usize,
+) {
+    let first = bounds.violations().len() - new;
+    let tol = corrector.opts.locate_tol;
+    bounds.relocate_on_solutions(first, a.t, t_b, tol, |t, out| {
+        let solved = corrector.attempt(mech, inputs, a, None, scratch, t).is_ok();
+        if solved {
+            mech.bound_values(&scratch.q, t, &corrector.u, out);
+        }
+        solved
+    });
 }
 
 /// SVD summary of J at a solved point (allocates; error path only). Above [`SVD_MAX_N`]

@@ -120,7 +120,8 @@ fn bound_checks_can_be_switched_off() {
 
 #[test]
 fn bound_times_are_located_between_coarse_grid_points() {
-    // a coarse grid (dt = 0.05): Hermite interpolation still pins the crossing
+    // a coarse grid (dt = 0.05): the crossings are located on solved points, to the location
+    // tolerance (1e-9 s), not on the interpolant of the step (1e-6 s here)
     let (m, times) = model(false);
     let out = track(&m, &TimeGrid::new(0.0, 1.0, 0.05), &q0(&m), &mut NoInputs, &TrackOptions::default());
     assert!(out.is_complete());
@@ -128,7 +129,7 @@ fn bound_times_are_located_between_coarse_grid_points() {
         out.bound_violations.iter().map(|b| (b.t - times[b.index].unwrap()).abs()).fold(0.0, f64::max);
     eprintln!("bounds on a dt = 0.05 grid: worst |t - closed form| = {worst:.1e}");
     assert_eq!(out.bound_violations.len(), 4);
-    assert!(worst < 1e-5);
+    assert!(worst < 5e-9, "{worst}");
 }
 
 /// A run that starts exactly on a limit (within the solve's last bits, `BOUND_SLACK`) is on

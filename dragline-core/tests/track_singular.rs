@@ -218,3 +218,27 @@ impl<M: Model> DimsExt for Hand<M> {
         dragline_core::Mechanism::dims(self)
     }
 }
+
+/// A bound crossed between the last grid point and a singularity is reported with the
+/// singularity, at its time: the slider-driven slider-crank above, with `theta >= theta(t_b)`
+/// for t_b = 0.332, between the grid point 0.33 and the dead centre at 1/3, where qd grows
+/// like 1 / sqrt(t* - t) and the Hermite interpolant of the last step is poor.
+#[test]
+fn a_bound_crossed_just_before_a_singularity_is_reported_at_its_time() {
+    let (r, l) = (0.1, 0.3);
+    let drive = Drive::linear(r + l - 0.1, 0.3);
+    let sd = SliderDriven { r, l, drive };
+    let t_b = 0.332;
+    let theta_b = sd.closed_form(drive.poly(t_b)[0])[0];
+    let bound =
+        HandBound { name: "lift", expr: "theta", of: Quantity::Coord(0), lower: Some(theta_b), upper: None };
+    let m = Hand::new(sd).with_bound(bound);
+    let q0 = sd.closed_form(drive.poly(0.0)[0]);
+    let out = track(&m, &TimeGrid::new(0.0, 1.0, 0.01), &q0, &mut NoInputs, &TrackOptions::default());
+    assert!(matches!(out.error, Some(TrackError::Singular { .. })), "{:?}", out.error);
+    let [v] = &out.bound_violations[..] else { panic!("{:?}", out.bound_violations) };
+    eprintln!("bound before the dead centre: located {:.12} vs {t_b}: |dt| {:.1e}", v.t, (v.t - t_b).abs());
+    assert_eq!((v.index, v.side), (0, dragline_core::BoundSide::Lower));
+    assert!((v.t - t_b).abs() < 1e-8, "{}", v.t);
+    assert!(v.value < theta_b && v.value > theta_b - 1e-6, "{}", v.value);
+}
