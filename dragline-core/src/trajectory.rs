@@ -14,6 +14,7 @@
 //! interpolating and wrapped again after.
 
 use crate::error::{SampleError, TrackError};
+use crate::linalg::{by_size, size};
 use crate::Dims;
 
 /// A uniform time grid `t0, t0 + dt, ..., t_end` (the last point within `1e-9 dt` of
@@ -194,9 +195,7 @@ impl Trajectory {
         );
         debug_assert!(self.t.last().is_none_or(|&last| rec.t > last));
         self.t.push(rec.t);
-        self.q.extend_from_slice(rec.q);
-        self.qd.extend_from_slice(rec.qd);
-        self.qdd.extend_from_slice(rec.qdd);
+        by_size!(n, extend_each(n, [&mut self.q, &mut self.qd, &mut self.qdd], [rec.q, rec.qd, rec.qdd]));
         self.residual.push(rec.residual);
         self.iterations.push(u32::try_from(rec.iterations).unwrap_or(u32::MAX));
         self.cond.push(rec.cond);
@@ -319,6 +318,16 @@ pub fn hermite(
         let q = h00 * q0 + h * h10 * v0 + h01 * q1 + h * h11 * v1;
         q_out[i] = crate::newton::wrap_angle(q, lo, hi);
         qd_out[i] = (d00 * (q0 - q1)) / h + d10 * v0 + d11 * v1;
+    }
+}
+
+/// `to[k].extend_from_slice(from[k])` for vectors of length n: with n known (at most 6) the
+/// copies are a few moves, not a `memcpy` call each (see `linalg::by_size`).
+#[inline(always)]
+fn extend_each<const N: usize>(n: usize, to: [&mut Vec<f64>; 3], from: [&[f64]; 3]) {
+    let n = size::<N>(n);
+    for (to, from) in to.into_iter().zip(from) {
+        to.extend_from_slice(&from[..n]);
     }
 }
 
