@@ -134,7 +134,7 @@ fn rank_report(model: &dragline::Model) -> RankReport {
     let mut q = guess.clone();
     let newton_ok = d.n == d.m
         && dragline::Newton::new(model)
-            .and_then(|mut nw| nw.solve(model, &mut q, 0.0, &[], &dragline::NewtonOptions::default()))
+            .and_then(|mut nw| nw.solve(model, &mut q, 0.0, &[], &crate::run::newton_options(model)))
             .is_ok();
     let diagnosed = if newton_ok {
         dragline::diagnose(model, &q, 0.0, &[], &opts).map(|diag| (diag, true))

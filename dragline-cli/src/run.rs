@@ -4,7 +4,7 @@
 use crate::plot::{Figure, Series};
 use crate::table::Table;
 use crate::{args, field_data, output, Failure};
-use dragline::{CubicSpline, Mechanism, Model, SplineInputs};
+use dragline::{CubicSpline, Mechanism, Model, NewtonOptions, SplineInputs};
 use std::path::{Path, PathBuf};
 
 /// The model and start options every run takes.
@@ -142,6 +142,37 @@ pub fn start_guess(model: &Model, a: &ModelArgs) -> Result<Vec<f64>, Failure> {
             Ok(q)
         }
     }
+}
+
+/// The options of the Newton solves: angles whose declared range is a full turn are wrapped
+/// into it ([`dragline::full_turn_wraps`]).
+pub fn newton_options(model: &Model) -> NewtonOptions {
+    NewtonOptions::default().with_full_turn_wraps(model)
+}
+
+/// A warning for each coordinate that leaves a partial declared range (`coord s in 0 .. 1`;
+/// full turns are wrapped instead), at the first of `points` (time, q) outside it. A range is
+/// a description, not a constraint: the solution there is still a solution.
+pub fn range_warnings<'a>(model: &Model, points: impl IntoIterator<Item = (f64, &'a [f64])>) -> Vec<String> {
+    let wrapped: Vec<usize> = dragline::full_turn_wraps(model).iter().map(|w| w.0).collect();
+    let ranges: Vec<(usize, f64, f64)> = (0..model.dims().n)
+        .filter(|i| !wrapped.contains(i))
+        .filter_map(|i| model.coord_range(i).map(|(lo, hi)| (i, lo, hi)))
+        .collect();
+    let mut left: Vec<Option<String>> = vec![None; ranges.len()];
+    for (t, q) in points {
+        for (k, &(i, lo, hi)) in ranges.iter().enumerate() {
+            let slack = 1e-12 * lo.abs().max(hi.abs()).max(1.0);
+            if left[k].is_none() && !(lo - slack..=hi + slack).contains(&q[i]) {
+                let name = model.coord_name(i);
+                left[k] = Some(format!(
+                    "warning: coordinate {name} left its range {lo} .. {hi} at t = {t:.4} s ({name} = {:.4})",
+                    q[i]
+                ));
+            }
+        }
+    }
+    left.into_iter().flatten().collect()
 }
 
 /// Writes the table to every file asked for; `extra` goes into the JSON file.

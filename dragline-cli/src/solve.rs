@@ -3,7 +3,7 @@
 
 use crate::run::{self, ModelArgs};
 use crate::{args, Failure};
-use dragline::{InputSource, Kinematics, Mechanism, Newton, NewtonOptions};
+use dragline::{InputSource, Kinematics, Mechanism, Newton};
 use serde_json::json;
 use std::fmt::Write as _;
 
@@ -32,7 +32,11 @@ pub fn run(a: &SolveArgs) -> Result<(), Failure> {
     let n = model.dims().n;
     let stopped = |e: &dyn std::fmt::Display| Failure::stopped(format!("error: {}: {e}", model.file()));
     let mut newton = Newton::new(&model).map_err(|e| stopped(&e))?;
-    let report = newton.solve(&model, &mut q, t, &u, &NewtonOptions::default()).map_err(|e| stopped(&e))?;
+    let report =
+        newton.solve(&model, &mut q, t, &u, &run::newton_options(&model)).map_err(|e| stopped(&e))?;
+    for w in run::range_warnings(&model, [(t, &q[..])]) {
+        eprintln!("{}: {w}", model.file());
+    }
     let (mut qd, mut qdd) = (vec![0.0; n], vec![0.0; n]);
     let mut kin = Kinematics::new(&model).map_err(|e| stopped(&e))?;
     kin.velocity_acceleration(&model, &q, t, &u, &mut qd, &mut qdd).map_err(|e| stopped(&e))?;

@@ -35,8 +35,12 @@ pub fn run(a: &TrackArgs) -> Result<(), Failure> {
     let (t0, t_end, dt) = a.grid.parse()?;
     run::check_coverage(&model, &inputs, t0, t_end)?;
     let q0 = run::start_guess(&model, &a.model)?;
-    let opts =
-        TrackOptions { stop_on_bound: a.stop_on_bound, exact_cond: a.exact_cond, ..TrackOptions::default() };
+    let opts = TrackOptions {
+        stop_on_bound: a.stop_on_bound,
+        exact_cond: a.exact_cond,
+        newton: run::newton_options(&model),
+        ..TrackOptions::default()
+    };
     let grid = TimeGrid::new(t0, t_end, dt);
     let outcome = track(&model, &grid, &q0, &mut inputs, &opts);
     let traj = &outcome.trajectory;
@@ -62,6 +66,10 @@ pub fn run(a: &TrackArgs) -> Result<(), Failure> {
     for v in &violations {
         eprintln!("{}: {v}", model.file());
     }
+    let range_warnings = run::range_warnings(&model, (0..traj.len()).map(|i| (traj.time(i), traj.q(i))));
+    for w in &range_warnings {
+        eprintln!("{}: {w}", model.file());
+    }
     let error = outcome.error.as_ref().map(|e| e.to_string());
     let last_t = if traj.is_empty() { t0 } else { traj.time(traj.len() - 1) };
     let mut extra = serde_json::Map::new();
@@ -69,6 +77,7 @@ pub fn run(a: &TrackArgs) -> Result<(), Failure> {
     extra.insert("complete".into(), json!(error.is_none()));
     extra.insert("stopped".into(), json!(error));
     extra.insert("bound_violations".into(), json!(violations));
+    extra.insert("range_warnings".into(), json!(range_warnings));
     run::write_outputs(&model, &table, &a.output, extra, "tracked coordinates")?;
 
     let mut out = String::new();
@@ -76,6 +85,7 @@ pub fn run(a: &TrackArgs) -> Result<(), Failure> {
         let summary = json!({
             "file": model.file(), "points": traj.len(), "t_end": last_t, "complete": error.is_none(),
             "stopped": error, "max_residual": traj.max_residual(), "bound_violations": violations,
+            "range_warnings": range_warnings,
         });
         let _ = writeln!(out, "{}", serde_json::to_string_pretty(&summary).unwrap_or_default());
     } else {

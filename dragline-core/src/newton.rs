@@ -115,6 +115,30 @@ impl Default for NewtonOptions {
     }
 }
 
+impl NewtonOptions {
+    /// These options with [`NewtonOptions::wrap`] set to [`full_turn_wraps`] of `mech`: the
+    /// coordinates whose declared range is one full turn are wrapped into it.
+    pub fn with_full_turn_wraps<M: Mechanism + ?Sized>(mut self, mech: &M) -> Self {
+        self.wrap = full_turn_wraps(mech);
+        self
+    }
+}
+
+/// The coordinates whose declared range (`coord q in LO .. HI`, [`Mechanism::coord_range`])
+/// spans one full turn, `HI - LO = 2 pi` to rounding, as `(index, LO, HI)` for
+/// [`NewtonOptions::wrap`]: angles, which may be wrapped into their range without changing a
+/// configuration. A partial range (a rope angle in `-pi/2 .. pi/2`) is a limit, not a period,
+/// and is left out.
+pub fn full_turn_wraps<M: Mechanism + ?Sized>(mech: &M) -> Vec<(usize, f64, f64)> {
+    let turn = std::f64::consts::TAU;
+    (0..mech.dims().n)
+        .filter_map(|i| {
+            let (lo, hi) = mech.coord_range(i)?;
+            ((hi - lo - turn).abs() <= 1e-12 * turn).then_some((i, lo, hi))
+        })
+        .collect()
+}
+
 /// Outcome of a converged [`Newton::solve`].
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct NewtonReport {
