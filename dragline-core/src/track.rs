@@ -32,7 +32,8 @@
 //! lost by the corrector (a jump, a predictor overshoot), the condition number at the located
 //! time is compared with the one a thousand tolerances earlier: toward a singularity it grows
 //! (like `1/sqrt(t* - t)` at a fold, `1/|t* - t|` at a crossing), otherwise the error is
-//! [`TrackError::Lost`].
+//! [`TrackError::Lost`]. (When the located time is the last grid point itself, a singularity
+//! exactly on the grid, the earlier point is solved from the grid point before.)
 //!
 //! Accuracy of the located time: the bracket shrinks to `locate_tol`, but near a fold Newton
 //! also "converges" slightly past it, where `min_q |G|` is still below `tol_residual`; the
@@ -582,13 +583,22 @@ impl Tracker {
         // sqrt(t* - t) at a fold or |t* - t| at a crossing, so the condition number a
         // thousand tolerances earlier is far smaller. A lost solution with a regular J
         // (a jump, a predictor overshoot) shows no such growth.
+        // The probe is solved from the last accepted point before it: `cur`, or `prev` when
+        // the located time is `cur` itself (a singularity exactly on a grid point, where
+        // Newton still converges and only the next step fails).
         let probe = self.lo.t - 1000.0 * tol;
-        let at_probe = if probe > self.cur.t
-            && self.corrector.attempt(mech, inputs, &self.cur, None, &mut self.trial, probe).is_ok()
-        {
-            summary_at(mech, inputs, &mut self.corrector, &self.trial)
+        let probe_base = if probe > self.cur.t {
+            Some(&self.cur)
         } else {
-            summary_at(mech, inputs, &mut self.corrector, &self.cur)
+            (self.prev.t < probe && self.prev.t < self.cur.t).then_some(&self.prev)
+        };
+        let at_probe = match probe_base {
+            Some(base)
+                if self.corrector.attempt(mech, inputs, base, None, &mut self.trial, probe).is_ok() =>
+            {
+                summary_at(mech, inputs, &mut self.corrector, &self.trial)
+            }
+            _ => summary_at(mech, inputs, &mut self.corrector, &self.cur),
         };
         // a singular J (or one past the condition limit) at the failed point is evidence too
         let failed_singular = matches!(

@@ -242,3 +242,29 @@ fn a_bound_crossed_just_before_a_singularity_is_reported_at_its_time() {
     assert!((v.t - t_b).abs() < 1e-8, "{}", v.t);
     assert!(v.value < theta_b && v.value > theta_b - 1e-6, "{}", v.value);
 }
+
+/// A dead centre exactly on a grid point: Newton still converges there (the fold's J is only
+/// ill-conditioned at the tolerance) and the next step finds no solution. The probe that tells
+/// a singularity from a lost branch is then solved from the point before, so this is located
+/// as singular at the grid point, not reported as a branch lost with a regular J.
+#[test]
+fn a_dead_centre_on_a_grid_point_is_singular_not_lost() {
+    let (r, l) = (0.1, 0.3);
+    for t_star in [0.2, 0.34, 0.5] {
+        let drive = Drive::linear(r + l - 0.3 * t_star, 0.3);
+        let sd = SliderDriven { r, l, drive };
+        let q0 = sd.closed_form(drive.poly(0.0)[0]);
+        let out = track(
+            &Hand::new(sd),
+            &TimeGrid::new(0.0, 1.0, 0.01),
+            &q0,
+            &mut NoInputs,
+            &TrackOptions::default(),
+        );
+        let err = out.error.expect("no solution past the dead centre");
+        let TrackError::Singular { t, cond, .. } = err else {
+            panic!("t* = {t_star}: expected Singular, got {err}")
+        };
+        assert!((t - t_star).abs() < 1e-9 && cond > 1e4, "t* = {t_star}: {t} (cond {cond:e})");
+    }
+}
