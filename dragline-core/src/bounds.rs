@@ -141,17 +141,13 @@ impl BoundMonitor {
     /// starts exactly on a limit (a rope at its full length) must not report a violation for
     /// the last bits of a solve.
     fn excess(&self, i: usize, v: f64) -> Option<(BoundSide, f64, f64)> {
-        if let Some(hi) = self.upper[i] {
-            if v > hi + slack(hi) {
-                return Some((BoundSide::Upper, hi, v - hi));
-            }
-        }
-        if let Some(lo) = self.lower[i] {
-            if v < lo - slack(lo) {
-                return Some((BoundSide::Lower, lo, lo - v));
-            }
-        }
-        None
+        excess(self.lower[i], self.upper[i], v)
+    }
+
+    /// Whether bound i's value `v` is past its limit on `side` (for the bisections).
+    fn past(&self, i: usize, side: BoundSide) -> impl Fn(f64) -> bool {
+        let (lower, upper) = (self.lower[i], self.upper[i]);
+        move |v| excess(lower, upper, v).is_some_and(|(s, _, _)| s == side)
     }
 
     /// Checks the first point of a run; violations there are located at `a.t`. Returns how
@@ -203,24 +199,17 @@ impl BoundMonitor {
             let Some((side, limit, _)) = self.excess(i, self.values[i]) else {
                 continue;
             };
-            // bisect the excess of bound i: <= 0 at lo, > 0 at hi
-            let (mut lo, mut hi, mut v_hi) = (a.t, b.t, self.values[i]);
-            let mut guard = 0;
-            while hi - lo > tol && guard < 200 {
-                guard += 1;
-                let mid = 0.5 * (lo + hi);
-                hermite(a, b, mid, wrap, &mut self.q, &mut self.qd);
-                inputs.inputs_at(mid, u);
-                mech.bound_values(&self.q, mid, u, &mut self.trial_values);
-                let v = self.trial_values[i];
-                if self.excess(i, v).is_some_and(|(s, _, _)| s == side) {
-                    hi = mid;
-                    v_hi = v;
-                } else {
-                    lo = mid;
-                }
-            }
-            self.record(i, side, limit, hi, v_hi, b.t);
+            let (past, v_b) = (self.past(i, side), self.values[i]);
+            let (q, qd, values) = (&mut self.q, &mut self.qd, &mut self.trial_values);
+            let value_at = |t| {
+                hermite(a, b, t, wrap, q, qd);
+                inputs.inputs_at(t, u);
+                mech.bound_values(q, t, u, values);
+                Some(values[i])
+            };
+            // (the interpolant has a value everywhere: the fallback is never taken)
+            let (t, v) = bisect_crossing(a.t, b.t, v_b, tol, value_at, past).unwrap_or((b.t, v_b));
+            self.record(i, side, limit, t, v, b.t);
         }
         self.violations[first_new..].sort_unstable_by(|x, y| x.t.total_cmp(&y.t));
         self.violations.len() - first_new
@@ -243,27 +232,12 @@ impl BoundMonitor {
     ) {
         for k in first..self.violations.len() {
             let (i, side) = (self.violations[k].index, self.violations[k].side);
-            // the excess is <= 0 at a, > 0 at b; the value at hi is the one check_step saw
-            let (mut a, mut b, mut v_b) = (lo, hi, self.values[i]);
-            let mut guard = 0;
-            let found = loop {
-                if b - a <= tol || guard == 200 {
-                    break true;
-                }
-                guard += 1;
-                let mid = 0.5 * (a + b);
-                if !values_at(mid, &mut self.trial_values) {
-                    break false;
-                }
-                let v = self.trial_values[i];
-                if self.excess(i, v).is_some_and(|(s, _, _)| s == side) {
-                    (b, v_b) = (mid, v);
-                } else {
-                    a = mid;
-                }
-            };
-            if found {
-                (self.violations[k].t, self.violations[k].value) = (b, v_b);
+            // the value at hi is the one check_step saw
+            let (past, v_hi) = (self.past(i, side), self.values[i]);
+            let values = &mut self.trial_values;
+            let value_at = |t| values_at(t, values).then(|| values[i]);
+            if let Some((t, v)) = bisect_crossing(lo, hi, v_hi, tol, value_at, past) {
+                (self.violations[k].t, self.violations[k].value) = (t, v);
             }
         }
         self.violations[first..].sort_unstable_by(|x, y| x.t.total_cmp(&y.t));
@@ -282,6 +256,49 @@ impl BoundMonitor {
             detected_at: at,
         });
     }
+}
+
+/// The excess of `v` over the limits (positive: violated), the side and the limit crossed:
+/// see [`BoundMonitor::excess`].
+fn excess(lower: Option<f64>, upper: Option<f64>, v: f64) -> Option<(BoundSide, f64, f64)> {
+    if let Some(hi) = upper {
+        if v > hi + slack(hi) {
+            return Some((BoundSide::Upper, hi, v - hi));
+        }
+    }
+    if let Some(lo) = lower {
+        if v < lo - slack(lo) {
+            return Some((BoundSide::Lower, lo, lo - v));
+        }
+    }
+    None
+}
+
+/// Bisects `[lo, hi]` for the first time a bound's value is `past` its limit: it is not at
+/// `lo`, it is at `hi`, where the value is `v_hi`. `value_at(t)` is the value at `t`, or `None`
+/// where there is none, which ends the bisection without a result. Returns the first time
+/// found past the limit, to `tol` (at most 200 halvings), and the value there.
+fn bisect_crossing(
+    mut lo: f64,
+    mut hi: f64,
+    mut v_hi: f64,
+    tol: f64,
+    mut value_at: impl FnMut(f64) -> Option<f64>,
+    past: impl Fn(f64) -> bool,
+) -> Option<(f64, f64)> {
+    for _ in 0..200 {
+        if hi - lo <= tol {
+            break;
+        }
+        let mid = 0.5 * (lo + hi);
+        let v = value_at(mid)?;
+        if past(v) {
+            (hi, v_hi) = (mid, v);
+        } else {
+            lo = mid;
+        }
+    }
+    Some((hi, v_hi))
 }
 
 /// How far a value may lie past `limit` and still be on it (see [`BoundMonitor::excess`]).
