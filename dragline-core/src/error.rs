@@ -157,8 +157,7 @@ impl SolveError {
         what: &'static str,
         v: &[f64],
     ) -> Result<(), SolveError> {
-        // 0 * x is 0 for a finite x and NaN otherwise: one well-predicted branch per slice
-        if v.iter().fold(0.0, |acc, x| acc + 0.0 * x) == 0.0 {
+        if all_finite(v) {
             return Ok(());
         }
         Err(Self::non_finite(mech, t, what, v))
@@ -170,6 +169,13 @@ impl SolveError {
         let index = v.iter().position(|x| !x.is_finite()).unwrap_or(0);
         SolveError::NonFinite { t, what, index, name: entry_name(mech, what, index) }
     }
+}
+
+/// Whether every entry is finite: `0 * x` is 0 for a finite x and NaN otherwise, so one
+/// well-predicted branch per slice.
+#[inline]
+pub(crate) fn all_finite(v: &[f64]) -> bool {
+    v.iter().fold(0.0, |acc, x| acc + 0.0 * x) == 0.0
 }
 
 /// The name of entry `index` of quantity `what` (see [`SolveError::NonFinite`]).

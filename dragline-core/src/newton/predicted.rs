@@ -10,7 +10,9 @@
 //! iterations): the caller then runs the full solve from the last good iterate, which
 //! reports those cases with its usual errors.
 
-use super::{wrap_coordinates, Newton, NewtonOptions, NewtonReport, ARMIJO_C};
+use super::{measure, negate, wrap_coordinates, Newton, NewtonOptions, NewtonReport, ARMIJO_C};
+use crate::error::all_finite;
+use crate::linalg::by_size;
 use crate::solver::LinearSolver;
 use crate::{Mechanism, PointSolver};
 
@@ -183,16 +185,12 @@ struct Judge<'a> {
 
 impl Judge<'_> {
     fn verdict(&mut self, g: &[f64], j_values: &[f64]) -> Verdict {
-        // one pass over G: |G|^2 (not finite when G is not, or overflows: left to the full
-        // solve either way), max |G_i| and the right-hand side of the Newton step
-        let (mut f, mut residual) = (0.0, 0.0f64);
-        for (d, &x) in self.dq.iter_mut().zip(g) {
-            f += x * x;
-            residual = residual.max(x.abs());
-            *d = -x;
-        }
+        // as `Newton::solve` measures a point: max |G_i| and |G|^2 (infinite when G or J is not
+        // finite, or on overflow: left to the full solve either way); -G for the Newton step
+        let (residual, f) = measure(g, j_values);
+        by_size!(g.len(), negate(g.len(), g, self.dq));
         (self.f, self.residual) = (f, residual);
-        if !(f.is_finite() && all_finite(j_values)) {
+        if !f.is_finite() {
             return Verdict::Unusable;
         }
         if f > self.f_limit {
@@ -247,13 +245,6 @@ impl PointSolver for Judge<'_> {
     fn solve(&mut self, b: &mut [f64]) {
         self.lu.solve_in_place(b, self.scratch);
     }
-}
-
-/// Whether every entry is finite: `0 * x` is 0 for a finite x and NaN otherwise, so one
-/// well-predicted branch per slice.
-#[inline]
-fn all_finite(v: &[f64]) -> bool {
-    v.iter().fold(0.0, |acc, x| acc + 0.0 * x) == 0.0
 }
 
 #[cfg(test)]
