@@ -185,39 +185,22 @@ impl Emitter<'_> {
         // velocity_acceleration: G_t and every velocity-free part of gamma, the solve, then the
         // rest of gamma at the solved velocity
         let frontier = self.velocity_free_frontier(&d.gamma);
-        let first_roots: Vec<Id> = d.g_t.iter().chain(&frontier).copied().collect();
-        let first = self.body_with(&first_roots, Mode::FAST);
-        let known: HashMap<Id, TokenStream> =
-            frontier.iter().zip(&first.exprs[m..]).map(|(&id, e)| (id, e.clone())).collect();
-        let second = self.body_after(&d.gamma, Mode::FAST, &known, "w");
-        let uses = union(&first.uses, &second.uses);
-        let [vq, _, vt, vu] = arg_names(&uses);
-        let vviews = views(rt, &Uses { qd: false, ..uses }, n, ns);
-        let vpre = Body { lets: Vec::new(), exprs: Vec::new(), uses }.preamble();
-        let (lets1, lets2) = (&first.lets, &second.lets);
-        let minus_gt = first.exprs[..m].iter().map(|e| quote!(-(#e)));
-        let gamma2 = &second.exprs;
-        let qd_read = uses.qd.then(|| quote!(let qd: &[f64; #n_lit] = qd_out;));
+        let va = self.around_velocity_solve(&d.g_t, &frontier);
+        let ([vq, _, vt, vu], vviews, vpre, qd_read) = (&va.args, &va.views, &va.pre, &va.qd_read);
+        let (lets1, lets2) = (&va.lets_before, &va.lets_after);
+        let minus_gt = va.lead.iter().map(|e| quote!(-(#e)));
+        let gamma2 = &va.gamma;
 
         // tracking_terms: G, J, G_t and the velocity-free part of gamma, the solver's verdict,
         // then the two solves around the rest of gamma
-        let track_roots: Vec<Id> =
-            [&d.residual, &d.jacobian, &d.g_t, &frontier].into_iter().flatten().copied().collect();
-        let track = self.body_with(&track_roots, Mode::FAST);
-        let (tg, rest) = track.exprs.split_at(m);
-        let (tj, rest) = rest.split_at(n * m);
-        let (tgt, tfrontier) = rest.split_at(m);
-        let tknown: HashMap<Id, TokenStream> =
-            frontier.iter().zip(tfrontier).map(|(&id, e)| (id, e.clone())).collect();
-        let tsecond = self.body_after(&d.gamma, Mode::FAST, &tknown, "w");
-        let tuses = union(&track.uses, &tsecond.uses);
-        let [tq, _, tt, tu] = arg_names(&tuses);
-        let tviews = views(rt, &Uses { qd: false, ..tuses }, n, ns);
-        let tpre = Body { lets: Vec::new(), exprs: Vec::new(), uses: tuses }.preamble();
-        let (tlets1, tlets2) = (&track.lets, &tsecond.lets);
+        let lead: Vec<Id> = [&d.residual, &d.jacobian, &d.g_t].into_iter().flatten().copied().collect();
+        let tr = self.around_velocity_solve(&lead, &frontier);
+        let ([tq, _, tt, tu], tviews, tpre, tqd_read) = (&tr.args, &tr.views, &tr.pre, &tr.qd_read);
+        let (tlets1, tlets2) = (&tr.lets_before, &tr.lets_after);
+        let (tg, rest) = tr.lead.split_at(m);
+        let (tj, tgt) = rest.split_at(n * m);
         let tminus_gt = tgt.iter().map(|e| quote!(-(#e)));
-        let tgamma = &tsecond.exprs;
-        let tqd_read = tuses.qd.then(|| quote!(let qd: &[f64; #n_lit] = qd_out;));
+        let tgamma = &tr.gamma;
         quote! {
             #[inline]
             fn acceleration_terms(
@@ -302,6 +285,31 @@ impl Emitter<'_> {
 
     /// The maximal velocity-free subexpressions of `roots` (which depend on the `Vel` leaves):
     /// the children without velocities of nodes with them, and the roots without any.
+    /// The two bodies of a function that solves for qd in between (`velocity_acceleration`,
+    /// `tracking_terms`): before the solve `lead` (its expressions, in order) and the
+    /// velocity-free `frontier` of gamma, after it the rest of gamma at the solved qd.
+    fn around_velocity_solve(&self, lead: &[Id], frontier: &[Id]) -> AroundSolve {
+        let first_roots: Vec<Id> = lead.iter().chain(frontier).copied().collect();
+        let mut first = self.body_with(&first_roots, Mode::FAST);
+        let known: HashMap<Id, TokenStream> =
+            frontier.iter().zip(&first.exprs[lead.len()..]).map(|(&id, e)| (id, e.clone())).collect();
+        let second = self.body_after(&self.d.gamma, Mode::FAST, &known, "w");
+        let uses = union(&first.uses, &second.uses);
+        let (n, ns) = (self.model.n(), self.model.supplied());
+        let n_lit = idx(n);
+        first.exprs.truncate(lead.len());
+        AroundSolve {
+            args: arg_names(&uses),
+            views: views(&self.opts.runtime, &Uses { qd: false, ..uses }, n, ns),
+            pre: Body { lets: Vec::new(), exprs: Vec::new(), uses }.preamble(),
+            qd_read: uses.qd.then(|| quote!(let qd: &[f64; #n_lit] = qd_out;)),
+            lead: first.exprs,
+            lets_before: first.lets,
+            lets_after: second.lets,
+            gamma: second.exprs,
+        }
+    }
+
     fn velocity_free_frontier(&self, roots: &[Id]) -> Vec<Id> {
         let order = reachable_until(self.g, roots, |_| false);
         let mut has_vel: HashMap<Id, bool> = HashMap::with_capacity(order.len());
@@ -417,6 +425,25 @@ impl Emitter<'_> {
 }
 
 /// The names of the trait arguments q, qd, t, u: `_`-prefixed when the body does not read them.
+/// See [`Emitter::around_velocity_solve`]: the pieces of a function that solves for qd
+/// between two bodies (`qd_out` holds the solved velocity, read as `qd` after the solve).
+struct AroundSolve {
+    /// The names of q, qd, t and u (`_`-prefixed when unused).
+    args: [TokenStream; 4],
+    /// The fixed-size views of the arguments used (qd is read from `qd_out` instead).
+    views: TokenStream,
+    /// The parameter and cache reads.
+    pre: TokenStream,
+    /// `let qd = qd_out;` when the second body reads qd.
+    qd_read: Option<TokenStream>,
+    /// The expressions of the lead roots, in order.
+    lead: Vec<TokenStream>,
+    lets_before: Vec<TokenStream>,
+    lets_after: Vec<TokenStream>,
+    /// gamma at the solved qd.
+    gamma: Vec<TokenStream>,
+}
+
 fn arg_names(uses: &Uses) -> [TokenStream; 4] {
     let name = |used: bool, n: &str| {
         let id = if used { format_ident!("{}", n) } else { format_ident!("_{}", n) };
