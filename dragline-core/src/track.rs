@@ -254,9 +254,7 @@ impl Corrector {
         };
         Ok(())
     }
-}
 
-impl Corrector {
     /// Newton from the predicted `out.q` (from `base.q` if that fails), then the velocity and
     /// acceleration there.
     fn solve<M: Mechanism + ?Sized>(
@@ -590,7 +588,8 @@ impl Tracker {
         let probe_base = if probe > self.cur.t {
             Some(&self.cur)
         } else {
-            (self.prev.t < probe && self.prev.t < self.cur.t).then_some(&self.prev)
+            // (prev.t < probe <= cur.t: also false at the start, where prev is cur)
+            (self.prev.t < probe).then_some(&self.prev)
         };
         let at_probe = match probe_base {
             Some(base)
