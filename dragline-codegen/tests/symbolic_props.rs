@@ -251,8 +251,9 @@ fn point() -> impl Strategy<Value = Point> {
 /// How [`eval`] perturbs and what it noticed.
 #[derive(Default)]
 struct Probe {
-    /// Every operation's result is scaled by `1 ± eps`, the signs pseudo-random from `seed`:
-    /// a probe of how much rounding could move the value.
+    /// Every operation's result and every constant that is not a whole number is scaled by
+    /// `1 ± eps`, the signs pseudo-random from `seed`: a probe of how much rounding could move
+    /// the value.
     eps: f64,
     seed: u64,
     /// Set when the value may depend on the sign of a zero, which the simplifier does not
@@ -264,6 +265,10 @@ struct Probe {
 /// Naive recursive evaluation of the tree.
 fn eval(t: &T, pt: &Point, probe: &mut Probe) -> f64 {
     let v = match t {
+        // a constant that is not a whole number is a rounding of what was written (`pi`,
+        // `0.1`): the probe moves it too, so a value that hangs on it (sqrt(sin(pi)), which
+        // the simplifier folds to its exact 0) counts as ill-conditioned
+        T::Const(c) if c.fract() != 0.0 => *c,
         T::Const(c) => return *c,
         T::Time => return pt.t,
         T::Coord(i) => return pt.q[*i as usize],
@@ -645,4 +650,19 @@ fn depth(t: &T) -> usize {
         T::Bin(_, a, b) => 1 + depth(a).max(depth(b)),
         _ => 0,
     }
+}
+
+/// Found by CI: `sqrt(sin(pi))` is sqrt(1.2e-16) = 1.1e-8 naively and exactly 0 after the
+/// simplifier folds sin(pi); the value hangs on the rounding of the constant pi, so it is
+/// skipped as ill-conditioned, while `sin(pi) * q0` (folded to 0, naively 1e-16 q0) is checked.
+#[test]
+fn a_value_hanging_on_a_rounded_constant_is_skipped() {
+    let sin_pi = || T::Func(Func::Sin, Box::new(T::Const(PI)));
+    let pts = [Point { q: [0.7, 1.6, -0.6], qd: [1.4, 0.0, -0.7], t: -1.2, p: [0.3, 0.8] }; 2];
+    let mut stats = Stats::default();
+    check_values(&T::Func(Func::Sqrt, Box::new(sin_pi())), &pts, &mut stats).unwrap();
+    assert_eq!((stats.checked, stats.skipped), (0, 2));
+    let scaled = T::Bin(Bin::Mul, Box::new(sin_pi()), Box::new(T::Coord(0)));
+    check_values(&scaled, &pts, &mut stats).unwrap();
+    assert_eq!((stats.checked, stats.skipped), (2, 2));
 }
