@@ -72,10 +72,16 @@ pub fn run(a: &IntegrateArgs) -> Result<(), Failure> {
         MethodArg::Dopri => Method::DormandPrince(DopriOptions::default()),
     };
     let opts = BaumgarteOptions { alpha, beta, t0, t_end, dt, method, ..BaumgarteOptions::default() };
-    let run = integrate(&model, |t: f64, u: &mut [[f64; 3]]| inputs.inputs_at(t, u), &start, &opts)
+    let mut run = integrate(&model, |t: f64, u: &mut [[f64; 3]]| inputs.inputs_at(t, u), &start, &opts)
         .map_err(|e| Failure::stopped(format!("{}: integration failed: {e}", model.file())))?;
     for w in &run.warnings {
         eprintln!("{}: warning: {w}", model.file());
+    }
+    // full-turn ranges wrap and partial ones warn, as in track
+    run.wrap_coordinates(&dragline::full_turn_wraps(&model));
+    let range_warnings = run::range_warnings(&model, (0..run.len()).map(|k| (run.t[k], run.q(k))));
+    for w in &range_warnings {
+        eprintln!("{}: {w}", model.file());
     }
 
     let mut table = Table::for_model(&model);
@@ -97,6 +103,7 @@ pub fn run(a: &IntegrateArgs) -> Result<(), Failure> {
     extra.insert("alpha".into(), json!(alpha));
     extra.insert("beta".into(), json!(beta));
     extra.insert("warnings".into(), json!(run.warnings.iter().map(|w| w.to_string()).collect::<Vec<_>>()));
+    extra.insert("range_warnings".into(), json!(range_warnings));
     run::write_outputs(&model, &table, &a.output, extra, &format!("Baumgarte ({alpha}, {beta})"))?;
 
     let mut out = String::new();
@@ -109,7 +116,8 @@ pub fn run(a: &IntegrateArgs) -> Result<(), Failure> {
     );
     if a.json {
         let v = json!({"file": model.file(), "points": run.len(), "max_residual": run.max_drift(),
-            "max_velocity_residual": run.max_velocity_drift(), "steps": run.stats.steps});
+            "max_velocity_residual": run.max_velocity_drift(), "steps": run.stats.steps,
+            "range_warnings": range_warnings});
         let _ = writeln!(out, "{}", serde_json::to_string_pretty(&v).unwrap_or_default());
     } else {
         let _ = writeln!(out, "{summary}");

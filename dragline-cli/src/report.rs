@@ -201,7 +201,8 @@ pub fn run(a: &ReportArgs) -> Result<(), Failure> {
                 ..BaumgarteOptions::default()
             };
             match integrate(&model, |t: f64, u: &mut [[f64; 3]]| inputs.inputs_at(t, u), &start, &opts) {
-                Ok(r) => {
+                Ok(mut r) => {
+                    r.wrap_coordinates(&dragline::full_turn_wraps(&model));
                     let file = format!("baumgarte_{alpha}_{beta}_{}.svg", label.replace(' ', "_"));
                     let series = (0..d.n)
                         .map(|k| Series {

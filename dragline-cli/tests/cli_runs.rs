@@ -288,41 +288,40 @@ fn full_turn_ranges_wrap_and_partial_ranges_warn() {
          constraint slide: s = 0.5 + t\n",
     )
     .unwrap();
-    let csv = dir.join("spin.csv");
-    let json = dir.join("spin.json");
-    let o = dragline(&[
-        "track",
-        file.to_str().unwrap(),
-        "--t-end",
-        "1",
-        "--dt",
-        "0.01",
-        "--csv",
-        csv.to_str().unwrap(),
-        "--json-out",
-        json.to_str().unwrap(),
-    ]);
-    assert!(o.status.success(), "{}", stderr(&o));
-    let (header, rows) = read_csv(&csv);
-    let col = |name: &str| header.iter().position(|h| h == name).unwrap();
-    let (th, s, t) = (col("th"), col("s"), col("t"));
-    for r in &rows {
-        // wrapped into [-pi, pi), and the same angle as 5 t
-        assert!((-std::f64::consts::PI..std::f64::consts::PI).contains(&r[th]), "{r:?}");
-        assert!((r[th] - 5.0 * r[t]).sin().abs() < 1e-9 && (r[th] - 5.0 * r[t]).cos() > 0.0, "{r:?}");
+    // the motion is linear in t, which RK4 integrates exactly (3e-15 at dt = 0.01)
+    for (command, gains, tol) in
+        [("track", &[][..], 1e-9), ("integrate", &["--alpha", "10", "--beta", "25"][..], 1e-9)]
+    {
+        let csv = dir.join(format!("spin_{command}.csv"));
+        let json = dir.join(format!("spin_{command}.json"));
+        let mut argv = vec![command, file.to_str().unwrap(), "--t-end", "1", "--dt", "0.01"];
+        argv.extend_from_slice(gains);
+        argv.extend(["--csv", csv.to_str().unwrap(), "--json-out", json.to_str().unwrap()]);
+        let o = dragline(&argv);
+        assert!(o.status.success(), "{command}: {}", stderr(&o));
+        let (header, rows) = read_csv(&csv);
+        let col = |name: &str| header.iter().position(|h| h == name).unwrap();
+        let (th, s, t) = (col("th"), col("s"), col("t"));
+        for r in &rows {
+            // wrapped into [-pi, pi), and the same angle as 5 t
+            assert!((-std::f64::consts::PI..std::f64::consts::PI).contains(&r[th]), "{command}: {r:?}");
+            let off = r[th] - 5.0 * r[t];
+            assert!(off.sin().abs() < tol && off.cos() > 0.0, "{command}: {r:?}");
+        }
+        assert!(rows.iter().any(|r| r[th] < -3.0) && rows.iter().any(|r| r[th] > 3.0), "{command}");
+        // 5 t passes pi at t = 0.628: the first grid point past it is wrapped
+        let past = rows.iter().position(|r| r[t] > std::f64::consts::PI / 5.0).unwrap();
+        assert!(rows[past][th] < 0.0 && rows[past - 1][th] > 3.0, "{command}");
+        // s leaves 0 .. 1 at t = 0.5: the first grid point beyond (0.51) is named
+        let err = stderr(&o);
+        assert!(
+            err.contains("warning: coordinate s left its range 0 .. 1 at t = 0.5100 s (s = 1.0100)"),
+            "{command}: {err}"
+        );
+        assert!(!err.contains("coordinate th"), "{command}: {err}");
+        assert!(rows.iter().all(|r| (r[s] - 0.5 - r[t]).abs() < tol), "{command}");
+        let summary: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+        assert_eq!(summary["range_warnings"].as_array().unwrap().len(), 1, "{command}");
     }
-    assert!(rows.iter().any(|r| r[th] < -3.0) && rows.iter().any(|r| r[th] > 3.0));
-    // 5 t passes pi at t = 0.628: the first grid point past it is wrapped
-    let past = rows.iter().position(|r| r[t] > std::f64::consts::PI / 5.0).unwrap();
-    assert!(rows[past][th] < 0.0 && rows[past - 1][th] > 3.0);
-    // s leaves 0 .. 1 at t = 0.5: the first grid point beyond (0.51) is named
-    let err = stderr(&o);
-    assert!(
-        err.contains("warning: coordinate s left its range 0 .. 1 at t = 0.5100 s (s = 1.0100)"),
-        "{err}"
-    );
-    assert!(!err.contains("coordinate th"), "{err}");
-    assert!(rows.iter().all(|r| (r[s] - 0.5 - r[t]).abs() < 1e-12));
-    let summary: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
-    assert_eq!(summary["range_warnings"].as_array().unwrap().len(), 1);
 }

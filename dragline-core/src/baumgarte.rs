@@ -366,6 +366,19 @@ impl BaumgarteRun {
         &self.qd_flat[k * self.n..(k + 1) * self.n]
     }
 
+    /// Wraps coordinate `i` of every grid point into `[lo, hi)` for each `(i, lo, hi)` of `wrap`
+    /// (angles: e.g. [`crate::full_turn_wraps`]). The integration itself runs on the unwrapped
+    /// state, where a crank's angle grows continuously; this only changes how q is reported,
+    /// as tracking reports it.
+    pub fn wrap_coordinates(&mut self, wrap: &[(usize, f64, f64)]) {
+        if self.n == 0 || wrap.is_empty() {
+            return;
+        }
+        for q in self.q_flat.chunks_exact_mut(self.n) {
+            crate::newton::wrap_coordinates(q, wrap);
+        }
+    }
+
     /// The largest max|G| over the run (position drift).
     pub fn max_drift(&self) -> f64 {
         self.max_g.iter().copied().fold(0.0, f64::max)
