@@ -52,6 +52,28 @@ pub enum SolveError {
         /// Its name: the coordinate, the constraint row, or `row/column` for J.
         name: String,
     },
+    /// A tracking step's solution does not continue the motion it started from: coordinate
+    /// `coord` moved by `moved` between `t_from` and `t`, where the trapezoid rule on the
+    /// velocities at both ends gives `expected` (Newton landed on another assembly branch, or
+    /// the step is too large for the predictor near a fast motion).
+    #[error(
+        "the solution jumped between t = {t_from:.4} and {t:.4} s: {coord} moved by {moved:.3e} \
+         where its velocities give {expected:.3e}"
+    )]
+    Jump {
+        /// The step's start.
+        t_from: f64,
+        /// The step's end, where the solve converged.
+        t: f64,
+        /// 0-based index of the coordinate.
+        col: usize,
+        /// Its name.
+        coord: String,
+        /// Its displacement over the step (across a wrap: the shorter way round).
+        moved: f64,
+        /// `h (qd_from + qd_to) / 2`.
+        expected: f64,
+    },
     /// The mechanism's Jacobian pattern does not fit its dimensions.
     #[error("unusable Jacobian pattern: {0}")]
     Pattern(#[from] PatternError),
@@ -74,7 +96,8 @@ impl SolveError {
         match self {
             SolveError::Singular { t, .. }
             | SolveError::NoConvergence { t, .. }
-            | SolveError::NonFinite { t, .. } => Some(*t),
+            | SolveError::NonFinite { t, .. }
+            | SolveError::Jump { t, .. } => Some(*t),
             SolveError::NotSquare { .. } | SolveError::Pattern(_) => None,
         }
     }

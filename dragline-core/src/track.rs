@@ -10,7 +10,13 @@
 //! 2. corrector: [`Newton`] from `q_pred` (and, should that fail, once more from `q`);
 //! 3. velocity `J qd = -G_t` and acceleration `J qdd = gamma` with the factorization of J
 //!    Newton leaves at its solution ([`Kinematics`]);
-//! 4. bounds checked at `t_k`, first violations located between the grid points
+//! 4. the step must continue the motion: every coordinate's displacement agrees with the
+//!    trapezoid rule on the velocities at both ends to half the motion's scale (see
+//!    [`continues`]). A step that fails this or the corrector is taken again in substeps
+//!    (halved on failure, doubled on success), so a fast but smooth motion between grid points
+//!    (leaving a dead centre) is followed; one that cannot be (Newton landing on another
+//!    assembly branch, a discontinuous input) fails with [`SolveError::Jump`];
+//! 5. bounds checked at `t_k`, first violations located between the grid points
 //!    ([`crate::bounds`]).
 //!
 //! Each point stores q, qd, qdd, `max|G|`, Newton iterations and a condition estimate of J
@@ -23,8 +29,9 @@
 //! estimate and its smallest pivot's column instead of an SVD.
 //!
 //! # Singularities
-//! A step *fails* when Newton fails, J is singular at the solution, or the condition estimate
-//! exceeds [`TrackOptions::cond_limit`]: the solution branch folds away (a limit point such as
+//! A step *fails* when Newton fails, J is singular at the solution, the condition estimate
+//! exceeds [`TrackOptions::cond_limit`], or the solution jumps, also in substeps down to
+//! [`TrackOptions::locate_tol`]: the solution branch folds away (a limit point such as
 //! a dead centre) or J loses rank. Tracking then bisects `[t_k-1, t_k]`, re-solving from the
 //! last good point (predictor from it, Newton corrector), down to [`TrackOptions::locate_tol`],
 //! and stops with [`TrackError::Singular`] at the last time where a solution with a regular J
@@ -52,7 +59,7 @@
 use crate::bounds::{BoundMonitor, BoundViolation};
 use crate::error::{SingularityKind, SolveError, TrackError};
 use crate::kinematics::Kinematics;
-use crate::linalg::{singular_summary, SingularSummary};
+use crate::linalg::{by_size, singular_summary, size, SingularSummary};
 use crate::newton::{Newton, NewtonOptions, NewtonReport, TrackPoint};
 use crate::solver::{BackendChoice, SVD_MAX_N};
 use crate::trajectory::{Knot, StepRecord, TimeGrid, Trajectory};
@@ -252,6 +259,11 @@ impl Corrector {
         } else {
             report.cond_estimate
         };
+        if h != 0.0 && !continues(base, out) {
+            if let Some(jump) = jump_error(mech, base, out, &self.opts.newton.wrap) {
+                return Err(jump);
+            }
+        }
         Ok(())
     }
 
@@ -311,6 +323,81 @@ fn predict(base: &State, before: Option<&State>, h: f64, q: &mut [f64]) {
             }
         }
     }
+}
+
+/// Displacements below `JUMP_FLOOR (1 + |q_i|)` never count as a jump (Newton's solution
+/// noise, a coordinate at rest).
+const JUMP_FLOOR: f64 = 1e-6;
+
+/// Substep attempts within one grid step before the step counts as failed.
+const MAX_SUBSTEP_ATTEMPTS: usize = 400;
+
+/// Whether the solved point `b` continues the motion from the solved point `a`: for every
+/// coordinate, the displacement `d` agrees with the trapezoid rule `e = h (qd_a + qd_b) / 2` to
+/// half the motion's scale, `|d - e| <= max(|d|, h max(|qd_a|, |qd_b|)) / 2` (or within
+/// [`JUMP_FLOOR`]). A smooth motion passes at any step up to about 2 radians of phase per
+/// step (for q = sin(w t): `1 - x / tan x` with `x = w h / 2`), and so does a power-law start
+/// from rest, `q = t^k`, at every step size (`1/2 - 1/k`); Newton landing on another branch
+/// (`d` far from `e`) or a velocity spike between the points does not. Wrapped angles are
+/// compared the shorter way round by [`jump_error`], which confirms a failure here.
+#[inline]
+fn continues(a: &State, b: &State) -> bool {
+    by_size!(a.q.len(), continues_sized(a, b))
+}
+
+/// [`continues`] at a compile-time size (`N = 0`: the run-time one), with plain comparisons
+/// for the maxima (`f64::max`'s NaN handling costs a branch each; a NaN fails the test anyway).
+#[inline(always)]
+fn continues_sized<const N: usize>(a: &State, b: &State) -> bool {
+    let n = size::<N>(a.q.len());
+    let (h, (qa, qda, qb, qdb)) = (b.t - a.t, (&a.q[..n], &a.qd[..n], &b.q[..n], &b.qd[..n]));
+    let (half, h_abs) = (0.5 * h, h.abs());
+    let mut ok = true;
+    for i in 0..n {
+        let d = qb[i] - qa[i];
+        let mismatch = (d - half * (qda[i] + qdb[i])).abs();
+        let (va, vb, moved) = (qda[i].abs(), qdb[i].abs(), d.abs());
+        let swept = h_abs * if va > vb { va } else { vb };
+        let scale = if moved > swept { moved } else { swept };
+        ok &= mismatch <= 0.5 * scale + JUMP_FLOOR * (1.0 + qb[i].abs());
+    }
+    ok
+}
+
+/// The [`SolveError::Jump`] for a step that [`continues`] rejected, naming the coordinate
+/// that disagrees most; `None` when the step only crossed the wrap of an angle (taken the
+/// shorter way round, its displacement continues the motion).
+#[cold]
+#[inline(never)]
+fn jump_error<M: Mechanism + ?Sized>(
+    mech: &M,
+    a: &State,
+    b: &State,
+    wrap: &[(usize, f64, f64)],
+) -> Option<SolveError> {
+    let h = b.t - a.t;
+    let mut worst: Option<(f64, usize, f64, f64)> = None;
+    for i in 0..a.q.len() {
+        let mut d = b.q[i] - a.q[i];
+        if let Some(&(_, lo, hi)) = wrap.iter().find(|w| w.0 == i) {
+            let period = hi - lo;
+            d -= period * (d / period).round();
+        }
+        let expected = 0.5 * h * (a.qd[i] + b.qd[i]);
+        let scale = d.abs().max(h.abs() * a.qd[i].abs().max(b.qd[i].abs()));
+        let excess = (d - expected).abs() - 0.5 * scale - JUMP_FLOOR * (1.0 + b.q[i].abs());
+        if !(excess <= 0.0) && worst.is_none_or(|w| !(excess <= w.0)) {
+            worst = Some((excess, i, d, expected));
+        }
+    }
+    worst.map(|(_, col, moved, expected)| SolveError::Jump {
+        t_from: a.t,
+        t: b.t,
+        col,
+        coord: mech.coord_name(col).to_string(),
+        moved,
+        expected,
+    })
 }
 
 /// Step-wise feedforward tracker: all buffers for one mechanism, allocated once.
@@ -434,7 +521,8 @@ impl Tracker {
         }
         self.check_inputs(mech, t, inputs)?;
         let before = (self.prev.t < self.cur.t).then_some(&self.prev);
-        if let Err(cause) = self.corrector.attempt(mech, inputs, &self.cur, before, &mut self.trial, t) {
+        let attempt = self.corrector.attempt(mech, inputs, &self.cur, before, &mut self.trial, t);
+        if let Err(cause) = attempt.or_else(|first| self.substeps(mech, inputs, t, first)) {
             let kind = SingularityKind::BranchLost { t_fail: t, cause: Box::new(cause) };
             let err = self.locate(mech, inputs, t, kind);
             self.check_bounds_to_located(mech, inputs);
@@ -455,6 +543,50 @@ impl Tracker {
             0
         };
         Ok(self.report(new_violations))
+    }
+
+    /// When the step from `cur` to `t` failed with `first`: the same interval in substeps
+    /// (halved on each failure, doubled after each success, from half the step), the result
+    /// in `trial`. A fast motion between two grid points (near a dead centre, where the
+    /// velocity grows like `1/sqrt(t* - t)`) is then followed instead of jumped over. Fails with
+    /// the last substep's error when a substep below `locate_tol` or more than
+    /// [`MAX_SUBSTEP_ATTEMPTS`] would be needed.
+    #[cold]
+    #[inline(never)]
+    fn substeps<M: Mechanism + ?Sized, I: InputSource + ?Sized>(
+        &mut self,
+        mech: &M,
+        inputs: &mut I,
+        t: f64,
+        first: SolveError,
+    ) -> Result<(), SolveError> {
+        let h_min = self.corrector.opts.locate_tol;
+        let (mut h, mut last, mut iterations) = (0.5 * (t - self.cur.t), first, 0);
+        self.lo.copy_from(&self.cur);
+        for _ in 0..MAX_SUBSTEP_ATTEMPTS {
+            if h < h_min {
+                break;
+            }
+            // the last substep ends on t exactly
+            let t_sub = if t - self.lo.t <= h + 0.5 * h_min { t } else { self.lo.t + h };
+            match self.corrector.attempt(mech, inputs, &self.lo, None, &mut self.trial, t_sub) {
+                Ok(()) if t_sub == t => {
+                    // the point reports the Newton iterations of all its substeps
+                    self.trial.iterations += iterations;
+                    return Ok(());
+                }
+                Ok(()) => {
+                    iterations += self.trial.iterations;
+                    std::mem::swap(&mut self.lo, &mut self.trial);
+                    h *= 2.0;
+                }
+                Err(e) => {
+                    last = e;
+                    h *= 0.5;
+                }
+            }
+        }
+        Err(last)
     }
 
     /// After a step failed and [`Tracker::locate`] found the last regular point `lo` past
