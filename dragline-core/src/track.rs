@@ -386,7 +386,9 @@ fn jump_error<M: Mechanism + ?Sized>(
         let expected = 0.5 * h * (a.qd[i] + b.qd[i]);
         let scale = d.abs().max(h.abs() * a.qd[i].abs().max(b.qd[i].abs()));
         let excess = (d - expected).abs() - 0.5 * scale - JUMP_FLOOR * (1.0 + b.q[i].abs());
-        if !(excess <= 0.0) && worst.is_none_or(|w| !(excess <= w.0)) {
+        // a NaN disagrees most
+        let excess = if excess.is_nan() { f64::INFINITY } else { excess };
+        if excess > 0.0 && worst.is_none_or(|w| excess > w.0) {
             worst = Some((excess, i, d, expected));
         }
     }
