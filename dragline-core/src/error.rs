@@ -234,6 +234,18 @@ pub enum SingularityKind {
         /// The grid time past the singularity.
         t_after: f64,
     },
+    /// The start itself is a singular configuration (to within Newton's tolerance), and no
+    /// step from it continues the motion: re-solved there with a 100 times tighter residual
+    /// tolerance, the condition number of J grows from `cond` to `cond_tight`, as at a double
+    /// root, where Newton approaches a singular J only linearly; at a regular start it stays.
+    SingularStart {
+        /// The condition number at the start as solved.
+        cond: f64,
+        /// The condition number after the tighter solve.
+        cond_tight: f64,
+        /// The grid time whose step failed.
+        t_fail: f64,
+    },
 }
 
 impl fmt::Display for SingularityKind {
@@ -248,6 +260,13 @@ impl fmt::Display for SingularityKind {
                 f,
                 "det(J) changes sign before t = {t_after:.4} s: the branch passes a singular \
                  configuration"
+            ),
+            SingularityKind::SingularStart { cond, cond_tight, t_fail } => write!(
+                f,
+                "the start is a singular configuration (solved with a 100 times tighter \
+                 tolerance, the condition number grows from {cond:.1e} to {cond_tight:.1e}; at \
+                 a regular start it stays), and no step toward t = {t_fail:.4} s continues \
+                 from it: start slightly away from it"
             ),
         }
     }

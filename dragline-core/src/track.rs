@@ -40,7 +40,10 @@
 //! time is compared with the one a thousand tolerances earlier: toward a singularity it grows
 //! (like `1/sqrt(t* - t)` at a fold, `1/|t* - t|` at a crossing), otherwise the error is
 //! [`TrackError::Lost`]. (When the located time is the last grid point itself, a singularity
-//! exactly on the grid, the earlier point is solved from the grid point before.)
+//! exactly on the grid, the earlier point is solved from the grid point before. When it is
+//! the start, with no earlier point, the start is solved again with a 100 times tighter
+//! tolerance instead: at a singular start, a double root, J's condition number grows about
+//! tenfold, and the error is [`SingularityKind::SingularStart`].)
 //!
 //! Accuracy of the located time: the bracket shrinks to `locate_tol`, but near a fold Newton
 //! also "converges" slightly past it, where `min_q |G|` is still below `tol_residual`; the
@@ -739,10 +742,16 @@ impl Tracker {
             SingularityKind::BranchLost { cause, .. } if matches!(**cause, SolveError::Singular { .. })
         );
         let singular = failed_singular || at_lo.cond.is_nan() || at_lo.cond > 10.0 * at_probe.cond;
+        if !singular && self.prev.t == self.cur.t && probe <= self.cur.t {
+            // (almost) no step from the start, and no earlier point to compare with
+            if let Some(e) = self.singular_start(mech, inputs, &at_lo, t_bad, hi) {
+                return e;
+            }
+        }
         if !singular {
             let cause = match kind {
                 SingularityKind::BranchLost { cause, .. } => Some(cause),
-                SingularityKind::DetSignChange { .. } => None,
+                SingularityKind::DetSignChange { .. } | SingularityKind::SingularStart { .. } => None,
             };
             return TrackError::Lost { t: self.lo.t, t_fail: t_bad, cond: at_lo.cond, cause };
         }
@@ -756,6 +765,38 @@ impl Tracker {
             q: self.lo.q.clone(),
             kind,
         }
+    }
+
+    /// When no step from the start succeeded: whether the start is a singular configuration,
+    /// tested by solving it again with a 100 times tighter tolerance. At a double root (a dead
+    /// centre) Newton stops at a distance of order sqrt(tol) from the singular point, so J's
+    /// condition number there grows about tenfold; at a regular root it does not change.
+    #[cold]
+    fn singular_start<M: Mechanism + ?Sized, I: InputSource + ?Sized>(
+        &mut self,
+        mech: &M,
+        inputs: &mut I,
+        at_start: &SingularSummary,
+        t_fail: f64,
+        hi: f64,
+    ) -> Option<TrackError> {
+        let mut opts = self.corrector.opts.newton.clone();
+        opts.tol_residual *= 0.01;
+        self.trial.copy_from(&self.cur);
+        inputs.inputs_at(self.cur.t, &mut self.corrector.u);
+        let (newton, u) = (&mut self.corrector.newton, &self.corrector.u);
+        newton.solve(mech, &mut self.trial.q, self.cur.t, u, &opts).ok()?;
+        let tight = summary_at(mech, inputs, &mut self.corrector, &self.trial);
+        let grows = tight.cond.is_nan() || tight.cond > 3.0 * at_start.cond;
+        grows.then(|| TrackError::Singular {
+            t: self.cur.t,
+            cond: tight.cond,
+            col: tight.weakest_column,
+            coord: mech.coord_name(tight.weakest_column).to_string(),
+            bracket: (self.cur.t, hi),
+            q: self.trial.q.clone(),
+            kind: SingularityKind::SingularStart { cond: at_start.cond, cond_tight: tight.cond, t_fail },
+        })
     }
 }
 

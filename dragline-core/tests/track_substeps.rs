@@ -84,3 +84,53 @@ fn a_discontinuous_input_is_a_jump_located_at_its_time() {
     }
     assert!(!matches!(err, TrackError::Singular { kind: SingularityKind::BranchLost { .. }, .. }));
 }
+
+/// Starting exactly at the outer dead centre, x(0) = r + l: Newton converges to it only
+/// linearly (a double root) and stops 2e-5 rad short with a huge, meaningless velocity; no
+/// step continues from there. Reported as a singular start at t = 0 (was: "solution lost ...
+/// with J regular there").
+#[test]
+fn a_start_at_a_dead_centre_is_singular() {
+    let (r, l) = (0.1, 0.3);
+    let drive = Drive::linear(r + l, -0.1);
+    let m = Hand::new(SliderDriven { r, l, drive });
+    let out =
+        track(&m, &TimeGrid::new(0.0, 0.5, 0.01), &[0.01, -0.003], &mut NoInputs, &TrackOptions::default());
+    let err = out.error.expect("a singular start stops tracking");
+    eprintln!("{err}");
+    let TrackError::Singular {
+        t,
+        cond,
+        kind: SingularityKind::SingularStart { cond: before, cond_tight, t_fail },
+        ..
+    } = &err
+    else {
+        panic!("expected a singular start, got {err:?}")
+    };
+    assert_eq!((*t, *t_fail), (0.0, 0.01));
+    // the tighter solve is ten times closer to the dead centre: sigma_min ~ sqrt(tol)
+    assert!(cond_tight / before > 5.0 && cond == cond_tight, "{before} -> {cond_tight}");
+    assert!(err.to_string().contains("the start is a singular configuration"), "{err}");
+    assert_eq!(out.trajectory.len(), 1);
+}
+
+/// A regular start whose input jumps right after it (at every t > 0): no step continues from
+/// the start either, but J there is regular (its condition number does not move when solved
+/// tighter), so the solution is lost, not singular.
+#[test]
+fn a_jump_right_after_a_regular_start_is_lost_not_singular() {
+    let drive = Drive::linear(1.0, 2.0 * PI).supplied();
+    let sc = SliderCrank { r: 0.1, l: 0.3, drive };
+    let m = Hand::new(sc);
+    let angle = |t: f64| 1.0 + 2.0 * PI * t + if t > 0.0 { 1.0 } else { 0.0 };
+    let mut source = move |t: f64, u: &mut [[f64; 3]]| u[0] = [angle(t), 2.0 * PI, 0.0];
+    let (q0, _, _) = sc.closed_form([1.0, 2.0 * PI, 0.0]);
+    let out = track(&m, &TimeGrid::new(0.0, 1.0, 0.01), &q0, &mut source, &TrackOptions::default());
+    let err = out.error.expect("the jump stops tracking");
+    eprintln!("{err}");
+    let TrackError::Lost { t, cond, cause: Some(cause), .. } = &err else {
+        panic!("expected Lost, got {err:?}")
+    };
+    assert!(*t == 0.0 && *cond < 100.0, "{t} {cond}");
+    assert!(matches!(**cause, SolveError::Jump { .. }), "{cause:?}");
+}
