@@ -31,6 +31,7 @@ pub mod sparse;
 pub mod spline;
 pub mod track;
 pub mod trajectory;
+pub mod trig;
 pub mod verify;
 
 pub use baumgarte::{BaumgarteError, BaumgarteOptions, BaumgarteRun};

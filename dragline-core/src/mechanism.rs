@@ -216,6 +216,9 @@ pub mod __private {
         }
     }
 
+    /// `(sin x, cos x)`, as generated code computes them ([`crate::trig::sin_cos`]).
+    pub use crate::trig::sin_cos;
+
     /// A row-major matrix into a flat slice.
     #[inline(always)]
     pub fn flatten<const R: usize, const C: usize>(a: &[[f64; C]; R], out: &mut [f64]) {

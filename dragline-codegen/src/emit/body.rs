@@ -124,8 +124,9 @@ impl Emitter<'_> {
             if let Node::Func(Func::Sin | Func::Cos, a) = node {
                 if let (Some(&s), Some(&c)) = (sin_of.get(&a), cos_of.get(&a)) {
                     let (sv, cv) = (fresh(), fresh());
-                    let arg = receiver(&names[&a], self.g.node(a));
-                    lets.push(quote!(let (#sv, #cv) = #arg.sin_cos();));
+                    // inlined, see dragline-core's `trig`
+                    let arg = &names[&a];
+                    lets.push(quote!(let (#sv, #cv) = ::dragline::__private::sin_cos(#arg);));
                     bound.push(vec![(s, sv.clone()), (c, cv.clone())]);
                     reads.push(vec![a]);
                     names.insert(s, quote!(#sv));
@@ -277,6 +278,16 @@ impl Emitter<'_> {
                         quote!(#base.powf(#b))
                     }
                 }
+            }
+            // one of sin, cos alone: the same function as the pairs (one result, one value
+            // everywhere; the unused half is dead code once inlined)
+            Node::Func(Func::Sin, a) => {
+                let a = name(a);
+                quote!(::dragline::__private::sin_cos(#a).0)
+            }
+            Node::Func(Func::Cos, a) => {
+                let a = name(a);
+                quote!(::dragline::__private::sin_cos(#a).1)
             }
             Node::Func(f, a) => {
                 let a = recv(a);
