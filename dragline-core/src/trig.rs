@@ -6,8 +6,9 @@
 //! `libm` crate's port of musl is also a call and branches on the argument's size (about 95).
 //! Mechanism angles are moderate, so this one reduces by pi/2 in three parts (Cody-Waite, exact
 //! products for |x| <= 1024), evaluates fdlibm's minimax kernels on [-pi/4, pi/4] once each,
-//! and picks the quadrant: about 60 instructions, inlined, without a branch on the value.
-//! Outside |x| <= 1024 (and for NaN and infinities) it is the platform's `sin_cos`.
+//! and picks the quadrant: about 60 instructions, inlined, the range check its only branch
+//! that depends on the value's size. Outside |x| <= 1024 (and for NaN and infinities) it is
+//! the platform's `sin_cos`.
 //!
 //! Accuracy: within 2 ulp of the platform's `sin_cos` and 1.2e-16 absolute over
 //! |x| <= 1024, including arguments next to multiples of pi/2 (tests below).
