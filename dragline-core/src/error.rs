@@ -57,8 +57,9 @@ pub enum SolveError {
     /// velocities at both ends gives `expected` (Newton landed on another assembly branch, or
     /// the step is too large for the predictor near a fast motion).
     #[error(
-        "the solution jumped between t = {t_from:.4} and {t:.4} s: {coord} moved by {moved:.3e} \
-         where its velocities give {expected:.3e}"
+        "the solution jumped in the step of {:.1e} s after t = {t_from:.4} s: {coord} moved by \
+         {moved:.3e} where its velocities give {expected:.3e}",
+        t - t_from
     )]
     Jump {
         /// The step's start.
