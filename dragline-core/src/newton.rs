@@ -463,6 +463,13 @@ pub fn wrap_angle(x: f64, lo: f64, hi: f64) -> f64 {
     }
 }
 
+/// `x` moved by whole periods to the representative nearest `reference` (an angle unwrapped
+/// across a step from `reference`).
+#[inline]
+pub(crate) fn nearest_turn(x: f64, reference: f64, period: f64) -> f64 {
+    x - period * ((x - reference) / period).round()
+}
+
 /// Applies [`wrap_angle`] to every `(index, lo, hi)` of `wrap`.
 pub fn wrap_coordinates(q: &mut [f64], wrap: &[(usize, f64, f64)]) {
     for &(i, lo, hi) in wrap {

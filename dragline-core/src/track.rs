@@ -63,7 +63,7 @@ use crate::bounds::{BoundMonitor, BoundViolation};
 use crate::error::{SingularityKind, SolveError, TrackError};
 use crate::kinematics::Kinematics;
 use crate::linalg::{by_size, singular_summary, size, SingularSummary};
-use crate::newton::{Newton, NewtonOptions, NewtonReport, TrackPoint};
+use crate::newton::{nearest_turn, Newton, NewtonOptions, NewtonReport, TrackPoint};
 use crate::solver::{BackendChoice, SVD_MAX_N};
 use crate::trajectory::{Knot, StepRecord, TimeGrid, Trajectory};
 use crate::Mechanism;
@@ -354,17 +354,24 @@ fn continues(a: &State, b: &State) -> bool {
 fn continues_sized<const N: usize>(a: &State, b: &State) -> bool {
     let n = size::<N>(a.q.len());
     let (h, (qa, qda, qb, qdb)) = (b.t - a.t, (&a.q[..n], &a.qd[..n], &b.q[..n], &b.qd[..n]));
-    let (half, h_abs) = (0.5 * h, h.abs());
     let mut ok = true;
     for i in 0..n {
-        let d = qb[i] - qa[i];
-        let mismatch = (d - half * (qda[i] + qdb[i])).abs();
-        let (va, vb, moved) = (qda[i].abs(), qdb[i].abs(), d.abs());
-        let swept = h_abs * if va > vb { va } else { vb };
-        let scale = if moved > swept { moved } else { swept };
-        ok &= mismatch <= 0.5 * scale + JUMP_FLOOR * (1.0 + qb[i].abs());
+        let (mismatch, allowed) = trapezoid_test(qb[i] - qa[i], qda[i], qdb[i], qb[i], h);
+        ok &= mismatch <= allowed;
     }
     ok
+}
+
+/// One coordinate's test of [`continues`] over a step of length `h`: how far its displacement
+/// `d` is from the trapezoid rule on the end velocities `qd_a`, `qd_b`, and how far it may be
+/// (`q_b` is its value at the end, for the floor).
+#[inline(always)]
+fn trapezoid_test(d: f64, qd_a: f64, qd_b: f64, q_b: f64, h: f64) -> (f64, f64) {
+    let mismatch = (d - 0.5 * h * (qd_a + qd_b)).abs();
+    let (va, vb, moved) = (qd_a.abs(), qd_b.abs(), d.abs());
+    let swept = h.abs() * if va > vb { va } else { vb };
+    let scale = if moved > swept { moved } else { swept };
+    (mismatch, 0.5 * scale + JUMP_FLOOR * (1.0 + q_b.abs()))
 }
 
 /// The [`SolveError::Jump`] for a step that [`continues`] rejected, naming the coordinate
@@ -379,29 +386,27 @@ fn jump_error<M: Mechanism + ?Sized>(
     wrap: &[(usize, f64, f64)],
 ) -> Option<SolveError> {
     let h = b.t - a.t;
-    let mut worst: Option<(f64, usize, f64, f64)> = None;
+    let mut worst: Option<(f64, usize, f64)> = None;
     for i in 0..a.q.len() {
-        let mut d = b.q[i] - a.q[i];
-        if let Some(&(_, lo, hi)) = wrap.iter().find(|w| w.0 == i) {
-            let period = hi - lo;
-            d -= period * (d / period).round();
-        }
-        let expected = 0.5 * h * (a.qd[i] + b.qd[i]);
-        let scale = d.abs().max(h.abs() * a.qd[i].abs().max(b.qd[i].abs()));
-        let excess = (d - expected).abs() - 0.5 * scale - JUMP_FLOOR * (1.0 + b.q[i].abs());
+        let q_b = match wrap.iter().find(|w| w.0 == i) {
+            Some(&(_, lo, hi)) => nearest_turn(b.q[i], a.q[i], hi - lo),
+            None => b.q[i],
+        };
+        let d = q_b - a.q[i];
+        let (mismatch, allowed) = trapezoid_test(d, a.qd[i], b.qd[i], b.q[i], h);
         // a NaN disagrees most
-        let excess = if excess.is_nan() { f64::INFINITY } else { excess };
+        let excess = if mismatch.is_nan() { f64::INFINITY } else { mismatch - allowed };
         if excess > 0.0 && worst.is_none_or(|w| excess > w.0) {
-            worst = Some((excess, i, d, expected));
+            worst = Some((excess, i, d));
         }
     }
-    worst.map(|(_, col, moved, expected)| SolveError::Jump {
+    worst.map(|(_, col, moved)| SolveError::Jump {
         t_from: a.t,
         t: b.t,
         col,
         coord: mech.coord_name(col).to_string(),
         moved,
-        expected,
+        expected: 0.5 * h * (a.qd[col] + b.qd[col]),
     })
 }
 

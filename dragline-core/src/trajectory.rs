@@ -312,9 +312,8 @@ pub fn hermite(
         qd_out[i] = (d00 * (q0 - q1)) / h + d10 * v0 + d11 * v1;
     }
     for &(i, lo, hi) in wrap {
-        let period = hi - lo;
         let (q0, v0, v1) = (a.q[i], a.qd[i], b.qd[i]);
-        let q1 = b.q[i] - period * ((b.q[i] - q0) / period).round();
+        let q1 = crate::newton::nearest_turn(b.q[i], q0, hi - lo);
         let q = h00 * q0 + h * h10 * v0 + h01 * q1 + h * h11 * v1;
         q_out[i] = crate::newton::wrap_angle(q, lo, hi);
         qd_out[i] = (d00 * (q0 - q1)) / h + d10 * v0 + d11 * v1;
