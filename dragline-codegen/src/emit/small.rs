@@ -283,8 +283,6 @@ impl Emitter<'_> {
         }
     }
 
-    /// The maximal velocity-free subexpressions of `roots` (which depend on the `Vel` leaves):
-    /// the children without velocities of nodes with them, and the roots without any.
     /// The two bodies of a function that solves for qd in between (`velocity_acceleration`,
     /// `tracking_terms`): before the solve `lead` (its expressions, in order) and the
     /// velocity-free `frontier` of gamma, after it the rest of gamma at the solved qd.
@@ -310,6 +308,8 @@ impl Emitter<'_> {
         }
     }
 
+    /// The maximal velocity-free subexpressions of `roots` (which depend on the `Vel` leaves):
+    /// the children without velocities of nodes with them, and the roots without any.
     fn velocity_free_frontier(&self, roots: &[Id]) -> Vec<Id> {
         let order = reachable_until(self.g, roots, |_| false);
         let mut has_vel: HashMap<Id, bool> = HashMap::with_capacity(order.len());
@@ -424,7 +424,6 @@ impl Emitter<'_> {
     }
 }
 
-/// The names of the trait arguments q, qd, t, u: `_`-prefixed when the body does not read them.
 /// See [`Emitter::around_velocity_solve`]: the pieces of a function that solves for qd
 /// between two bodies (`qd_out` holds the solved velocity, read as `qd` after the solve).
 struct AroundSolve {
@@ -444,6 +443,7 @@ struct AroundSolve {
     gamma: Vec<TokenStream>,
 }
 
+/// The names of the trait arguments q, qd, t, u: `_`-prefixed when the body does not read them.
 fn arg_names(uses: &Uses) -> [TokenStream; 4] {
     let name = |used: bool, n: &str| {
         let id = if used { format_ident!("{}", n) } else { format_ident!("_{}", n) };
