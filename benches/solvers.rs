@@ -1,5 +1,5 @@
 //! The linear-solver backends side by side on large sparse mechanisms: the hand-written ladder
-//! of four-bars (`dragline-core/tests/support/ladder.rs`, n = 2 stages, six J entries per
+//! of four-bars (`dragline_testkit::ladder`, n = 2 stages, six J entries per
 //! stage), at n = 64, 256 and 1024, with each backend forced:
 //!
 //! - `small dense`: the hand-written `linalg::Lu` (the small-system path);
@@ -20,13 +20,10 @@
 //!
 //! Run: `cargo bench --bench solvers`; results in `docs/solvers.md`.
 
-#[path = "../dragline-core/tests/support/ladder.rs"]
-mod ladder;
-
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, SamplingMode};
 use dragline::linalg::Lu;
 use dragline::{Backend, BackendChoice, LinearSolver, Mechanism, NoInputs, TrackOptions, Tracker};
-use ladder::Ladder;
+use dragline_testkit::ladder::Ladder;
 use std::hint::black_box;
 use std::time::Duration;
 

@@ -290,7 +290,7 @@ fn func_rule(g: &mut Graph, f: Func, e: Id, a: Id, da: Id) -> Id {
 
 /// The gradient of `root` in the coordinates `q[0..n]` by reverse accumulation: adjoints flow
 /// from the root to the leaves (nodes in decreasing `Id` order, each after all its parents),
-/// through the same rules as forward mode ([`chain`] with the adjoint in one child's slot). One
+/// through the same rules as forward mode (`chain` with the adjoint in one child's slot). One
 /// pass over the nodes that depend on coordinates, whatever n: the right tool for a row that
 /// involves many coordinates (a rope's closure, a potential summed over N segments), where
 /// forward mode would walk the row once per coordinate.

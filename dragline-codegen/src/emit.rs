@@ -11,7 +11,7 @@
 //! - *small* models (`n * m <= SPARSE_THRESHOLD`): fixed-size arrays in and out, no allocation,
 //!   no loops, no panics; J dense (`jacobian_pattern` is `None`);
 //! - *large* models: J's structural nonzeros only, with the pattern as a constant, written
-//!   into caller storage ([`large`]).
+//!   into caller storage (the `large` module).
 
 mod body;
 mod large;

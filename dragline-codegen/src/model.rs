@@ -1,7 +1,7 @@
 //! The checked model: every name resolved, every expression a node of one [`Graph`].
 //!
 //! This is what the front end ([`crate::check`]) produces and what the derivative stage
-//! ([`crate::kinematics`]) and both back ends consume. Leaves are `Coord(i)`, `Param(i)`,
+//! ([`crate::derive`]) and both back ends consume. Leaves are `Coord(i)`, `Param(i)`,
 //! `Input{i, order}` and `Time`; nothing here refers back to the syntax tree except spans.
 
 use crate::graph::{Graph, Id};

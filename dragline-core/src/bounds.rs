@@ -6,7 +6,7 @@
 //! [`crate::trajectory`]), inputs come from the [`InputSource`] at each trial time, and the
 //! signed excess `b_i - upper` (or `lower - b_i`) is bisected to the location tolerance. The
 //! tracker then locates each such crossing again on solved configurations (Newton at each
-//! bisection time: [`BoundMonitor::relocate_on_solutions`]), so the time is exact to the
+//! bisection time: `BoundMonitor::relocate_on_solutions`), so the time is exact to the
 //! tolerance even where the interpolant is poor, as next to a singularity; a step that fails
 //! at a singularity is checked up to the last regular time located. The reported time is the
 //! first one found violated, so the reported value lies on the violating side of the limit.

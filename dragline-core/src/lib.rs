@@ -6,7 +6,7 @@
 //! Acceleration: `J qdd = gamma` with `gamma = -(J qd)_q qd - 2 J_t qd - G_tt`. Position:
 //! Newton-Raphson with a line search ([`Newton`]), or least-squares minimum-norm Gauss-Newton for
 //! non-square and rank-deficient systems ([`solve_lsq`]). Feedforward tracking along a time grid
-//! ([`track`], the paper's section 4.2) and Baumgarte-stabilized integration
+//! ([`track()`], the paper's section 4.2) and Baumgarte-stabilized integration
 //! `G'' + alpha G' + beta G = 0` ([`baumgarte`], section 4.1). Configuration diagnostics: rank,
 //! dependent constraints, undetermined coordinates ([`diagnose`]).
 //!

@@ -12,7 +12,7 @@
 //!    Newton leaves at its solution ([`Kinematics`]);
 //! 4. the step must continue the motion: every coordinate's displacement agrees with the
 //!    trapezoid rule on the velocities at both ends to half the motion's scale (see
-//!    [`continues`]). A step that fails this or the corrector is taken again in substeps
+//!    `continues`). A step that fails this or the corrector is taken again in substeps
 //!    (halved on failure, doubled on success), so a fast but smooth motion between grid points
 //!    (leaving a dead centre) is followed; one that cannot be (Newton landing on another
 //!    assembly branch, a discontinuous input) fails with [`SolveError::Jump`];

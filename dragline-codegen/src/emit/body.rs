@@ -316,7 +316,7 @@ const GROUP: usize = 64;
 /// blocks of [`GROUP`] statements, each handing on the locals read after it. Every `let`
 /// opens a lexical scope nested in the previous one, and LLVM's debug-info writer recurses
 /// once per level: a flat body of thousands of `let`s overflows rustc's stack in debug builds
-/// (the 256-deep chain of `tests/scaling_family.rs`). Grouped, the nesting is the number of
+/// (the 256-deep chain of `tests/it/scaling_family.rs`). Grouped, the nesting is the number of
 /// groups plus one group's length; the values are the same.
 fn grouped(
     lets: Vec<TokenStream>,

@@ -24,13 +24,13 @@ use std::fmt::Write as _;
 /// Link lengths and drive of the ladder.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct LadderGeometry {
-    /// Arm on the crank side of a forward loop (the shared even levers) [m].
+    /// Arm on the crank side of a forward loop (the shared even levers) \[m\].
     pub a: f64,
-    /// Coupler [m].
+    /// Coupler \[m\].
     pub b: f64,
-    /// Arm on the rocker side of a forward loop (the odd levers' arms) [m].
+    /// Arm on the rocker side of a forward loop (the odd levers' arms) \[m\].
     pub c: f64,
-    /// Ground pivot spacing, the shortest link [m].
+    /// Ground pivot spacing, the shortest link \[m\].
     pub d: f64,
     /// Crank speed [rad/s]: one revolution per `2 pi / omega` seconds.
     pub omega: f64,

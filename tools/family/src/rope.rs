@@ -20,11 +20,11 @@ const SUM_BLOCK: usize = 64;
 /// The rope's geometry and pay-out.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RopeGeometry {
-    /// Horizontal distance from the sheave to the bucket [m].
+    /// Horizontal distance from the sheave to the bucket \[m\].
     pub span: f64,
-    /// Height of the sheave above the bucket [m].
+    /// Height of the sheave above the bucket \[m\].
     pub drop: f64,
-    /// Rope length at t = 0 [m].
+    /// Rope length at t = 0 \[m\].
     pub length0: f64,
     /// Pay-out speed [m/s].
     pub speed: f64,

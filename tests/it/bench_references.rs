@@ -1,0 +1,218 @@
+//! The benchmarks' comparison implementations (`benches/references/mod.rs`) are correct: their
+//! G and J agree with the generated code (hand-written and dual numbers to 1e-12, central finite
+//! differences to 1e-6, the run-time evaluator to 1e-12), and the solvers reach the same
+//! solutions on each. The benchmarks repeat these checks before timing.
+
+#[path = "../../benches/references/mod.rs"]
+mod references;
+
+use dragline::{Mechanism, Model, Newton};
+use references::{
+    gen, paper, CentralFd, FourbarDual, FourbarHand, PaperDual, PaperHand, PaperHandChecksAfter, Swapped,
+};
+
+const EXACT: f64 = 1e-12;
+const FD: f64 = 1e-6;
+
+fn paper_models() -> Vec<(&'static str, Box<dyn Mechanism>, f64)> {
+    let base = gen::DraglinePaper::default;
+    vec![
+        ("hand", Box::new(Swapped { base: base(), alt: PaperHand }), EXACT),
+        ("hand, checks after", Box::new(Swapped { base: base(), alt: PaperHandChecksAfter }), EXACT),
+        ("fd", Box::new(Swapped { base: base(), alt: CentralFd { model: base() } }), FD),
+        ("num-dual", Box::new(Swapped { base: base(), alt: PaperDual }), EXACT),
+        ("runtime", Box::new(Model::load("models/dragline_paper.loop").unwrap()), EXACT),
+    ]
+}
+
+fn fourbar_models() -> Vec<(&'static str, Box<dyn Mechanism>, f64)> {
+    let base = gen::Fourbar::default;
+    vec![
+        ("hand", Box::new(Swapped { base: base(), alt: FourbarHand }), EXACT),
+        ("fd", Box::new(Swapped { base: base(), alt: CentralFd { model: base() } }), FD),
+        ("num-dual", Box::new(Swapped { base: base(), alt: FourbarDual }), EXACT),
+        ("runtime", Box::new(Model::load("models/fourbar.loop").unwrap()), EXACT),
+    ]
+}
+
+#[test]
+fn folded_paper_constants_match_the_parameters() {
+    let (k1, k2) = paper::k1_k2();
+    assert!((k1 - paper::K1).abs() < 1e-13 && (k2 - paper::K2).abs() < 1e-13, "{k1} {k2}");
+    let p = *gen::DraglinePaper::default().params();
+    assert_eq!(p.q2, 32f64.to_radians());
+    assert_eq!((p.L7, p.L8, p.L9 + p.L10), (paper::L8, paper::L8, paper::DUMP));
+    assert_eq!((p.L5 + p.L6, p.L0), (91.4, 7.0));
+}
+
+#[test]
+fn paper_references_agree_with_generated_code() {
+    let reference = gen::DraglinePaper::default();
+    let root = references::paper_root(&reference);
+    let table2 = reference.initial_guess();
+    for (name, alt, tol) in paper_models() {
+        for center in [&root[..], &table2[..]] {
+            references::check_gj(&reference, alt.as_ref(), center, 0.5, (0.0, 10.0), 200, tol)
+                .unwrap_or_else(|e| panic!("{name}: {e}"));
+        }
+    }
+}
+
+#[test]
+fn fourbar_references_agree_with_generated_code() {
+    let reference = gen::Fourbar::default();
+    let root = references::fourbar_root(&reference);
+    for (name, alt, tol) in fourbar_models() {
+        references::check_gj(&reference, alt.as_ref(), &root, 1.0, (0.0, 10.0), 200, tol)
+            .unwrap_or_else(|e| panic!("{name}: {e}"));
+    }
+}
+
+/// The finite-difference tolerance is not vacuous: the difference is well above rounding and
+/// far below the tolerance.
+#[test]
+fn finite_differences_are_accurate_but_not_exact() {
+    let reference = gen::DraglinePaper::default();
+    let fd = Swapped { base: gen::DraglinePaper::default(), alt: CentralFd { model: reference.clone() } };
+    let root = references::paper_root(&reference);
+    let (_, worst_j) = references::check_gj(&reference, &fd, &root, 0.5, (0.0, 10.0), 200, FD).unwrap();
+    assert!(worst_j > 1e-13 && worst_j < 1e-7, "{worst_j:e}");
+}
+
+#[test]
+fn paper_root_is_the_documented_one() {
+    let q = references::paper_root(&gen::DraglinePaper::default());
+    let deg = q.map(f64::to_degrees);
+    for (x, want) in deg.iter().zip([66.09, 48.80, -87.22]) {
+        assert!((x - want).abs() < 0.01, "{deg:?}");
+    }
+}
+
+/// Newton from the benchmark's perturbed guess converges on every implementation, to the same
+/// root, in the same number of iterations give or take one.
+#[test]
+fn newton_reaches_the_same_root_on_every_implementation() {
+    let reference = gen::DraglinePaper::default();
+    let root = references::paper_root(&reference);
+    let start = references::perturbed(root);
+    let opts = references::newton_options();
+    let solve = |m: &dyn Mechanism| {
+        let mut q = start;
+        let report = Newton::new(m).unwrap().solve(m, &mut q, 0.0, &[], &opts).unwrap();
+        (q, report.iterations)
+    };
+    let (q_ref, it_ref) = solve(&reference);
+    for (name, alt, _) in paper_models() {
+        let (q, it) = solve(alt.as_ref());
+        assert!(q.iter().zip(&q_ref).all(|(a, b)| (a - b).abs() < 1e-9), "{name}: {q:?} vs {q_ref:?}");
+        assert!(it.abs_diff(it_ref) <= 1, "{name}: {it} iterations vs {it_ref}");
+    }
+
+    let reference = gen::Fourbar::default();
+    let start = references::perturbed(references::fourbar_root(&reference));
+    let solve = |m: &dyn Mechanism| {
+        let mut q = start;
+        Newton::new(m).unwrap().solve(m, &mut q, 0.0, &[], &opts).unwrap();
+        q
+    };
+    let q_ref = solve(&reference);
+    for (name, alt, _) in fourbar_models() {
+        let q = solve(alt.as_ref());
+        assert!(q.iter().zip(&q_ref).all(|(a, b)| (a - b).abs() < 1e-9), "{name}: {q:?} vs {q_ref:?}");
+    }
+}
+
+/// Random states around a center: q within `spread` of it, qd in [-1, 1], t in [0, 3].
+fn random_states<const N: usize>(
+    center: [f64; N],
+    spread: f64,
+    count: usize,
+) -> Vec<([f64; N], [f64; N], f64)> {
+    let mut seed = 0x9e37_79b9_7f4a_7c15_u64;
+    let mut rand = move || {
+        seed ^= seed << 13;
+        seed ^= seed >> 7;
+        seed ^= seed << 17;
+        (seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+    };
+    (0..count)
+        .map(|_| {
+            let q = std::array::from_fn(|i| center[i] + spread * rand());
+            let qd = std::array::from_fn(|_| rand());
+            (q, qd, 1.5 + 1.5 * rand())
+        })
+        .collect()
+}
+
+fn assert_close(what: &str, hand: &[f64], generated: &[f64]) {
+    for (h, g) in hand.iter().zip(generated) {
+        assert!((h - g).abs() <= 1e-10 * (1.0 + g.abs()), "{what}: hand {hand:?}, generated {generated:?}");
+    }
+}
+
+/// The hand-written G_t and gamma (the solver baselines) are the generated ones.
+#[test]
+fn hand_written_velocity_and_acceleration_terms_match_generated_code() {
+    use references::solvers::{FourbarByHand, HandModel, PaperByHand};
+    let paper = gen::DraglinePaper::default();
+    let center = references::paper_root(&paper);
+    for (q, qd, t) in random_states(center, 0.5, 200) {
+        let (mut gt, mut gamma) = ([0.0; 3], [0.0; 3]);
+        Mechanism::g_t(&paper, &q, t, &[], &mut gt);
+        Mechanism::gamma(&paper, &q, &qd, t, &[], &mut gamma);
+        assert_close("paper G_t", &PaperByHand::g_t(&q, t), &gt);
+        assert_close("paper gamma", &PaperByHand::gamma(&q, &qd, t), &gamma);
+    }
+    let fourbar = gen::Fourbar::default();
+    let center = references::fourbar_root(&fourbar);
+    for (q, qd, t) in random_states(center, 1.0, 200) {
+        let (mut gt, mut gamma) = ([0.0; 2], [0.0; 2]);
+        Mechanism::g_t(&fourbar, &q, t, &[], &mut gt);
+        Mechanism::gamma(&fourbar, &q, &qd, t, &[], &mut gamma);
+        assert_close("four-bar G_t", &FourbarByHand::g_t(&q, t), &gt);
+        assert_close("four-bar gamma", &FourbarByHand::gamma(&q, &qd, t), &gamma);
+    }
+}
+
+/// The hand-written Newton (nalgebra's LU) reaches dragline's root from the benchmark's start,
+/// in as many iterations.
+#[test]
+fn hand_written_newton_reaches_the_same_root() {
+    use references::solvers::{newton, FourbarByHand, PaperByHand};
+    let paper = gen::DraglinePaper::default();
+    let root = references::paper_root(&paper);
+    let mut q = references::perturbed(root);
+    let iterations = newton::<PaperByHand, 3>(&mut q, 0.0, 1e-10).expect("hand Newton converges");
+    let mut ours = references::perturbed(root);
+    let report =
+        Newton::new(&paper).unwrap().solve(&paper, &mut ours, 0.0, &[], &references::newton_options());
+    assert_eq!(iterations, report.unwrap().iterations);
+    assert_close("paper root", &q, &root);
+    let fourbar = gen::Fourbar::default();
+    let root = references::fourbar_root(&fourbar);
+    let mut q = references::perturbed(root);
+    newton::<FourbarByHand, 2>(&mut q, 0.0, 1e-10).expect("hand Newton converges");
+    assert_close("four-bar root", &q, &root);
+}
+
+/// The hand-written Baumgarte RK4 integrates the same motion as `dragline::baumgarte`.
+#[test]
+fn hand_written_baumgarte_integrates_the_same_motion() {
+    use dragline::baumgarte::{integrate, Start};
+    use dragline::{BaumgarteOptions, Kinematics};
+    use references::solvers::{baumgarte_rk4, PaperByHand};
+    let paper = gen::DraglinePaper::default();
+    let q0 = references::paper_root(&paper);
+    let mut qd0 = [0.0; 3];
+    Kinematics::new(&paper).unwrap().velocity(&paper, &q0, 0.0, &[], &mut qd0).unwrap();
+    let opts =
+        BaumgarteOptions { alpha: 10.0, beta: 25.0, t0: 0.0, t_end: 1.0, dt: 1e-3, ..Default::default() };
+    let run =
+        integrate(&paper, |_, _| {}, &Start::AsGiven { q0: q0.to_vec(), qd0: qd0.to_vec() }, &opts).unwrap();
+    let mut hand = Vec::new();
+    baumgarte_rk4::<PaperByHand, 3>(q0, qd0, 0.0, 1e-3, 1000, 10.0, 25.0, &mut hand).expect("regular J");
+    assert_eq!(hand.len(), run.len());
+    for (k, q) in hand.iter().enumerate() {
+        assert_close("Baumgarte q", q, run.q(k));
+    }
+}
