@@ -1,0 +1,103 @@
+//! One workload, run once, for instruction counts: the model, the solver and the start are set
+//! up first, then the workload alone runs inside [`measured`], which is never inlined, so
+//! callgrind can count it and nothing else:
+//!
+//! ```text
+//! valgrind --tool=callgrind --collect-atstart=no --toggle-collect='profile::measured*' \
+//!     target/release/deps/profile-HASH dragline-track
+//! ```
+//!
+//! `cargo bench --bench profile -- NAME` runs it without valgrind. `tools/baseline.sh` records
+//! the three counts. The workloads are those of the criterion benches, same models, options and
+//! starts:
+//!
+//! - `dragline-track`: `models/dragline.loop`, `Tracker::run` over [0, 10] s at dt = 1 ms with
+//!   the default options, from the initial condition Newton finds from the Table 2 angles
+//!   (`benches/dragline.rs`);
+//! - `fourbar-newton`: 1,000 `Newton::solve` of `models/fourbar.loop` from its root at t = 0
+//!   moved by 0.05 rad per coordinate (`benches/kinematics.rs`, newton group);
+//! - `paper-baumgarte`: `models/dragline_paper.loop`, `baumgarte::integrate` with RK4 at
+//!   dt = 1 ms over [0, 3] s, alpha = 10, beta = 25, from the root and its velocity
+//!   (`benches/kinematics.rs`, baumgarte group).
+
+#[allow(dead_code)] // only the generated models and the starts are used here
+mod references;
+
+use dragline::baumgarte::{self, Start};
+use dragline::{
+    BaumgarteOptions, Kinematics, Mechanism, Newton, NewtonOptions, NoInputs, TimeGrid, TrackOptions,
+    Tracker, Trajectory,
+};
+use references::gen;
+use std::hint::black_box;
+use std::process::ExitCode;
+
+dragline::mechanism!("models/dragline.loop");
+
+/// The workloads, by name.
+const WORKLOADS: [(&str, fn()); 3] = [
+    ("dragline-track", dragline_track),
+    ("fourbar-newton", fourbar_newton),
+    ("paper-baumgarte", paper_baumgarte),
+];
+
+/// Runs `work`: the only code callgrind counts (`--toggle-collect='profile::measured*'`).
+#[inline(never)]
+fn measured<R>(work: impl FnOnce() -> R) -> R {
+    work()
+}
+
+fn dragline_track() {
+    let m = Dragline::default();
+    let mut q = [-0.0437, 0.2831, -0.4692]; // the paper's Table 2 angles
+    Newton::new(&m).unwrap().solve(&m, &mut q, 0.0, &[], &NewtonOptions::default()).unwrap();
+    let grid = TimeGrid::new(0.0, 10.0, 1e-3);
+    let mut tracker = Tracker::new(&m, &TrackOptions::default()).unwrap();
+    let storage = Trajectory::with_capacity(m.dims(), grid.len());
+    let out = measured(|| tracker.run(&m, black_box(&grid), &q, &mut NoInputs, storage));
+    assert!(out.is_complete() && out.trajectory.len() == 10_001);
+}
+
+fn fourbar_newton() {
+    let m = gen::Fourbar::default();
+    let start = references::perturbed(references::fourbar_root(&m));
+    let opts = references::newton_options();
+    let mut newton = Newton::new(&m).unwrap();
+    let converged = measured(|| {
+        let mut converged = 0;
+        for _ in 0..1000 {
+            let mut q = start;
+            converged += newton.solve(&m, black_box(&mut q), black_box(0.0), &[], &opts).is_ok() as usize;
+        }
+        converged
+    });
+    assert_eq!(converged, 1000);
+}
+
+fn paper_baumgarte() {
+    let m = gen::DraglinePaper::default();
+    let q0 = references::paper_root(&m);
+    let mut qd0 = [0.0; 3];
+    Kinematics::new(&m).unwrap().velocity(&m, &q0, 0.0, &[], &mut qd0).unwrap();
+    let start = Start::AsGiven { q0: q0.to_vec(), qd0: qd0.to_vec() };
+    let opts =
+        BaumgarteOptions { alpha: 10.0, beta: 25.0, t0: 0.0, t_end: 3.0, dt: 1e-3, ..Default::default() };
+    let run = measured(|| baumgarte::integrate(&m, |_, _| {}, black_box(&start), &opts));
+    assert_eq!(run.unwrap().stats.steps, 3000);
+}
+
+fn main() -> ExitCode {
+    // `cargo bench` passes `--bench`
+    let names: Vec<String> = std::env::args().skip(1).filter(|a| !a.starts_with("--")).collect();
+    match WORKLOADS.iter().find(|(name, _)| names.len() == 1 && names[0] == *name) {
+        Some((_, workload)) => {
+            workload();
+            ExitCode::SUCCESS
+        }
+        None => {
+            let known: Vec<&str> = WORKLOADS.iter().map(|(name, _)| *name).collect();
+            eprintln!("usage: profile WORKLOAD (one of: {})", known.join(", "));
+            ExitCode::from(2)
+        }
+    }
+}
