@@ -9,7 +9,7 @@ use crate::diag::{has_errors, Diagnostic};
 use crate::graph::{Func, Graph, Id, Node};
 use crate::model::{self, Model};
 use crate::span::Span;
-use crate::values::{Frame, Value};
+use crate::values::{Frame, Place, Value, Vector, Weight};
 use std::collections::{HashMap, HashSet};
 
 /// Names with a fixed meaning, which declarations may not reuse.
@@ -392,12 +392,10 @@ impl<'a> Checker<'a> {
 
     fn build_loop(&mut self, item: &Item, name: &ast::Ident, lhs: &Expr, rhs: &Expr) {
         let (Some(a), Some(b)) = (self.vector(lhs), self.vector(rhs)) else { return };
-        if a.1.is_some() && b.1.is_some() && a.1 != b.1 {
-            self.error(item.span, "the two sides of the loop are given in different frames");
-            return;
-        }
+        // the rows are in the two sides' frame if they share one, else in the world
+        let (a, b) = self.common(a, b);
         for (k, axis) in ["x", "y", "z"].iter().enumerate() {
-            let row = self.g().sub(a.0[k], b.0[k]);
+            let row = self.g().sub(a.c[k], b.c[k]);
             if k == 2 && self.model.graph.as_const(row) == Some(0.0) {
                 continue; // planar loop: no z row
             }
@@ -493,9 +491,9 @@ impl<'a> Checker<'a> {
         for i in 0..self.points.len() {
             let (item, _, expr, _) = self.points[i];
             let ItemKind::Point { name, .. } = &item.kind else { continue };
-            if let Some(Value::Vector(v, frame)) = self.point(i) {
+            if let Some(Value::Vector(v)) = self.point(i) {
                 let first = self.model.graph.len();
-                let world = self.in_world(v, frame);
+                let world = self.in_world(&v);
                 self.model.graph.mark_origin(first, item.span);
                 let parent = self.first_point(expr);
                 self.model.points.push(model::Point {
@@ -708,11 +706,26 @@ impl<'a> Checker<'a> {
         self.lazily(Slot::Point(i), item.span, |c| {
             let declared = frame_name.and_then(|f| c.frame_index(f));
             match c.value(expr)? {
-                Value::Vector(_, Some(f)) if declared.is_some_and(|d| d != f) => c.type_error(
-                    expr.span,
-                    "this position is given in another frame than the point's `in` frame",
-                ),
-                Value::Vector(v, f) => Some(Value::Vector(v, declared.or(f))),
+                // a point is a position: its components are its coordinates in its frame
+                Value::Vector(v) => {
+                    let place = match (declared, v.place) {
+                        (None, Place::Free) => Place::World,
+                        (None, place) => place,
+                        (Some(d), Place::Free) => Place::Frame(d),
+                        (Some(d), Place::Frame(f)) if f == d => Place::Frame(d),
+                        (Some(_), place) => {
+                            let given = match place {
+                                Place::Frame(f) => format!("frame `{}`", c.frame_name(f)),
+                                _ => "the world".to_string(),
+                            };
+                            return c.type_error(
+                                expr.span,
+                                format!("this position is given in {given}, not in the point's `in` frame (drop the `in` to define the point by it)"),
+                            );
+                        }
+                    };
+                    Some(Value::Vector(Vector { c: v.c, place, weight: Weight::POSITION }))
+                }
                 _ => c.type_error(
                     expr.span,
                     "expected a position: `(x, y)`, `(x, y, z)`, `polar(r, angle)`, or a point plus a vector",
@@ -746,10 +759,44 @@ impl<'a> Checker<'a> {
         }
     }
 
-    fn in_world(&mut self, v: [Id; 3], frame: Option<usize>) -> [Id; 3] {
-        match frame.and_then(|f| self.frame_transform(f)) {
-            Some(f) => f.apply(&mut self.model.graph, v),
-            None => v,
+    /// The name of frame `i`.
+    fn frame_name(&self, i: usize) -> &'a str {
+        match &self.frames[i].0.kind {
+            ItemKind::Frame { name, .. } => &name.name,
+            _ => "?",
+        }
+    }
+
+    /// `v`'s components in the world (a free vector's as they are).
+    fn in_world(&mut self, v: &Vector) -> [Id; 3] {
+        match v.place {
+            Place::Frame(f) => match self.frame_transform(f) {
+                Some(t) => t.apply_weighted(&mut self.model.graph, v.c, v.weight),
+                None => v.c, // the frame failed to build: reported there
+            },
+            Place::World | Place::Free => v.c,
+        }
+    }
+
+    /// `v` in world coordinates (a free vector stays free).
+    fn carried_to_world(&mut self, v: Vector) -> Vector {
+        match v.place {
+            Place::Frame(_) => Vector { c: self.in_world(&v), place: Place::World, ..v },
+            Place::World | Place::Free => v,
+        }
+    }
+
+    /// `a` and `b` in common coordinates, which both then have: those of their frame if they
+    /// share one (a free vector takes the other's), else the world.
+    fn common(&mut self, a: Vector, b: Vector) -> (Vector, Vector) {
+        match (a.place, b.place) {
+            (p, q) if p == q => (a, b),
+            (Place::Free, place) => (Vector { place, ..a }, b),
+            (place, Place::Free) => (a, Vector { place, ..b }),
+            _ => {
+                let a = self.carried_to_world(a);
+                (a, self.carried_to_world(b))
+            }
         }
     }
 
@@ -765,9 +812,9 @@ impl<'a> Checker<'a> {
         }
     }
 
-    fn vector(&mut self, e: &Expr) -> Option<([Id; 3], Option<usize>)> {
+    fn vector(&mut self, e: &Expr) -> Option<Vector> {
         match self.value(e)? {
-            Value::Vector(v, f) => Some((v, f)),
+            Value::Vector(v) => Some(v),
             other => {
                 self.error(e.span, format!("expected a vector or point, found {}", other.kind()));
                 None
@@ -796,7 +843,10 @@ impl<'a> Checker<'a> {
             ExprKind::Name(name) => self.name(name, e.span),
             ExprKind::Neg(a) => match self.value(a)? {
                 Value::Scalar(x) => Some(Value::Scalar(self.g().neg(x))),
-                Value::Vector(v, f) => Some(Value::Vector(v.map(|c| self.g().neg(c)), f)),
+                Value::Vector(v) => {
+                    let c = v.c.map(|c| self.g().neg(c));
+                    Some(Value::Vector(Vector { c, place: v.place, weight: v.weight.neg(self.g()) }))
+                }
                 Value::Frame(_) => self.type_error(e.span, "cannot negate a frame"),
             },
             ExprKind::Deg(a) => {
@@ -818,7 +868,7 @@ impl<'a> Checker<'a> {
                 let comps: Vec<Option<Id>> = items.iter().map(|c| self.scalar(c)).collect();
                 let comps = comps.into_iter().collect::<Option<Vec<Id>>>()?;
                 let z = comps.get(2).copied().unwrap_or_else(|| self.g().constant(0.0));
-                Some(Value::Vector([comps[0], comps[1], z], None))
+                Some(Value::Vector(Vector::free([comps[0], comps[1], z])))
             }
             ExprKind::Call(f, args) => self.call(f, args, e.span),
         }
@@ -838,7 +888,7 @@ impl<'a> Checker<'a> {
             "deg" => return Some(Value::Scalar(self.g().constant(std::f64::consts::PI / 180.0))),
             "origin" => {
                 let z = self.g().constant(0.0);
-                return Some(Value::Vector([z; 3], None));
+                return Some(Value::Vector(Vector::free([z; 3])));
             }
             _ => {}
         }
@@ -892,6 +942,15 @@ impl<'a> Checker<'a> {
 
     fn binary(&mut self, op: BinOp, a: Value, b: Value, span: Span) -> Option<Value> {
         use Value::{Frame as F, Scalar as S, Vector as V};
+        if let (BinOp::Add | BinOp::Sub, V(v), V(w)) = (op, &a, &b) {
+            // in their common frame, or in the world
+            let (v, w) = self.common(*v, *w);
+            let g = &mut self.model.graph;
+            let subtract = op == BinOp::Sub;
+            let c: [Id; 3] =
+                std::array::from_fn(|k| if subtract { g.sub(v.c[k], w.c[k]) } else { g.add(v.c[k], w.c[k]) });
+            return Some(V(Vector { c, place: v.place, weight: v.weight.add(g, w.weight, subtract) }));
+        }
         let g = &mut self.model.graph;
         Some(match (op, a, b) {
             (BinOp::Add, S(x), S(y)) => S(g.add(x, y)),
@@ -899,24 +958,14 @@ impl<'a> Checker<'a> {
             (BinOp::Mul, S(x), S(y)) => S(g.mul(x, y)),
             (BinOp::Div, S(x), S(y)) => S(g.div(x, y)),
             (BinOp::Pow, S(x), S(y)) => S(g.pow(x, y)),
-            (BinOp::Add | BinOp::Sub, V(v, fa), V(w, fb)) => {
-                if fa.is_some() && fb.is_some() && fa != fb {
-                    return self.type_error(span, "cannot combine vectors given in different frames");
-                }
-                let c: [Id; 3] =
-                    std::array::from_fn(
-                        |k| {
-                            if op == BinOp::Add {
-                                g.add(v[k], w[k])
-                            } else {
-                                g.sub(v[k], w[k])
-                            }
-                        },
-                    );
-                V(c, fa.or(fb))
+            (BinOp::Mul, S(s), V(v)) | (BinOp::Mul, V(v), S(s)) => {
+                let c = v.c.map(|c| g.mul(s, c));
+                V(Vector { c, place: v.place, weight: v.weight.scale(g, s, false) })
             }
-            (BinOp::Mul, S(s), V(v, f)) | (BinOp::Mul, V(v, f), S(s)) => V(v.map(|c| g.mul(s, c)), f),
-            (BinOp::Div, V(v, f), S(s)) => V(v.map(|c| g.div(c, s)), f),
+            (BinOp::Div, V(v), S(s)) => {
+                let c = v.c.map(|c| g.div(c, s));
+                V(Vector { c, place: v.place, weight: v.weight.scale(g, s, true) })
+            }
             (BinOp::Mul, F(p), F(q)) => F(p.compose(g, &q)),
             (op, a, b) => {
                 let sym = match op {
@@ -962,15 +1011,15 @@ impl<'a> Checker<'a> {
                     "y" => 1,
                     _ => 2,
                 };
-                let (v, frame) = self.vector(&args[0])?;
-                Some(Value::Scalar(self.in_world(v, frame)[k]))
+                let v = self.vector(&args[0])?;
+                Some(Value::Scalar(self.in_world(&v)[k]))
             }
             "dist" | "norm" => {
-                let (v, fv) = self.vector(&args[0])?;
-                let v = self.in_world(v, fv);
+                let v = self.vector(&args[0])?;
+                let v = self.in_world(&v);
                 let d = if name == "dist" {
-                    let (w, fw) = self.vector(&args[1])?;
-                    let w = self.in_world(w, fw);
+                    let w = self.vector(&args[1])?;
+                    let w = self.in_world(&w);
                     std::array::from_fn::<Id, 3, _>(|k| self.model.graph.sub(v[k], w[k]))
                 } else {
                     v
@@ -993,7 +1042,7 @@ impl<'a> Checker<'a> {
                 let g = self.g();
                 let (c, s) = (g.func(Func::Cos, a), g.func(Func::Sin, a));
                 let z = g.constant(0.0);
-                Some(Value::Vector([g.mul(r, c), g.mul(r, s), z], None))
+                Some(Value::Vector(Vector::free([g.mul(r, c), g.mul(r, s), z])))
             }
             "rotate" => {
                 let axis = match &args[0].kind {
