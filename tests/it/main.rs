@@ -22,6 +22,7 @@ mod dragline_support;
 mod dragline_swing;
 mod equilibrium;
 mod expand_clippy;
+mod frames_generated;
 mod generated;
 mod large_model;
 mod large_model_backends;

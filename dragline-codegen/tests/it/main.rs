@@ -4,6 +4,7 @@
 mod check_limits;
 mod deep_expansion;
 mod emit_snapshot;
+mod frames;
 mod parser_props;
 mod symbolic_growth;
 mod symbolic_props;
