@@ -1,11 +1,13 @@
 //! `dragline integrate FILE --alpha A --beta B --t-end T --dt DT [--method rk4|dopri]
 //! [--as-given] [...]`: Baumgarte-stabilized integration, G'' + alpha G' + beta G = 0.
 
+use crate::events;
 use crate::run::{self, GridArgs, ModelArgs, OutputArgs};
 use crate::table::{Row, Table};
 use crate::{args, Failure};
 use dragline::baumgarte::{self, integrate, DopriOptions, Method, Start};
-use dragline::{BaumgarteOptions, InputSource, Mechanism};
+use dragline::trajectory::Knot;
+use dragline::{BaumgarteOptions, InputSource, Mechanism, TrackOptions};
 use serde_json::json;
 use std::fmt::Write as _;
 
@@ -78,11 +80,24 @@ pub fn run(a: &IntegrateArgs) -> Result<(), Failure> {
         eprintln!("{}: warning: {w}", model.file());
     }
     // full-turn ranges wrap and partial ones warn, as in track
-    run.wrap_coordinates(&dragline::full_turn_wraps(&model));
+    let wraps = dragline::full_turn_wraps(&model);
+    run.wrap_coordinates(&wraps);
     let range_warnings = run::range_warnings(&model, (0..run.len()).map(|k| (run.t[k], run.q(k))));
     for w in &range_warnings {
         eprintln!("{}: {w}", model.file());
     }
+    // bounds located on the interpolant of the integrated points, to the tracker's tolerance
+    let tol = TrackOptions::default().locate_tol;
+    let decimals = events::time_decimals(tol);
+    let knots: Vec<Knot<'_>> =
+        (0..run.len()).map(|k| Knot { t: run.t[k], q: run.q(k), qd: run.qd(k) }).collect();
+    let mut list: Vec<events::Event> = events::bounds_along(&model, &mut inputs, &knots, &wraps, tol)
+        .into_iter()
+        .map(|(b, q)| events::bound(&b, Some(q), decimals, false))
+        .collect();
+    list.extend(events::ranges(&model, (0..run.len()).map(|k| (run.t[k], run.q(k))), decimals, false));
+    events::sort(&mut list);
+    let events_json = events::to_json(&model, &list);
 
     let mut table = Table::for_model(&model);
     let mut qdd = vec![0.0; n];
@@ -104,6 +119,7 @@ pub fn run(a: &IntegrateArgs) -> Result<(), Failure> {
     extra.insert("beta".into(), json!(beta));
     extra.insert("warnings".into(), json!(run.warnings.iter().map(|w| w.to_string()).collect::<Vec<_>>()));
     extra.insert("range_warnings".into(), json!(range_warnings));
+    extra.insert("events".into(), events_json.clone());
     run::write_outputs(&model, &table, &a.output, extra, &format!("Baumgarte ({alpha}, {beta})"))?;
 
     let mut out = String::new();
@@ -117,7 +133,7 @@ pub fn run(a: &IntegrateArgs) -> Result<(), Failure> {
     if a.json {
         let v = json!({"file": model.file(), "points": run.len(), "max_residual": run.max_drift(),
             "max_velocity_residual": run.max_velocity_drift(), "steps": run.stats.steps,
-            "range_warnings": range_warnings});
+            "range_warnings": range_warnings, "events": events_json});
         let _ = writeln!(out, "{}", serde_json::to_string_pretty(&v).unwrap_or_default());
     } else {
         let _ = writeln!(out, "{summary}");

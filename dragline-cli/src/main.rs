@@ -8,6 +8,7 @@ mod args;
 mod check;
 mod drawing;
 mod eval;
+mod events;
 mod expand;
 mod field_data;
 mod integrate;

@@ -152,18 +152,14 @@ pub fn newton_options(model: &Model) -> NewtonOptions {
 
 /// A warning for each coordinate that leaves a partial declared range (`coord s in 0 .. 1`;
 /// full turns are wrapped instead), at the first of `points` (time, q) outside it. A range is
-/// a description, not a constraint: the solution there is still a solution.
+/// a description, not a constraint: the solution there is still a solution. (Every interval
+/// outside a range: [`crate::events::ranges`].)
 pub fn range_warnings<'a>(model: &Model, points: impl IntoIterator<Item = (f64, &'a [f64])>) -> Vec<String> {
-    let wrapped: Vec<usize> = dragline::full_turn_wraps(model).iter().map(|w| w.0).collect();
-    let ranges: Vec<(usize, f64, f64)> = (0..model.dims().n)
-        .filter(|i| !wrapped.contains(i))
-        .filter_map(|i| model.coord_range(i).map(|(lo, hi)| (i, lo, hi)))
-        .collect();
+    let ranges = crate::events::checked_ranges(model);
     let mut left: Vec<Option<String>> = vec![None; ranges.len()];
     for (t, q) in points {
         for (k, &(i, lo, hi)) in ranges.iter().enumerate() {
-            let slack = 1e-12 * lo.abs().max(hi.abs()).max(1.0);
-            if left[k].is_none() && !(lo - slack..=hi + slack).contains(&q[i]) {
+            if left[k].is_none() && crate::events::out_of_range(lo, hi, q[i]) {
                 let name = model.coord_name(i);
                 left[k] = Some(format!(
                     "warning: coordinate {name} left its range {lo} .. {hi} at t = {t:.4} s ({name} = {:.4})",

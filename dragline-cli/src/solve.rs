@@ -1,9 +1,11 @@
 //! `dragline solve FILE [--t T] [--set NAME=VALUE].. [--q0 ..] [--json]`: a consistent
 //! configuration (Newton), with the velocities and accelerations there.
 
+use crate::events;
 use crate::run::{self, ModelArgs};
 use crate::{args, Failure};
-use dragline::{InputSource, Kinematics, Mechanism, Newton};
+use dragline::trajectory::Knot;
+use dragline::{InputSource, Kinematics, Mechanism, Newton, TrackOptions};
 use serde_json::json;
 use std::fmt::Write as _;
 
@@ -42,9 +44,18 @@ pub fn run(a: &SolveArgs) -> Result<(), Failure> {
     kin.velocity_acceleration(&model, &q, t, &u, &mut qd, &mut qdd).map_err(|e| stopped(&e))?;
     let names: Vec<&str> = (0..n).map(|i| model.coord_name(i)).collect();
     if a.json {
+        // the bounds and ranges violated at the solved configuration
+        let decimals = events::time_decimals(TrackOptions::default().locate_tol);
+        let point = [Knot { t, q: &q, qd: &qd }];
+        let mut list: Vec<events::Event> = events::bounds_along(&model, &mut inputs, &point, &[], 0.0)
+            .into_iter()
+            .map(|(b, q)| events::bound(&b, Some(q), decimals, true))
+            .collect();
+        list.extend(events::ranges(&model, [(t, &q[..])], decimals, true));
         let report = json!({
             "file": model.file(), "t": t, "coords": names, "q": q, "qd": qd, "qdd": qdd,
             "residual": report.residual, "iterations": report.iterations, "cond": report.cond_estimate,
+            "events": events::to_json(&model, &list),
         });
         let _ = writeln!(out, "{}", serde_json::to_string_pretty(&report).unwrap_or_default());
     } else {

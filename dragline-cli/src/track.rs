@@ -2,10 +2,13 @@
 //! time from a second-order predictor), with velocities, accelerations, bounds and
 //! singularities reported on stderr.
 
+use crate::events::{self, Event};
 use crate::run::{self, GridArgs, ModelArgs, OutputArgs};
 use crate::table::{Row, Table};
 use crate::{args, Failure};
-use dragline::{track, InputSource, Mechanism, TimeGrid, TrackOptions};
+use dragline::{
+    track, InputSource, Mechanism, Model, Newton, SplineInputs, TimeGrid, TrackOptions, Trajectory,
+};
 use serde_json::json;
 use std::fmt::Write as _;
 
@@ -72,12 +75,25 @@ pub fn run(a: &TrackArgs) -> Result<(), Failure> {
     }
     let error = outcome.error.as_ref().map(|e| e.to_string());
     let last_t = if traj.is_empty() { t0 } else { traj.time(traj.len() - 1) };
+    let decimals = events::time_decimals(opts.locate_tol);
+    let mut list: Vec<Event> = outcome
+        .bound_intervals
+        .iter()
+        .map(|b| events::bound(b, configuration_at(&model, traj, &mut inputs, b.t_start), decimals, false))
+        .collect();
+    list.extend(events::ranges(&model, (0..traj.len()).map(|i| (traj.time(i), traj.q(i))), decimals, false));
+    if let Some(e) = &outcome.error {
+        list.push(events::stopped(e, last_t, decimals, |t| configuration_at(&model, traj, &mut inputs, t)));
+    }
+    events::sort(&mut list);
+    let events_json = events::to_json(&model, &list);
     let mut extra = serde_json::Map::new();
     extra.insert("file".into(), json!(model.file()));
     extra.insert("complete".into(), json!(error.is_none()));
     extra.insert("stopped".into(), json!(error));
     extra.insert("bound_violations".into(), json!(violations));
     extra.insert("range_warnings".into(), json!(range_warnings));
+    extra.insert("events".into(), events_json.clone());
     run::write_outputs(&model, &table, &a.output, extra, "tracked coordinates")?;
 
     let mut out = String::new();
@@ -85,7 +101,7 @@ pub fn run(a: &TrackArgs) -> Result<(), Failure> {
         let summary = json!({
             "file": model.file(), "points": traj.len(), "t_end": last_t, "complete": error.is_none(),
             "stopped": error, "max_residual": traj.max_residual(), "bound_violations": violations,
-            "range_warnings": range_warnings,
+            "range_warnings": range_warnings, "events": events_json,
         });
         let _ = writeln!(out, "{}", serde_json::to_string_pretty(&summary).unwrap_or_default());
     } else {
@@ -129,5 +145,33 @@ pub fn run(a: &TrackArgs) -> Result<(), Failure> {
             )))
         }
         (None, _) => Ok(()),
+    }
+}
+
+/// The configuration at time `t` of a tracked run, for an event there: the stored point at a
+/// grid time; between them, Newton at `t` from the Hermite interpolant (past the last point,
+/// from that point), which gives the solution there to Newton's tolerance even where the
+/// interpolant is poor (near a singularity); the interpolant itself if Newton fails. `None`
+/// without any point, or past the last one when Newton fails.
+fn configuration_at(model: &Model, traj: &Trajectory, inputs: &mut SplineInputs, t: f64) -> Option<Vec<f64>> {
+    let last = traj.len().checked_sub(1)?;
+    if let Some(i) = traj.times().iter().position(|&x| x == t) {
+        return Some(traj.q(i).to_vec());
+    }
+    let n = traj.n();
+    let (mut guess, mut qd) = (vec![0.0; n], vec![0.0; n]);
+    let sampled = traj.sample(t, &mut guess, &mut qd).is_ok();
+    if !sampled {
+        guess.copy_from_slice(traj.q(last));
+    }
+    let mut u = vec![[0.0; 3]; model.dims().supplied];
+    inputs.inputs_at(t, &mut u);
+    let mut q = guess.clone();
+    let solved = Newton::new(model)
+        .is_ok_and(|mut newton| newton.solve(model, &mut q, t, &u, &run::newton_options(model)).is_ok());
+    match (solved, sampled) {
+        (true, _) => Some(q),
+        (false, true) => Some(guess),
+        (false, false) => None,
     }
 }

@@ -35,7 +35,7 @@ pub mod trig;
 pub mod verify;
 
 pub use baumgarte::{BaumgarteError, BaumgarteOptions, BaumgarteRun};
-pub use bounds::{BoundMonitor, BoundSide, BoundViolation};
+pub use bounds::{BoundInterval, BoundMonitor, BoundSide, BoundViolation};
 pub use diagnostics::{diagnose, diagnose_solved, DiagError, DiagOptions, Diagnosis};
 pub use domain::DomainError;
 pub use error::{SampleError, SingularityKind, SolveError, TrackError};

@@ -16,8 +16,9 @@
 //!    (halved on failure, doubled on success), so a fast but smooth motion between grid points
 //!    (leaving a dead centre) is followed; one that cannot be (Newton landing on another
 //!    assembly branch, a discontinuous input) fails with [`SolveError::Jump`];
-//! 5. bounds checked at `t_k`, first violations located between the grid points
-//!    ([`crate::bounds`]).
+//! 5. bounds checked at `t_k`; where one left its limits or holds again since `t_k-1`, the
+//!    crossing is located between the grid points, and the first violation of each bound and
+//!    every interval of violation are recorded ([`crate::bounds`]).
 //!
 //! Each point stores q, qd, qdd, `max|G|`, Newton iterations and a condition estimate of J
 //! (Hager's 1-norm estimate from the LU, or, with [`TrackOptions::exact_cond`], the 2-norm
@@ -59,7 +60,7 @@
 //! [`Tracker::run`] into a [`Trajectory`] with enough capacity allocate nothing on the success
 //! path. Errors (off the hot path) allocate their messages.
 
-use crate::bounds::{BoundMonitor, BoundViolation};
+use crate::bounds::{BoundInterval, BoundMonitor, BoundViolation};
 use crate::error::{SingularityKind, SolveError, TrackError};
 use crate::kinematics::Kinematics;
 use crate::linalg::{by_size, singular_summary, size, SingularSummary};
@@ -151,6 +152,10 @@ pub struct TrackOutcome {
     pub error: Option<TrackError>,
     /// The first violation of each violated bound, in order of detection.
     pub bound_violations: Vec<BoundViolation>,
+    /// Every interval a bound spent past one of its limits, in order of detection (see
+    /// [`BoundInterval`]); one still open at the end of the run (or where it stopped) has no
+    /// `t_end`. Each bound's first interval starts at its first violation.
+    pub bound_intervals: Vec<BoundInterval>,
 }
 
 impl TrackOutcome {
@@ -490,6 +495,12 @@ impl Tracker {
         self.bounds.violations()
     }
 
+    /// Intervals of bound violation found since the last [`Tracker::start`] (see
+    /// [`BoundMonitor::intervals`]).
+    pub fn bound_intervals(&self) -> &[BoundInterval] {
+        self.bounds.intervals()
+    }
+
     /// Solves the first point at `t0` from the guess `q0` (Newton, then velocities and
     /// accelerations) and checks bounds there. Resets the bound reports.
     pub fn start<M: Mechanism + ?Sized, I: InputSource + ?Sized>(
@@ -633,7 +644,12 @@ impl Tracker {
                 self.run_grid(mech, grid, q0, inputs, &mut trajectory).err()
             }
         };
-        TrackOutcome { trajectory, error, bound_violations: self.bounds.violations().to_vec() }
+        TrackOutcome {
+            trajectory,
+            error,
+            bound_violations: self.bounds.violations().to_vec(),
+            bound_intervals: self.bounds.intervals().to_vec(),
+        }
     }
 
     fn run_grid<M: Mechanism + ?Sized, I: InputSource + ?Sized>(
@@ -806,8 +822,9 @@ impl Tracker {
 }
 
 /// The bounds along the step from the solved point `a` to the solved point `b`
-/// ([`BoundMonitor::check_step`]), each new crossing located again on points solved from `a`
-/// into `scratch` ([`relocate_crossings`]). Returns how many are new.
+/// ([`BoundMonitor::check_step`]), each crossing (a bound leaving its limits or holding again)
+/// located again on points solved from `a` into `scratch` ([`relocate_crossings`]). Returns
+/// how many violations are new.
 #[inline]
 fn check_bounds_step<M: Mechanism + ?Sized, I: InputSource + ?Sized>(
     corrector: &mut Corrector,
@@ -820,17 +837,16 @@ fn check_bounds_step<M: Mechanism + ?Sized, I: InputSource + ?Sized>(
 ) -> usize {
     let (wrap, tol) = (&corrector.opts.newton.wrap, corrector.opts.locate_tol);
     let new = bounds.check_step(mech, inputs, &mut corrector.u, a.knot(), b.knot(), wrap, tol);
-    if new > 0 {
-        relocate_crossings(corrector, bounds, mech, inputs, a, b.t, scratch, new);
+    if bounds.crossed() {
+        relocate_crossings(corrector, bounds, mech, inputs, a, b.t, scratch);
     }
     new
 }
 
-/// [`BoundMonitor::relocate_on_solutions`] for the `new` violations last recorded, between
-/// the solved point `a` and time `t_b`. (Out of line: a crossing is rare, a step is not.)
+/// [`BoundMonitor::relocate_on_solutions`] for the crossings of the last check, between the
+/// solved point `a` and time `t_b`. (Out of line: a crossing is rare, a step is not.)
 #[cold]
 #[inline(never)]
-#[allow(clippy::too_many_arguments)]
 fn relocate_crossings<M: Mechanism + ?Sized, I: InputSource + ?Sized>(
     corrector: &mut Corrector,
     bounds: &mut BoundMonitor,
@@ -839,11 +855,9 @@ fn relocate_crossings<M: Mechanism + ?Sized, I: InputSource + ?Sized>(
     a: &State,
     t_b: f64,
     scratch: &mut State,
-    new: usize,
 ) {
-    let first = bounds.violations().len() - new;
     let tol = corrector.opts.locate_tol;
-    bounds.relocate_on_solutions(first, a.t, t_b, tol, |t, out| {
+    bounds.relocate_on_solutions(a.t, t_b, tol, |t, out| {
         let solved = corrector.attempt(mech, inputs, a, None, scratch, t).is_ok();
         if solved {
             mech.bound_values(&scratch.q, t, &corrector.u, out);
@@ -890,7 +904,8 @@ pub fn track<M: Mechanism + ?Sized, I: InputSource + ?Sized>(
     match Tracker::new(mech, opts) {
         Ok(mut tracker) => tracker.run(mech, grid, q0, inputs, trajectory),
         Err(e) => {
-            TrackOutcome { trajectory, error: Some(TrackError::Solve(e)), bound_violations: Vec::new() }
+            let (bound_violations, bound_intervals) = (Vec::new(), Vec::new());
+            TrackOutcome { trajectory, error: Some(TrackError::Solve(e)), bound_violations, bound_intervals }
         }
     }
 }
