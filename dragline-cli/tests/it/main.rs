@@ -6,3 +6,4 @@ mod cli_basic;
 mod cli_field_data;
 mod cli_runs;
 mod common;
+mod events;
