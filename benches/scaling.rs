@@ -15,7 +15,7 @@
 //! model's `cargo build --release` is timed and the trivial crate's rebuild time is reported
 //! beside it (what is not attributable to the generated code).
 
-use dragline::{Mechanism, Model, NoInputs, TrackOptions, Tracker};
+use dragline::{Describe, Mechanism, Model, NoInputs, TrackOptions, Tracker};
 use dragline_codegen::emit::{emit, EmitOptions};
 use dragline_family::plot::{loglog, Series};
 use dragline_family::Family;

@@ -12,7 +12,7 @@ use dragline_codegen::graph::Id;
 use dragline_codegen::model::InputKind;
 use dragline_codegen::tape::{Env, Tape};
 use dragline_codegen::Compiled;
-use dragline_core::{BoundInfo, Dims, Mechanism};
+use dragline_core::{BoundInfo, Describe, Dims, Mechanism};
 use std::cell::RefCell;
 use std::fmt;
 use std::path::Path;
@@ -360,19 +360,7 @@ fn write_triples(values: &[f64], out: &mut [[f64; 3]]) {
     }
 }
 
-impl Mechanism for Model {
-    fn dims(&self) -> Dims {
-        let m = &self.compiled.model;
-        Dims {
-            n: m.n(),
-            m: m.m(),
-            inputs: m.inputs.len(),
-            supplied: m.supplied(),
-            points: m.points.len(),
-            outputs: m.outputs.len(),
-            bounds: m.bounds.len(),
-        }
-    }
+impl Describe for Model {
     fn name(&self) -> &str {
         &self.compiled.model.name
     }
@@ -384,9 +372,6 @@ impl Mechanism for Model {
     }
     fn input_name(&self, i: usize) -> &str {
         &self.compiled.model.inputs[i].name
-    }
-    fn supplied_input(&self, k: usize) -> usize {
-        self.supplied[k]
     }
     fn point_name(&self, i: usize) -> &str {
         &self.compiled.model.points[i].name
@@ -406,6 +391,24 @@ impl Mechanism for Model {
         coords[i].range?;
         let slot = coords[..i].iter().filter(|c| c.range.is_some()).count();
         self.run_with(&self.tapes.ranges, &[], &[], 0.0, &[], |v| Some((v[2 * slot], v[2 * slot + 1])))
+    }
+}
+
+impl Mechanism for Model {
+    fn dims(&self) -> Dims {
+        let m = &self.compiled.model;
+        Dims {
+            n: m.n(),
+            m: m.m(),
+            inputs: m.inputs.len(),
+            supplied: m.supplied(),
+            points: m.points.len(),
+            outputs: m.outputs.len(),
+            bounds: m.bounds.len(),
+        }
+    }
+    fn supplied_input(&self, k: usize) -> usize {
+        self.supplied[k]
     }
     fn inputs(&self, t: f64, u: &[[f64; 3]], out: &mut [[f64; 3]]) {
         self.run_with(&self.tapes.inputs, &[], &[], t, u, |v| write_triples(v, out));

@@ -17,7 +17,7 @@
 //! G_t, gamma and the rest from the generated model), so the same solvers run on each.
 //! [`check_gj`] compares an implementation's G and J with the generated ones.
 
-use dragline::{BoundInfo, Dims, Mechanism, Newton, NewtonOptions};
+use dragline::{BoundInfo, Describe, Dims, Mechanism, Newton, NewtonOptions};
 use nalgebra::SVector;
 use num_dual::{DualNum, DualSVec64};
 
@@ -50,10 +50,7 @@ pub struct Swapped<B, A> {
     pub alt: A,
 }
 
-impl<B: Mechanism, A: ResidualJacobian> Mechanism for Swapped<B, A> {
-    fn dims(&self) -> Dims {
-        self.base.dims()
-    }
+impl<B: Mechanism, A: ResidualJacobian> Describe for Swapped<B, A> {
     fn name(&self) -> &str {
         self.base.name()
     }
@@ -65,9 +62,6 @@ impl<B: Mechanism, A: ResidualJacobian> Mechanism for Swapped<B, A> {
     }
     fn input_name(&self, i: usize) -> &str {
         self.base.input_name(i)
-    }
-    fn supplied_input(&self, k: usize) -> usize {
-        self.base.supplied_input(k)
     }
     fn point_name(&self, i: usize) -> &str {
         self.base.point_name(i)
@@ -83,6 +77,15 @@ impl<B: Mechanism, A: ResidualJacobian> Mechanism for Swapped<B, A> {
     }
     fn coord_range(&self, i: usize) -> Option<(f64, f64)> {
         self.base.coord_range(i)
+    }
+}
+
+impl<B: Mechanism, A: ResidualJacobian> Mechanism for Swapped<B, A> {
+    fn dims(&self) -> Dims {
+        self.base.dims()
+    }
+    fn supplied_input(&self, k: usize) -> usize {
+        self.base.supplied_input(k)
     }
     fn inputs(&self, t: f64, u: &[[f64; 3]], out: &mut [[f64; 3]]) {
         self.base.inputs(t, u, out)

@@ -1,7 +1,7 @@
 //! Argument values shared by the subcommands: number lists, `NAME=VALUE` pairs, model loading.
 
 use crate::Failure;
-use dragline::{Mechanism, Model};
+use dragline::{Describe, Mechanism, Model};
 use std::path::Path;
 
 /// Loads a model, turning every failure into a usage error (exit 2) with `FILE:LINE:COL`.

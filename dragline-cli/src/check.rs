@@ -1,7 +1,7 @@
 //! `dragline check FILE [--json]`: what the model declares and what looks wrong.
 
 use crate::{args, Failure};
-use dragline::Mechanism;
+use dragline::{Describe, Mechanism};
 use dragline_codegen::model::InputKind;
 use serde_json::json;
 use std::fmt::Write as _;

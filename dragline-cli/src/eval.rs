@@ -2,7 +2,7 @@
 //! every generated quantity at one configuration.
 
 use crate::{args, Failure};
-use dragline::{Mechanism, Model};
+use dragline::{Describe, Mechanism, Model};
 use serde_json::{json, Value};
 use std::fmt::Write as _;
 use std::path::PathBuf;

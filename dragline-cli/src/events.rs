@@ -4,7 +4,7 @@
 
 use dragline::trajectory::{hermite, Knot};
 use dragline::{
-    BoundInterval, BoundMonitor, BoundSide, InputSource, Mechanism, Model, SolveError, TrackError,
+    BoundInterval, BoundMonitor, BoundSide, Describe, InputSource, Mechanism, Model, SolveError, TrackError,
 };
 use serde_json::{json, Value};
 

@@ -11,7 +11,9 @@ use crate::plot::{Figure, Series};
 use crate::run::{self, ModelArgs};
 use crate::{args, output, Failure};
 use dragline::baumgarte::{integrate, Method, Start};
-use dragline::{track, BaumgarteOptions, InputSource, Mechanism, TimeGrid, TrackOptions, Trajectory};
+use dragline::{
+    track, BaumgarteOptions, Describe, InputSource, Mechanism, TimeGrid, TrackOptions, Trajectory,
+};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 

@@ -4,7 +4,7 @@
 use crate::plot::{Figure, Series};
 use crate::table::Table;
 use crate::{args, field_data, output, Failure};
-use dragline::{CubicSpline, Mechanism, Model, NewtonOptions, SplineInputs};
+use dragline::{CubicSpline, Describe, Mechanism, Model, NewtonOptions, SplineInputs};
 use std::path::{Path, PathBuf};
 
 /// The model and start options every run takes.

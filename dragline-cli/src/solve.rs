@@ -5,7 +5,7 @@ use crate::events;
 use crate::run::{self, ModelArgs};
 use crate::{args, Failure};
 use dragline::trajectory::Knot;
-use dragline::{InputSource, Kinematics, Mechanism, Newton, TrackOptions};
+use dragline::{Describe, InputSource, Kinematics, Mechanism, Newton, TrackOptions};
 use serde_json::json;
 use std::fmt::Write as _;
 

@@ -3,7 +3,7 @@
 //! `<P>_vx/_vy/_vz`, `residual` (max|G|), `cond`; runs may append their own (e.g. Baumgarte
 //! drift).
 
-use dragline::{Mechanism, Model};
+use dragline::{Describe, Mechanism, Model};
 
 /// One state of a run.
 pub struct Row<'a> {

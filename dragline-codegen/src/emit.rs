@@ -236,15 +236,11 @@ pub fn emit(model: &Model, d: &Derived, opts: &EmitOptions) -> TokenStream {
             }
         }
 
-        impl #rt::Mechanism for #ty {
-            fn dims(&self) -> #rt::Dims {
-                #rt::Dims { n: #n, m: #m, inputs: #ni, supplied: #ns, points: #np, outputs: #no, bounds: #nb }
-            }
+        impl #rt::Describe for #ty {
             fn name(&self) -> &str { Self::NAME }
             fn coord_name(&self, i: usize) -> &str { Self::COORDS[i] }
             fn constraint_name(&self, i: usize) -> &str { Self::CONSTRAINTS[i] }
             fn input_name(&self, i: usize) -> &str { Self::INPUTS[i] }
-            fn supplied_input(&self, k: usize) -> usize { Self::SUPPLIED[k] }
             fn point_name(&self, i: usize) -> &str { Self::POINTS[i] }
             fn output_name(&self, i: usize) -> &str { Self::OUTPUTS[i] }
             fn bound_info(&self, i: usize) -> #rt::BoundInfo<'_> {
@@ -253,6 +249,13 @@ pub fn emit(model: &Model, d: &Derived, opts: &EmitOptions) -> TokenStream {
             }
             fn initial_guess(&self, q: &mut [f64]) { q[..#n].copy_from_slice(&Self::initial_guess(self)); }
             fn coord_range(&self, i: usize) -> Option<(f64, f64)> { self.coord_ranges()[i] }
+        }
+
+        impl #rt::Mechanism for #ty {
+            fn dims(&self) -> #rt::Dims {
+                #rt::Dims { n: #n, m: #m, inputs: #ni, supplied: #ns, points: #np, outputs: #no, bounds: #nb }
+            }
+            fn supplied_input(&self, k: usize) -> usize { Self::SUPPLIED[k] }
             #[inline]
             fn inputs(&self, t: f64, u: &[[f64; 3]], out: &mut [[f64; 3]]) {
                 let u = #rt::__private::fixed(u);

@@ -502,7 +502,7 @@ fn slack(limit: f64) -> f64 {
 mod tests {
     use super::*;
     use crate::track::NoInputs;
-    use crate::{track, BoundInfo, Dims, TimeGrid, TrackError, TrackOptions};
+    use crate::{track, BoundInfo, Describe, Dims, TimeGrid, TrackError, TrackOptions};
     use std::f64::consts::PI;
 
     /// A slider driven by `s = 0.5 sin(2 pi t)`, with the bounds `-0.4 <= s <= 0.3` and
@@ -521,10 +521,7 @@ mod tests {
         (v / AMPLITUDE).asin() / (2.0 * PI)
     }
 
-    impl Mechanism for Slider {
-        fn dims(&self) -> Dims {
-            Dims { n: 1, m: 1, bounds: 2, ..Dims::default() }
-        }
+    impl Describe for Slider {
         fn name(&self) -> &str {
             "slider"
         }
@@ -536,9 +533,6 @@ mod tests {
         }
         fn input_name(&self, _: usize) -> &str {
             ""
-        }
-        fn supplied_input(&self, _: usize) -> usize {
-            0
         }
         fn point_name(&self, _: usize) -> &str {
             ""
@@ -557,6 +551,15 @@ mod tests {
         }
         fn coord_range(&self, _: usize) -> Option<(f64, f64)> {
             None
+        }
+    }
+
+    impl Mechanism for Slider {
+        fn dims(&self) -> Dims {
+            Dims { n: 1, m: 1, bounds: 2, ..Dims::default() }
+        }
+        fn supplied_input(&self, _: usize) -> usize {
+            0
         }
         fn inputs(&self, _: f64, _: &[[f64; 3]], _: &mut [[f64; 3]]) {}
         fn residual(&self, q: &[f64], t: f64, _: &[[f64; 3]], g: &mut [f64]) {

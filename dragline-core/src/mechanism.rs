@@ -44,8 +44,10 @@ pub struct BoundInfo<'a> {
     pub upper: Option<f64>,
 }
 
-/// The solver side of [`Mechanism::tracking_terms`]: judges a point from its G and J, and
-/// then solves with that J.
+/// The solver side of the tracker's fused evaluation (`Mechanism::tracking_terms`): judges a
+/// point from its G and J, and then solves with that J. Solver internals; generated code
+/// names it.
+#[doc(hidden)]
 pub trait PointSolver {
     /// Whether the point with residual `g` and Jacobian `j_values` (in the layout of
     /// [`Mechanism::jacobian_values`]) is accepted; accepting means J is factored for
@@ -55,35 +57,87 @@ pub trait PointSolver {
     fn solve(&mut self, b: &mut [f64]);
 }
 
+/// What a mechanism is called and where it starts: the names of its coordinates, rows,
+/// inputs, points and outputs, its bounds, coordinate ranges and initial guess. Reports,
+/// error messages and the CLI read these; the solvers never need them to compute.
+///
+/// Every method has a default, so a hand-written mechanism can implement this trait with an
+/// empty `impl Describe for M {}`: names default to `q0, q1, ...` (coordinates), `g0, ...`
+/// (constraint rows), `u0, ...` (inputs), `p0, ...` (points), `y0, ...` (outputs) and `b0, ...`
+/// (bounds), the guess to zeros, and no coordinate has a range.
+pub trait Describe {
+    /// The mechanism's name (`mechanism NAME` in the file).
+    fn name(&self) -> &str {
+        "mechanism"
+    }
+    /// Name of coordinate `i` (0-based, file order).
+    fn coord_name(&self, i: usize) -> &str {
+        indexed_name("q", i)
+    }
+    /// Name of constraint row `i`: `N` for `constraint N:`, `N.x`/`N.y`/`N.z` for `loop N:`.
+    fn constraint_name(&self, i: usize) -> &str {
+        indexed_name("g", i)
+    }
+    /// Name of input `i` (all inputs, file order).
+    fn input_name(&self, i: usize) -> &str {
+        indexed_name("u", i)
+    }
+    /// Name of point `i`.
+    fn point_name(&self, i: usize) -> &str {
+        indexed_name("p", i)
+    }
+    /// Name of output `i`.
+    fn output_name(&self, i: usize) -> &str {
+        indexed_name("y", i)
+    }
+    /// Bound `i`: its name and limits (default: named `b{i}`, no limits).
+    fn bound_info(&self, i: usize) -> BoundInfo<'_> {
+        BoundInfo { name: indexed_name("b", i), expr: "", lower: None, upper: None }
+    }
+    /// The initial guess for `q` (length n; default: zeros).
+    fn initial_guess(&self, q: &mut [f64]) {
+        q.fill(0.0);
+    }
+    /// The allowed range of coordinate `i`, if the file gives one (default: none).
+    fn coord_range(&self, _i: usize) -> Option<(f64, f64)> {
+        None
+    }
+}
+
+/// `{prefix}{i}` as a `&'static str`, made once per name: the default names of [`Describe`].
+/// Only reports and error messages ask for names, so the lock is never on a solver's path.
+fn indexed_name(prefix: &'static str, i: usize) -> &'static str {
+    use std::collections::HashMap;
+    use std::sync::{Mutex, OnceLock};
+    static NAMES: OnceLock<Mutex<HashMap<(&'static str, usize), &'static str>>> = OnceLock::new();
+    let mut names = NAMES.get_or_init(Default::default).lock().unwrap_or_else(|e| e.into_inner());
+    names.entry((prefix, i)).or_insert_with(|| Box::leak(format!("{prefix}{i}").into_boxed_str()))
+}
+
 /// A closed-loop mechanism: constraints G(q, t) = 0 and their derivatives.
-pub trait Mechanism {
+///
+/// A mechanism implements [`Mechanism::dims`], G ([`Mechanism::residual`]), J
+/// ([`Mechanism::jacobian`]) and the time and acceleration terms ([`Mechanism::g_t`],
+/// [`Mechanism::g_tt`], [`Mechanism::j_t`], [`Mechanism::gamma`]); everything else has a
+/// default. Inputs, points, outputs and bounds default to none (dims reports none), and the
+/// fused evaluations the solvers call on their hot paths default to the separate methods:
+/// generated code overrides them with single straight-line blocks, a hand-written mechanism
+/// need not know they exist.
+///
+/// The smallest complete implementation is the crate-level example (`x^2 = t`).
+pub trait Mechanism: Describe {
     /// Sizes of everything below.
     fn dims(&self) -> Dims;
 
-    /// The mechanism's name (`mechanism NAME` in the file).
-    fn name(&self) -> &str;
-    /// Name of coordinate `i` (0-based, file order).
-    fn coord_name(&self, i: usize) -> &str;
-    /// Name of constraint row `i`: `N` for `constraint N:`, `N.x`/`N.y`/`N.z` for `loop N:`.
-    fn constraint_name(&self, i: usize) -> &str;
-    /// Name of input `i` (all inputs, file order).
-    fn input_name(&self, i: usize) -> &str;
-    /// Index among all inputs of supplied input `k` (the k-th entry of `u`).
-    fn supplied_input(&self, k: usize) -> usize;
-    /// Name of point `i`.
-    fn point_name(&self, i: usize) -> &str;
-    /// Name of output `i`.
-    fn output_name(&self, i: usize) -> &str;
-    /// Bound `i`: its name and limits.
-    fn bound_info(&self, i: usize) -> BoundInfo<'_>;
+    /// Index among all inputs of supplied input `k` (the k-th entry of `u`; default: `k`,
+    /// right when every input is supplied).
+    fn supplied_input(&self, k: usize) -> usize {
+        k
+    }
 
-    /// The file's initial guess for `q` (length n).
-    fn initial_guess(&self, q: &mut [f64]);
-    /// The allowed range of coordinate `i`, if the file gives one.
-    fn coord_range(&self, i: usize) -> Option<(f64, f64)>;
-
-    /// Values and first two time derivatives of every input at `t`: `out[i] = [v, v', v'']`.
-    fn inputs(&self, t: f64, u: &[[f64; 3]], out: &mut [[f64; 3]]);
+    /// Values and first two time derivatives of every input at `t`: `out[i] = [v, v', v'']`
+    /// (default: nothing, for a mechanism without inputs).
+    fn inputs(&self, _t: f64, _u: &[[f64; 3]], _out: &mut [[f64; 3]]) {}
 
     /// G(q, t), length m.
     fn residual(&self, q: &[f64], t: f64, u: &[[f64; 3]], g: &mut [f64]);
@@ -107,6 +161,7 @@ pub trait Mechanism {
     fn jacobian_values(&self, q: &[f64], t: f64, u: &[[f64; 3]], values: &mut [f64]) {
         self.jacobian(q, t, u, values);
     }
+    #[doc(hidden)]
     /// G and J's pattern entries together (default: `residual_jacobian`).
     fn residual_jacobian_values(&self, q: &[f64], t: f64, u: &[[f64; 3]], g: &mut [f64], values: &mut [f64]) {
         self.residual_jacobian(q, t, u, g, values);
@@ -121,6 +176,7 @@ pub trait Mechanism {
     /// (J qdd = gamma), length m.
     fn gamma(&self, q: &[f64], qd: &[f64], t: f64, u: &[[f64; 3]], out: &mut [f64]);
 
+    #[doc(hidden)]
     /// Velocities and accelerations at a configuration where J is factored: `qd` from
     /// `J qd = -G_t`, then `qdd` from `J qdd = gamma(q, qd)`, with `solve(b)` overwriting `b`
     /// by `J^-1 b`. The default calls [`Mechanism::g_t`] and [`Mechanism::gamma`]; generated
@@ -144,6 +200,7 @@ pub trait Mechanism {
         solve(qdd);
     }
 
+    #[doc(hidden)]
     /// A whole tracking point at a predicted configuration: G and J (as
     /// [`Mechanism::residual_jacobian_values`] writes them), then `solver.accept(g, j)`; when it
     /// accepts the point (its residual is within tolerance and J is factored), `qd` from
@@ -172,6 +229,7 @@ pub trait Mechanism {
         true
     }
 
+    #[doc(hidden)]
     /// G, J (as [`Mechanism::jacobian_values`] writes it), G_t and gamma at one state together:
     /// what each stage of Baumgarte integration needs. The default calls the separate methods;
     /// generated code evaluates all four as one straight-line block, so the sines and cosines
@@ -193,14 +251,15 @@ pub trait Mechanism {
         self.gamma(q, qd, t, u, gamma);
     }
 
-    /// World positions of every point, `[x, y, z]` each.
-    fn points(&self, q: &[f64], t: f64, u: &[[f64; 3]], out: &mut [[f64; 3]]);
-    /// World velocities of every point (total time derivative along `qd`).
-    fn point_velocities(&self, q: &[f64], qd: &[f64], t: f64, u: &[[f64; 3]], out: &mut [[f64; 3]]);
-    /// Every named output.
-    fn outputs(&self, q: &[f64], t: f64, u: &[[f64; 3]], out: &mut [f64]);
-    /// The value of every bounded expression (compare with [`BoundInfo`]).
-    fn bound_values(&self, q: &[f64], t: f64, u: &[[f64; 3]], out: &mut [f64]);
+    /// World positions of every point, `[x, y, z]` each (default: nothing, for a mechanism
+    /// without points).
+    fn points(&self, _q: &[f64], _t: f64, _u: &[[f64; 3]], _out: &mut [[f64; 3]]) {}
+    /// World velocities of every point (total time derivative along `qd`; default: nothing).
+    fn point_velocities(&self, _q: &[f64], _qd: &[f64], _t: f64, _u: &[[f64; 3]], _out: &mut [[f64; 3]]) {}
+    /// Every named output (default: nothing).
+    fn outputs(&self, _q: &[f64], _t: f64, _u: &[[f64; 3]], _out: &mut [f64]) {}
+    /// The value of every bounded expression (compare with [`BoundInfo`]; default: nothing).
+    fn bound_values(&self, _q: &[f64], _t: f64, _u: &[[f64; 3]], _out: &mut [f64]) {}
 }
 
 /// Support for generated code; not part of the public API.

@@ -35,23 +35,15 @@
 //! A one-coordinate example, `x^2 - t = 0`:
 //!
 //! ```
-//! use dragline_core::{Mechanism, Newton, NewtonOptions};
-//! # use dragline_core::{BoundInfo, Dims};
+//! use dragline_core::{Describe, Dims, Mechanism, Newton, NewtonOptions};
 //! /// x^2 - t = 0: one coordinate, one constraint.
 //! struct Root;
+//! impl Describe for Root {
+//!     fn coord_name(&self, _: usize) -> &str { "x" }
+//!     fn initial_guess(&self, q: &mut [f64]) { q[0] = 1.0 }
+//! }
 //! impl Mechanism for Root {
 //!     fn dims(&self) -> Dims { Dims { n: 1, m: 1, ..Dims::default() } }
-//!     fn name(&self) -> &str { "root" }
-//!     fn coord_name(&self, _: usize) -> &str { "x" }
-//!     fn constraint_name(&self, _: usize) -> &str { "square" }
-//!     fn input_name(&self, _: usize) -> &str { "" }
-//!     fn supplied_input(&self, _: usize) -> usize { 0 }
-//!     fn point_name(&self, _: usize) -> &str { "" }
-//!     fn output_name(&self, _: usize) -> &str { "" }
-//!     fn bound_info(&self, _: usize) -> BoundInfo<'_> { unreachable!() }
-//!     fn initial_guess(&self, q: &mut [f64]) { q[0] = 1.0 }
-//!     fn coord_range(&self, _: usize) -> Option<(f64, f64)> { None }
-//!     fn inputs(&self, _: f64, _: &[[f64; 3]], _: &mut [[f64; 3]]) {}
 //!     fn residual(&self, q: &[f64], t: f64, _: &[[f64; 3]], g: &mut [f64]) { g[0] = q[0] * q[0] - t }
 //!     fn jacobian(&self, q: &[f64], _: f64, _: &[[f64; 3]], j: &mut [f64]) { j[0] = 2.0 * q[0] }
 //!     fn g_t(&self, _: &[f64], _: f64, _: &[[f64; 3]], out: &mut [f64]) { out[0] = -1.0 }
@@ -60,10 +52,6 @@
 //!     fn gamma(&self, _: &[f64], qd: &[f64], _: f64, _: &[[f64; 3]], out: &mut [f64]) {
 //!         out[0] = -2.0 * qd[0] * qd[0]
 //!     }
-//!     fn points(&self, _: &[f64], _: f64, _: &[[f64; 3]], _: &mut [[f64; 3]]) {}
-//!     fn point_velocities(&self, _: &[f64], _: &[f64], _: f64, _: &[[f64; 3]], _: &mut [[f64; 3]]) {}
-//!     fn outputs(&self, _: &[f64], _: f64, _: &[[f64; 3]], _: &mut [f64]) {}
-//!     fn bound_values(&self, _: &[f64], _: f64, _: &[[f64; 3]], _: &mut [f64]) {}
 //! }
 //!
 //! let mut newton = Newton::new(&Root).unwrap();

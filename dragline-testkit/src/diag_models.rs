@@ -2,33 +2,7 @@
 //! with hand-derived G, J, G_t, G_tt, J_t and gamma (checked against central finite differences
 //! in `diag_models_fd.rs`), plus the finite-difference checker itself.
 
-use dragline_core::{BoundInfo, Dims, Mechanism};
-
-/// The trait items no test model here uses: no points, outputs, bounds or coordinate ranges.
-macro_rules! no_extras {
-    () => {
-        fn point_name(&self, _i: usize) -> &str {
-            unreachable!("no points")
-        }
-        fn output_name(&self, _i: usize) -> &str {
-            unreachable!("no outputs")
-        }
-        fn bound_info(&self, _i: usize) -> BoundInfo<'_> {
-            unreachable!("no bounds")
-        }
-        fn supplied_input(&self, _k: usize) -> usize {
-            unreachable!("no supplied inputs")
-        }
-        fn coord_range(&self, _i: usize) -> Option<(f64, f64)> {
-            None
-        }
-        fn points(&self, _q: &[f64], _t: f64, _u: &[[f64; 3]], _out: &mut [[f64; 3]]) {}
-        fn point_velocities(&self, _q: &[f64], _qd: &[f64], _t: f64, _u: &[[f64; 3]], _out: &mut [[f64; 3]]) {
-        }
-        fn outputs(&self, _q: &[f64], _t: f64, _u: &[[f64; 3]], _out: &mut [f64]) {}
-        fn bound_values(&self, _q: &[f64], _t: f64, _u: &[[f64; 3]], _out: &mut [f64]) {}
-    };
-}
+use dragline_core::{Describe, Dims, Mechanism};
 
 /// How the crank angle theta2 enters.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -190,15 +164,7 @@ struct Parts {
 
 const FOURBAR_COORDS: [&str; 3] = ["theta2", "theta3", "theta4"];
 
-impl Mechanism for FourBar {
-    fn dims(&self) -> Dims {
-        let n = self.n_angles() + usize::from(self.extra == Extra::UnusedCoord);
-        let m = match self.extra {
-            Extra::ScaledX(_) | Extra::LawOfCosines => 3,
-            _ => 2,
-        };
-        Dims { n, m, inputs: usize::from(self.driven().is_some()), ..Dims::default() }
-    }
+impl Describe for FourBar {
     fn name(&self) -> &str {
         "fourbar"
     }
@@ -222,6 +188,17 @@ impl Mechanism for FourBar {
     }
     fn initial_guess(&self, q: &mut [f64]) {
         q.copy_from_slice(&self.guess);
+    }
+}
+
+impl Mechanism for FourBar {
+    fn dims(&self) -> Dims {
+        let n = self.n_angles() + usize::from(self.extra == Extra::UnusedCoord);
+        let m = match self.extra {
+            Extra::ScaledX(_) | Extra::LawOfCosines => 3,
+            _ => 2,
+        };
+        Dims { n, m, inputs: usize::from(self.driven().is_some()), ..Dims::default() }
     }
     fn inputs(&self, t: f64, _u: &[[f64; 3]], out: &mut [[f64; 3]]) {
         if let Some(w) = self.driven() {
@@ -284,7 +261,6 @@ impl Mechanism for FourBar {
             out[i] = -s;
         }
     }
-    no_extras!();
 }
 
 /// The unit circle x^2 + y^2 - r^2 = 0: one equation, two unknowns (x, y).
@@ -294,10 +270,7 @@ pub struct Circle {
     pub r: f64,
 }
 
-impl Mechanism for Circle {
-    fn dims(&self) -> Dims {
-        Dims { n: 2, m: 1, ..Dims::default() }
-    }
+impl Describe for Circle {
     fn name(&self) -> &str {
         "circle"
     }
@@ -312,6 +285,12 @@ impl Mechanism for Circle {
     }
     fn initial_guess(&self, q: &mut [f64]) {
         q.copy_from_slice(&[self.r, 0.0]);
+    }
+}
+
+impl Mechanism for Circle {
+    fn dims(&self) -> Dims {
+        Dims { n: 2, m: 1, ..Dims::default() }
     }
     fn inputs(&self, _t: f64, _u: &[[f64; 3]], _out: &mut [[f64; 3]]) {}
     fn residual(&self, q: &[f64], _t: f64, _u: &[[f64; 3]], g: &mut [f64]) {
@@ -333,7 +312,6 @@ impl Mechanism for Circle {
     fn gamma(&self, _q: &[f64], qd: &[f64], _t: f64, _u: &[[f64; 3]], out: &mut [f64]) {
         out[0] = -2.0 * (qd[0] * qd[0] + qd[1] * qd[1]);
     }
-    no_extras!();
 }
 
 /// A linear system G(q) = A q - b (A m x n, row-major).
@@ -367,10 +345,7 @@ impl Linear {
     }
 }
 
-impl Mechanism for Linear {
-    fn dims(&self) -> Dims {
-        Dims { n: self.n, m: self.m, ..Dims::default() }
-    }
+impl Describe for Linear {
     fn name(&self) -> &str {
         "linear"
     }
@@ -385,6 +360,12 @@ impl Mechanism for Linear {
     }
     fn initial_guess(&self, q: &mut [f64]) {
         q.fill(0.0);
+    }
+}
+
+impl Mechanism for Linear {
+    fn dims(&self) -> Dims {
+        Dims { n: self.n, m: self.m, ..Dims::default() }
     }
     fn inputs(&self, _t: f64, _u: &[[f64; 3]], _out: &mut [[f64; 3]]) {}
     fn residual(&self, q: &[f64], _t: f64, _u: &[[f64; 3]], g: &mut [f64]) {
@@ -408,7 +389,6 @@ impl Mechanism for Linear {
     fn gamma(&self, _q: &[f64], _qd: &[f64], _t: f64, _u: &[[f64; 3]], out: &mut [f64]) {
         out.fill(0.0);
     }
-    no_extras!();
 }
 
 /// Largest errors of a mechanism's derivatives against central finite differences.

@@ -3,7 +3,7 @@
 //! derivatives against central finite differences and the closed forms against their own
 //! finite differences, so every other test compares with an independently checked truth.
 
-use dragline_core::{BoundInfo, Dims, Mechanism};
+use dragline_core::{BoundInfo, Describe, Dims, Mechanism};
 
 /// One driving input `p(t) = p0 + v t + a t^2 / 2`, either computed by the mechanism or
 /// supplied at run time (then read from `u[0]`).
@@ -98,18 +98,7 @@ impl<M: Model> Hand<M> {
     }
 }
 
-impl<M: Model> Mechanism for Hand<M> {
-    fn dims(&self) -> Dims {
-        Dims {
-            n: self.model.coords().len(),
-            m: self.model.rows().len(),
-            inputs: 1,
-            supplied: usize::from(self.model.drive().supplied),
-            points: 0,
-            outputs: 0,
-            bounds: self.bounds.len(),
-        }
-    }
+impl<M: Model> Describe for Hand<M> {
     fn name(&self) -> &str {
         self.model.name()
     }
@@ -121,9 +110,6 @@ impl<M: Model> Mechanism for Hand<M> {
     }
     fn input_name(&self, _i: usize) -> &str {
         self.model.input()
-    }
-    fn supplied_input(&self, _k: usize) -> usize {
-        0
     }
     fn point_name(&self, _i: usize) -> &str {
         unreachable!("no points")
@@ -140,6 +126,23 @@ impl<M: Model> Mechanism for Hand<M> {
     }
     fn coord_range(&self, _i: usize) -> Option<(f64, f64)> {
         None
+    }
+}
+
+impl<M: Model> Mechanism for Hand<M> {
+    fn dims(&self) -> Dims {
+        Dims {
+            n: self.model.coords().len(),
+            m: self.model.rows().len(),
+            inputs: 1,
+            supplied: usize::from(self.model.drive().supplied),
+            points: 0,
+            outputs: 0,
+            bounds: self.bounds.len(),
+        }
+    }
+    fn supplied_input(&self, _k: usize) -> usize {
+        0
     }
     fn inputs(&self, t: f64, u: &[[f64; 3]], out: &mut [[f64; 3]]) {
         out[0] = self.model.drive().at(t, u);

@@ -15,7 +15,7 @@
 //! `jacobian_pattern`, in an order that is *not* row-major (columns of a stage first), to
 //! exercise the pattern's value order. A stage with `b_i = 0` has a zero column `c_i`.
 
-use dragline_core::{BoundInfo, Dims, Mechanism};
+use dragline_core::{BoundInfo, Describe, Dims, Mechanism};
 
 /// Crank and rocker length.
 pub const A: f64 = 0.4;
@@ -98,11 +98,7 @@ impl Ladder {
     }
 }
 
-impl Mechanism for Ladder {
-    fn dims(&self) -> Dims {
-        let n = 2 * self.stages();
-        Dims { n, m: n, inputs: 1, ..Dims::default() }
-    }
+impl Describe for Ladder {
     fn name(&self) -> &str {
         "ladder"
     }
@@ -114,9 +110,6 @@ impl Mechanism for Ladder {
     }
     fn input_name(&self, _: usize) -> &str {
         "theta"
-    }
-    fn supplied_input(&self, _: usize) -> usize {
-        0
     }
     fn point_name(&self, _: usize) -> &str {
         ""
@@ -134,6 +127,16 @@ impl Mechanism for Ladder {
     }
     fn coord_range(&self, _: usize) -> Option<(f64, f64)> {
         None
+    }
+}
+
+impl Mechanism for Ladder {
+    fn dims(&self) -> Dims {
+        let n = 2 * self.stages();
+        Dims { n, m: n, inputs: 1, ..Dims::default() }
+    }
+    fn supplied_input(&self, _: usize) -> usize {
+        0
     }
     fn inputs(&self, t: f64, _: &[[f64; 3]], out: &mut [[f64; 3]]) {
         out[0] = theta(t);

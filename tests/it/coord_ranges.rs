@@ -1,7 +1,7 @@
 //! Declared coordinate ranges: which are full turns (wrapped by `NewtonOptions::with_full_turn_wraps`)
 //! and which are limits, on the shipped models.
 
-use dragline::{full_turn_wraps, Mechanism, Model, Newton, NewtonOptions};
+use dragline::{full_turn_wraps, Describe, Mechanism, Model, Newton, NewtonOptions};
 use std::f64::consts::PI;
 
 fn wraps(file: &str) -> Vec<(usize, f64, f64)> {

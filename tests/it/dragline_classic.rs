@@ -2,7 +2,7 @@
 //! form: `models/crane.loop` (a luffing crane's hook hanging from a boom-tip sheave) and
 //! `models/cable_robot.loop` (a planar cable-suspended platform).
 
-use dragline::{track, Mechanism, Model, NoInputs, TimeGrid, TrackOptions, Trajectory};
+use dragline::{track, Describe, Mechanism, Model, NoInputs, TimeGrid, TrackOptions, Trajectory};
 use std::f64::consts::{FRAC_PI_2, PI};
 
 const DEG: f64 = PI / 180.0;

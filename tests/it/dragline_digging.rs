@@ -7,7 +7,8 @@
 use crate::dragline_support as truth;
 #[allow(dead_code)]
 use dragline::{
-    track, Mechanism, Model, Newton, NewtonOptions, NoInputs, TimeGrid, TrackError, TrackOptions, Trajectory,
+    track, Describe, Mechanism, Model, Newton, NewtonOptions, NoInputs, TimeGrid, TrackError, TrackOptions,
+    Trajectory,
 };
 use truth::DEG;
 

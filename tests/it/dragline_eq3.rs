@@ -10,7 +10,8 @@
 use crate::dragline_support as truth;
 #[allow(dead_code)]
 use dragline::{
-    diagnose, diagnose_solved, track, DiagOptions, Mechanism, Model, NoInputs, TimeGrid, TrackOptions,
+    diagnose, diagnose_solved, track, Describe, DiagOptions, Mechanism, Model, NoInputs, TimeGrid,
+    TrackOptions,
 };
 
 fn model() -> Model {

@@ -3,7 +3,7 @@
 //! 1e-10), and its
 //! generated finite-difference test module runs here too.
 
-use dragline::{track, Mechanism, Model, NoInputs, TimeGrid, TrackOptions};
+use dragline::{track, Describe, Mechanism, Model, NoInputs, TimeGrid, TrackOptions};
 
 mod gen {
     dragline::mechanism!("models/dragline.loop");

@@ -7,7 +7,7 @@
 use crate::dragline_support as truth;
 #[allow(dead_code)]
 use dragline::{
-    track, BoundSide, InputSource, Mechanism, Model, NoInputs, TimeGrid, TrackOptions, Trajectory,
+    track, BoundSide, Describe, InputSource, Mechanism, Model, NoInputs, TimeGrid, TrackOptions, Trajectory,
 };
 
 const DT: f64 = 0.01;

@@ -5,7 +5,9 @@
 
 use crate::dragline_support as truth;
 #[allow(dead_code)]
-use dragline::{track, Mechanism, Model, NoInputs, SingularityKind, TimeGrid, TrackError, TrackOptions};
+use dragline::{
+    track, Describe, Mechanism, Model, NoInputs, SingularityKind, TimeGrid, TrackError, TrackOptions,
+};
 use std::f64::consts::FRAC_PI_2;
 
 /// The hoist rope end with the hoist angle held: E1(t) = D1 + q8(t) u, u = polar(1, q4 - pi/2).

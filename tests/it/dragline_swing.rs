@@ -3,7 +3,7 @@
 //! a minimum there. Checked independently of the closure: the manifold is walked by fixing the
 //! drag angle and re-closing the loop alone (rows `rig.x`, `rig.y`) by Newton in (q4, q5).
 
-use dragline::{track, Mechanism, Model, NoInputs, TimeGrid, TrackOptions};
+use dragline::{track, Describe, Mechanism, Model, NoInputs, TimeGrid, TrackOptions};
 
 /// The bucket height after moving the drag angle by `s` and re-closing the loop.
 fn height_along_manifold(model: &Model, q: &[f64], t: f64, s: f64) -> f64 {

@@ -2,7 +2,7 @@
 //! down (determinant form), and a hanging chain of four equal links between two supports has
 //! the discrete-catenary shape, equal steps of tan(angle) from link to link (Lagrange form).
 
-use dragline::{Mechanism, Model, Newton, NewtonOptions};
+use dragline::{Describe, Mechanism, Model, Newton, NewtonOptions};
 
 fn solve(src: &str, q: &mut [f64]) -> Model {
     let model = Model::from_source("eq.loop", src).unwrap_or_else(|e| panic!("{e}"));

@@ -9,7 +9,7 @@
 //! Solved with the run-time evaluator (`Model`) and the dense Newton and tracker.
 
 use dragline::{
-    Mechanism, Model, Newton, NewtonOptions, NoInputs, TimeGrid, TrackOptions, Tracker, Trajectory,
+    Describe, Mechanism, Model, Newton, NewtonOptions, NoInputs, TimeGrid, TrackOptions, Tracker, Trajectory,
 };
 use dragline_family::{rope_multipliers, Family, LADDER, ROPE};
 use std::f64::consts::PI;

@@ -250,16 +250,13 @@ impl PointSolver for Judge<'_> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::{BoundInfo, Dims, Kinematics};
+    use crate::{BoundInfo, Describe, Dims, Kinematics};
 
     /// x^2 + y^2 = (1 + t)^2 and y = sin x + 0.3 t: two roots, and J singular along the curve
     /// x + y cos x = 0, so starts around them meet full Newton steps and line searches.
     struct Crossing;
 
-    impl Mechanism for Crossing {
-        fn dims(&self) -> Dims {
-            Dims { n: 2, m: 2, ..Dims::default() }
-        }
+    impl Describe for Crossing {
         fn name(&self) -> &str {
             "crossing"
         }
@@ -271,9 +268,6 @@ mod tests {
         }
         fn input_name(&self, _: usize) -> &str {
             ""
-        }
-        fn supplied_input(&self, _: usize) -> usize {
-            0
         }
         fn point_name(&self, _: usize) -> &str {
             ""
@@ -289,6 +283,15 @@ mod tests {
         }
         fn coord_range(&self, _: usize) -> Option<(f64, f64)> {
             None
+        }
+    }
+
+    impl Mechanism for Crossing {
+        fn dims(&self) -> Dims {
+            Dims { n: 2, m: 2, ..Dims::default() }
+        }
+        fn supplied_input(&self, _: usize) -> usize {
+            0
         }
         fn inputs(&self, _: f64, _: &[[f64; 3]], _: &mut [[f64; 3]]) {}
         fn residual(&self, q: &[f64], t: f64, _: &[[f64; 3]], g: &mut [f64]) {

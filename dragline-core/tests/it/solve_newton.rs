@@ -3,7 +3,7 @@
 
 use std::f64::consts::PI;
 
-use dragline_core::{BoundInfo, Dims, Kinematics, Mechanism, Newton, NewtonOptions, SolveError};
+use dragline_core::{BoundInfo, Describe, Dims, Kinematics, Mechanism, Newton, NewtonOptions, SolveError};
 use dragline_testkit::hand::*;
 
 fn crank_at(t: f64) -> (Hand<FourBar>, [f64; 3]) {
@@ -217,10 +217,7 @@ fn kinematics_at_a_dead_centre_is_singular() {
 /// A four-bar claiming an extra constraint row, for the square-system check.
 struct Overdetermined(Hand<FourBar>);
 
-impl Mechanism for Overdetermined {
-    fn dims(&self) -> Dims {
-        Dims { m: 3, ..self.0.dims() }
-    }
+impl Describe for Overdetermined {
     fn name(&self) -> &str {
         "overdetermined"
     }
@@ -232,9 +229,6 @@ impl Mechanism for Overdetermined {
     }
     fn input_name(&self, i: usize) -> &str {
         self.0.input_name(i)
-    }
-    fn supplied_input(&self, k: usize) -> usize {
-        self.0.supplied_input(k)
     }
     fn point_name(&self, i: usize) -> &str {
         self.0.point_name(i)
@@ -250,6 +244,15 @@ impl Mechanism for Overdetermined {
     }
     fn coord_range(&self, i: usize) -> Option<(f64, f64)> {
         self.0.coord_range(i)
+    }
+}
+
+impl Mechanism for Overdetermined {
+    fn dims(&self) -> Dims {
+        Dims { m: 3, ..self.0.dims() }
+    }
+    fn supplied_input(&self, k: usize) -> usize {
+        self.0.supplied_input(k)
     }
     fn inputs(&self, t: f64, u: &[[f64; 3]], out: &mut [[f64; 3]]) {
         self.0.inputs(t, u, out)
