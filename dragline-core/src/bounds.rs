@@ -50,7 +50,7 @@ pub enum BoundSide {
 /// The first violation of one bound.
 #[derive(Clone, Debug, PartialEq)]
 pub struct BoundViolation {
-    /// Bound index (as in [`Mechanism::bound_info`]).
+    /// Bound index (as in [`Describe::bound_info`](crate::Describe::bound_info)).
     pub index: usize,
     /// The bound's name.
     pub name: Arc<str>,
@@ -92,7 +92,7 @@ impl std::error::Error for BoundViolation {}
 /// holds again.
 #[derive(Clone, Debug, PartialEq)]
 pub struct BoundInterval {
-    /// Bound index (as in [`Mechanism::bound_info`]).
+    /// Bound index (as in [`Describe::bound_info`](crate::Describe::bound_info)).
     pub index: usize,
     /// The bound's name.
     pub name: Arc<str>,

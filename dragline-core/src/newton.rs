@@ -112,7 +112,7 @@ impl NewtonOptions {
     }
 }
 
-/// The coordinates whose declared range (`coord q in LO .. HI`, [`Mechanism::coord_range`])
+/// The coordinates whose declared range (`coord q in LO .. HI`, [`Describe::coord_range`](crate::Describe::coord_range))
 /// spans one full turn, `HI - LO = 2 pi` to rounding, as `(index, LO, HI)` for
 /// [`NewtonOptions::wrap`]: angles, which may be wrapped into their range without changing a
 /// configuration. A partial range (a rope angle in `-pi/2 .. pi/2`) is a limit, not a period,
