@@ -46,7 +46,8 @@ fn both_guesses_find_the_same_digging_start() {
         assert!((from_table_2[i] - from_degrees[i]).abs() < 1e-9, "{from_table_2:?} vs {from_degrees:?}");
         assert!((from_table_2[i] - independent[i]).abs() < 1e-12, "{from_table_2:?} vs {independent:?}");
     }
-    // the start dragline-model.md states (q4, q5) and the bucket at the face's reference point
+    // the start docs/dragline-model.md (section 4.1) states (q4, q5) and the bucket at the
+    // face's reference point
     assert!((from_table_2[0] - truth::Q4_START).abs() < 1e-12);
     assert!((from_table_2[1] - truth::Q5_START).abs() < 1e-12);
     let p = truth::points(from_table_2[0], from_table_2[1], from_table_2[2], 75.0, 75.0);

@@ -30,7 +30,8 @@ pub const GAMMA: f64 = 30.0 * DEG;
 /// Eq. (9).
 pub const Q7_MIN: f64 = 61.67;
 pub const Q8_MAX: f64 = 100.18;
-/// The digging start as dragline-model.md states it: hoist angle and bucket pitch [rad].
+/// The digging start as `docs/dragline-model.md`, section 4.1, states it: hoist angle and
+/// bucket pitch [rad].
 pub const Q4_START: f64 = 0.011524578720238118;
 pub const Q5_START: f64 = 0.3083286238299465;
 
