@@ -44,6 +44,7 @@
 
 pub mod baumgarte;
 pub mod bounds;
+#[cfg(feature = "large")]
 pub mod dense;
 pub mod diagnostics;
 mod domain;

@@ -26,9 +26,12 @@
 //! Hager-Higham 1-norm condition estimate. The small backend is allocation-free throughout; the
 //! faer backends allocate only if the sparse factors grow (dense: never after construction).
 
+#[cfg(feature = "large")]
 use crate::dense::DenseLu;
 use crate::linalg::{Lu, SingularPivot};
-use crate::sparse::{scatter_dense, CscPattern, PatternError, SparseLu};
+use crate::sparse::{scatter_dense, PatternError};
+#[cfg(feature = "large")]
+use crate::sparse::{CscPattern, SparseLu};
 use crate::Mechanism;
 
 /// Largest n that [`BackendChoice::Auto`] gives to the small dense [`Lu`].
@@ -65,9 +68,10 @@ pub enum BackendChoice {
     Force(Backend),
 }
 
-/// The backend [`BackendChoice::Auto`] takes for an n x n J with this pattern.
+/// The backend [`BackendChoice::Auto`] takes for an n x n J with this pattern (always the small
+/// dense LU without the `large` feature).
 pub fn choose_backend(n: usize, pattern: Option<&[(u32, u32)]>) -> Backend {
-    if n <= SMALL_DENSE_MAX_N {
+    if n <= SMALL_DENSE_MAX_N || cfg!(not(feature = "large")) {
         return Backend::SmallDense;
     }
     match pattern {
@@ -107,7 +111,9 @@ impl Scatter {
 #[derive(Clone, Debug)]
 enum Kind {
     Small(Lu, Option<Scatter>),
+    #[cfg(feature = "large")]
     Dense(Box<DenseLu>, Option<Scatter>),
+    #[cfg(feature = "large")]
     Sparse(Box<SparseLu>),
 }
 
@@ -124,14 +130,18 @@ macro_rules! each {
     ($self:expr, $lu:ident => $e:expr) => {
         match &$self.kind {
             Kind::Small($lu, _) => $e,
+            #[cfg(feature = "large")]
             Kind::Dense($lu, _) => $e,
+            #[cfg(feature = "large")]
             Kind::Sparse($lu) => $e,
         }
     };
     (mut $self:expr, $lu:ident => $e:expr) => {
         match &mut $self.kind {
             Kind::Small($lu, _) => $e,
+            #[cfg(feature = "large")]
             Kind::Dense($lu, _) => $e,
+            #[cfg(feature = "large")]
             Kind::Sparse($lu) => $e,
         }
     };
@@ -152,7 +162,9 @@ impl LinearSolver {
         let scatter = |p: Option<&[(u32, u32)]>| p.map(|p| Scatter::new(n, p)).transpose();
         let kind = match backend {
             Backend::SmallDense => Kind::Small(Lu::new(n), scatter(pattern)?),
+            #[cfg(feature = "large")]
             Backend::FaerDense => Kind::Dense(Box::new(DenseLu::new(n)), scatter(pattern)?),
+            #[cfg(feature = "large")]
             Backend::FaerSparse => {
                 let csc = match pattern {
                     Some(p) => CscPattern::new(n, p)?,
@@ -160,6 +172,8 @@ impl LinearSolver {
                 };
                 Kind::Sparse(Box::new(SparseLu::from_pattern(csc)?))
             }
+            #[cfg(not(feature = "large"))]
+            backend => return Err(PatternError::BackendUnavailable { backend }),
         };
         Ok(LinearSolver { n, pattern: pattern.map(<[_]>::to_vec), kind })
     }
@@ -183,7 +197,9 @@ impl LinearSolver {
     pub fn backend(&self) -> Backend {
         match self.kind {
             Kind::Small(..) => Backend::SmallDense,
+            #[cfg(feature = "large")]
             Kind::Dense(..) => Backend::FaerDense,
+            #[cfg(feature = "large")]
             Kind::Sparse(_) => Backend::FaerSparse,
         }
     }
@@ -210,6 +226,7 @@ impl LinearSolver {
     pub fn small(&self) -> Option<&Lu> {
         match &self.kind {
             Kind::Small(lu, _) => Some(lu),
+            #[cfg(feature = "large")]
             _ => None,
         }
     }
@@ -238,8 +255,11 @@ impl LinearSolver {
         match &mut self.kind {
             Kind::Small(lu, None) => lu.factor(values, tiny),
             Kind::Small(lu, Some(s)) => lu.factor(s.fill(values), tiny),
+            #[cfg(feature = "large")]
             Kind::Dense(lu, None) => lu.factor(values, tiny),
+            #[cfg(feature = "large")]
             Kind::Dense(lu, Some(s)) => lu.factor(s.fill(values), tiny),
+            #[cfg(feature = "large")]
             Kind::Sparse(lu) => lu.factor(values, tiny),
         }
     }
@@ -258,6 +278,7 @@ impl LinearSolver {
         match &mut self.kind {
             Kind::Small(lu, None) => lu.factor_solve_in_place(values, tiny, b, scratch),
             Kind::Small(lu, Some(s)) => lu.factor_solve_in_place(s.fill(values), tiny, b, scratch),
+            #[cfg(feature = "large")]
             _ => {
                 self.factor(values, tiny)?;
                 self.solve_in_place(b, scratch);
@@ -302,7 +323,9 @@ impl LinearSolver {
                     1.0
                 }
             }
+            #[cfg(feature = "large")]
             Kind::Dense(lu, _) => lu.determinant_sign(),
+            #[cfg(feature = "large")]
             Kind::Sparse(lu) => lu.determinant_sign(),
         }
     }

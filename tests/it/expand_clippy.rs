@@ -109,7 +109,7 @@ fn manifest(core: &Path) -> String {
     format!(
         "[package]\nname = \"dragline-expand-check\"\nversion = \"0.0.0\"\nedition = \"2021\"\n\
          publish = false\n\n[workspace]\n\n[dependencies]\n\
-         dragline = {{ package = \"dragline-core\", path = {:?} }}\n",
+         dragline = {{ package = \"dragline-core\", path = {:?}, default-features = false }}\n",
         core.display().to_string()
     )
 }

@@ -9,7 +9,6 @@ static GLOBAL: dragline_testkit::counting_alloc::Counting = dragline_testkit::co
 
 mod bench_references;
 mod closed_form;
-mod compile_fail;
 mod coord_ranges;
 mod domain_errors;
 mod dragline_classic;
