@@ -18,7 +18,7 @@
 //!
 //! Singularity: faer carries on through a zero pivot, so U's diagonal is checked afterwards, in
 //! elimination order. The first pivot below `tiny * ||A||_inf` (or non-finite) is reported as a
-//! [`SingularPivot`] whose `col` is the *original* column (coordinate) eliminated at that step:
+//! [`SingularPivot`](crate::linalg::SingularPivot) whose `col` is the *original* column (coordinate) eliminated at that step:
 //! the one that depends on the columns eliminated before it.
 //!
 //! Solves apply the permutations by hand in the caller's `scratch` and run faer's sparse
