@@ -1,0 +1,210 @@
+//! The stabilized right-hand side `y' = f(t, y)`, `y = (q, qd)`, with its buffers and the
+//! grid records, and [`acceleration`] at one state.
+
+use super::{BaumgarteError, BaumgarteOptions, BaumgarteRun};
+use crate::linalg::{by_size, size};
+use crate::solver::LinearSolver;
+use crate::Mechanism;
+
+/// The stabilized right-hand side y' = f(t, y), y = (q, qd), with its buffers.
+pub(super) struct Rhs<'a, M: ?Sized, U> {
+    pub(super) mech: &'a M,
+    pub(super) inputs: U,
+    pub(super) n: usize,
+    pub(super) alpha: f64,
+    pub(super) beta: f64,
+    pub(super) singular_tol: f64,
+    pub(super) u: Vec<[f64; 3]>,
+    pub(super) g: Vec<f64>,
+    /// J in the solver's layout (dense row-major, or the pattern's values).
+    pub(super) jac: Vec<f64>,
+    pub(super) gt: Vec<f64>,
+    pub(super) b: Vec<f64>,
+    pub(super) scratch: Vec<f64>,
+    pub(super) lu: LinearSolver,
+    pub(super) evaluations: usize,
+}
+
+impl<'a, M: Mechanism + ?Sized, U: FnMut(f64, &mut [[f64; 3]])> Rhs<'a, M, U> {
+    /// Buffers for `mech` (square: checked by the caller) with the gains of `opts`.
+    pub(super) fn new(mech: &'a M, inputs: U, opts: &BaumgarteOptions) -> Result<Self, BaumgarteError> {
+        let dims = mech.dims();
+        let n = dims.n;
+        let lu = LinearSolver::for_mechanism(mech, opts.backend)?;
+        Ok(Rhs {
+            mech,
+            inputs,
+            n,
+            alpha: opts.alpha,
+            beta: opts.beta,
+            singular_tol: opts.singular_tol,
+            u: vec![[0.0; 3]; dims.supplied],
+            g: vec![0.0; n],
+            jac: vec![0.0; lu.values_len()],
+            gt: vec![0.0; n],
+            b: vec![0.0; n],
+            scratch: vec![0.0; n],
+            lu,
+            evaluations: 0,
+        })
+    }
+
+    /// `out = J x` for J in the solver's layout.
+    fn jacobian_times(&self, x: &[f64], out: &mut [f64]) {
+        let n = self.n;
+        match self.lu.pattern() {
+            None => {
+                for (i, o) in out.iter_mut().enumerate() {
+                    *o = (0..n).map(|j| self.jac[i * n + j] * x[j]).sum();
+                }
+            }
+            Some(p) => {
+                out.fill(0.0);
+                for (&(i, j), v) in p.iter().zip(&self.jac) {
+                    out[i as usize] += v * x[j as usize];
+                }
+            }
+        }
+    }
+
+    /// ydot = (qd, qdd) with J qdd = gamma - alpha (J qd + G_t) - beta G.
+    pub(super) fn eval(&mut self, t: f64, y: &[f64], ydot: &mut [f64]) -> Result<(), BaumgarteError> {
+        let n = self.n;
+        let (q, qd) = y.split_at(n);
+        (self.inputs)(t, &mut self.u);
+        // J comes in the solver's layout: dense, or a patterned model's nonzeros
+        let (g, jac, gt, b) = (&mut self.g, &mut self.jac, &mut self.gt, &mut self.b);
+        self.mech.acceleration_terms(q, qd, t, &self.u, g, jac, gt, b);
+        let (alpha, beta) = (self.alpha, self.beta);
+        let finite = if self.lu.pattern().is_none() {
+            by_size!(n, stabilize(n, alpha, beta, &self.jac, qd, &self.gt, &self.g, &mut self.b))
+        } else {
+            let mut jqd = std::mem::take(&mut self.scratch);
+            self.jacobian_times(qd, &mut jqd);
+            for (((b, jqd), gt), g) in self.b.iter_mut().zip(&jqd).zip(&self.gt).zip(&self.g) {
+                *b -= alpha * (jqd + gt) + beta * g;
+            }
+            self.scratch = jqd;
+            self.b.iter().all(|x| x.is_finite())
+        };
+        self.evaluations += 1;
+        if !finite {
+            return Err(BaumgarteError::NonFinite { t });
+        }
+        self.lu
+            .factor_solve_in_place(&self.jac, self.singular_tol, &mut self.b, &mut self.scratch)
+            .map_err(|e| BaumgarteError::Singular { t, col: e.col, pivot: e.pivot })?;
+        by_size!(n, copy_halves(n, ydot, qd, &self.b));
+        Ok(())
+    }
+
+    /// Appends the grid record for state y at time t.
+    pub(super) fn record(&mut self, t: f64, y: &[f64], run: &mut BaumgarteRun) -> Result<(), BaumgarteError> {
+        let q = &y[..self.n];
+        (self.inputs)(t, &mut self.u);
+        self.mech.residual_jacobian_values(q, t, &self.u, &mut self.g, &mut self.jac);
+        self.mech.g_t(q, t, &self.u, &mut self.gt);
+        self.record_evaluated(t, y, run)
+    }
+
+    /// Appends the grid record for state y at time t from G, J and G_t already evaluated there
+    /// (by [`Rhs::eval`] at the same t and y: an RK4 step's first stage).
+    pub(super) fn record_evaluated(
+        &mut self,
+        t: f64,
+        y: &[f64],
+        run: &mut BaumgarteRun,
+    ) -> Result<(), BaumgarteError> {
+        let n = self.n;
+        let (q, qd) = y.split_at(n);
+        if y.iter().any(|x| !x.is_finite()) {
+            return Err(BaumgarteError::NonFinite { t });
+        }
+        let max_g = self.g.iter().fold(0.0, |a: f64, x| a.max(x.abs()));
+        let max_gdot = if self.lu.pattern().is_none() {
+            by_size!(n, max_velocity_error(n, &self.jac, qd, &self.gt))
+        } else {
+            let mut jqd = std::mem::take(&mut self.scratch);
+            self.jacobian_times(qd, &mut jqd);
+            let m = jqd.iter().zip(&self.gt).fold(0.0, |a: f64, (x, g)| a.max((x + g).abs()));
+            self.scratch = jqd;
+            m
+        };
+        run.t.push(t);
+        run.q_flat.extend_from_slice(q);
+        run.qd_flat.extend_from_slice(qd);
+        run.max_g.push(max_g);
+        run.max_gdot.push(max_gdot);
+        Ok(())
+    }
+}
+
+// Rhs's dense vector work at a compile-time size for n <= 6 (see `linalg::by_size`).
+
+/// `b -= alpha (J qd + G_t) + beta G` for a dense row-major J; returns whether every `b_i` is
+/// finite (a NaN or infinity in G, J, G_t or gamma shows there).
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn stabilize<const N: usize>(
+    n: usize,
+    alpha: f64,
+    beta: f64,
+    jac: &[f64],
+    qd: &[f64],
+    gt: &[f64],
+    g: &[f64],
+    b: &mut [f64],
+) -> bool {
+    let n = size::<N>(n);
+    let (jac, qd, gt, g, b) = (&jac[..n * n], &qd[..n], &gt[..n], &g[..n], &mut b[..n]);
+    let mut finite = true;
+    for i in 0..n {
+        let jqd: f64 = (0..n).map(|j| jac[i * n + j] * qd[j]).sum();
+        b[i] -= alpha * (jqd + gt[i]) + beta * g[i];
+        finite &= b[i].is_finite();
+    }
+    finite
+}
+
+/// `max |J qd + G_t|` for a dense row-major J.
+#[inline(always)]
+fn max_velocity_error<const N: usize>(n: usize, jac: &[f64], qd: &[f64], gt: &[f64]) -> f64 {
+    let n = size::<N>(n);
+    let (jac, qd, gt) = (&jac[..n * n], &qd[..n], &gt[..n]);
+    let mut m = 0.0f64;
+    for i in 0..n {
+        let jqd: f64 = (0..n).map(|j| jac[i * n + j] * qd[j]).sum();
+        m = m.max((jqd + gt[i]).abs());
+    }
+    m
+}
+
+/// `ydot = (qd, qdd)`.
+#[inline(always)]
+fn copy_halves<const N: usize>(n: usize, ydot: &mut [f64], qd: &[f64], qdd: &[f64]) {
+    let n = size::<N>(n);
+    let (a, b) = ydot[..2 * n].split_at_mut(n);
+    a.copy_from_slice(&qd[..n]);
+    b.copy_from_slice(&qdd[..n]);
+}
+
+/// The stabilized acceleration at one state: `qdd` from
+/// `J qdd = gamma - alpha (J qd + G_t) - beta G`, the gains and singular threshold from `opts`.
+/// Allocates its buffers: for tables and checks, not for stepping (that is [`integrate`]).
+pub fn acceleration<M: Mechanism + ?Sized>(
+    mech: &M,
+    q: &[f64],
+    qd: &[f64],
+    t: f64,
+    u: &[[f64; 3]],
+    opts: &BaumgarteOptions,
+    qdd: &mut [f64],
+) -> Result<(), BaumgarteError> {
+    let n = mech.dims().n;
+    let mut rhs = Rhs::new(mech, |_: f64, slot: &mut [[f64; 3]]| slot.copy_from_slice(u), opts)?;
+    let (mut y, mut ydot) = (q.to_vec(), vec![0.0; 2 * n]);
+    y.extend_from_slice(qd);
+    rhs.eval(t, &y, &mut ydot)?;
+    qdd.copy_from_slice(&ydot[n..]);
+    Ok(())
+}

@@ -1,0 +1,61 @@
+//! Classic fixed-step Runge-Kutta 4, one step per grid interval.
+
+use super::rhs::Rhs;
+use super::{BaumgarteError, BaumgarteOptions, BaumgarteRun};
+use crate::linalg::{by_size, size};
+use crate::Mechanism;
+
+/// Classic RK4, one step per grid interval.
+pub(super) fn rk4<M: Mechanism + ?Sized, U: FnMut(f64, &mut [[f64; 3]])>(
+    rhs: &mut Rhs<'_, M, U>,
+    y: &mut [f64],
+    opts: &BaumgarteOptions,
+    steps: usize,
+    run: &mut BaumgarteRun,
+) -> Result<(), BaumgarteError> {
+    let len = y.len();
+    let n = rhs.n;
+    let mut k1 = vec![0.0; len];
+    let mut k2 = vec![0.0; len];
+    let mut k3 = vec![0.0; len];
+    let mut k4 = vec![0.0; len];
+    let mut tmp = vec![0.0; len];
+    let grid = |k: usize| opts.t0 + k as f64 * opts.dt;
+    // Each grid point is recorded from the first stage of the step leaving it, which evaluates
+    // G, J and G_t at exactly that state: one evaluation per step saved. The last point has no
+    // step leaving it and is evaluated for its record alone.
+    for k in 1..=steps {
+        let (t, t1) = (grid(k - 1), grid(k));
+        let h = t1 - t;
+        rhs.eval(t, y, &mut k1)?;
+        rhs.record_evaluated(t, y, run)?;
+        by_size!(n, stage_point(n, &mut tmp, y, 0.5 * h, &k1));
+        rhs.eval(t + 0.5 * h, &tmp, &mut k2)?;
+        by_size!(n, stage_point(n, &mut tmp, y, 0.5 * h, &k2));
+        rhs.eval(t + 0.5 * h, &tmp, &mut k3)?;
+        by_size!(n, stage_point(n, &mut tmp, y, h, &k3));
+        rhs.eval(t1, &tmp, &mut k4)?;
+        by_size!(n, rk4_update(n, y, h, [&k1, &k2, &k3, &k4]));
+        run.stats.steps += 1;
+    }
+    rhs.record(grid(steps), y, run)
+}
+
+/// `out = y + a k` over the state (length 2 n).
+#[inline(always)]
+fn stage_point<const N: usize>(n: usize, out: &mut [f64], y: &[f64], a: f64, k: &[f64]) {
+    let len = 2 * size::<N>(n);
+    for ((o, y), k) in out[..len].iter_mut().zip(&y[..len]).zip(&k[..len]) {
+        *o = y + a * k;
+    }
+}
+
+/// RK4's update `y += h / 6 (k1 + 2 (k2 + k3) + k4)` over the state (length 2 n).
+#[inline(always)]
+fn rk4_update<const N: usize>(n: usize, y: &mut [f64], h: f64, k: [&[f64]; 4]) {
+    let len = 2 * size::<N>(n);
+    let [k1, k2, k3, k4] = k.map(|k| &k[..len]);
+    for (i, y) in y[..len].iter_mut().enumerate() {
+        *y += h / 6.0 * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]);
+    }
+}
