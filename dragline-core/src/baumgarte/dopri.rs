@@ -88,7 +88,11 @@ pub(super) fn dopri<M: Mechanism + ?Sized, U: FnMut(f64, &mut [[f64; 3]])>(
             }
             let err = (err / len.max(1) as f64).sqrt();
             if !err.is_finite() {
-                return Err(BaumgarteError::NonFinite { t: t + h });
+                let e = |i: usize| {
+                    h * (E1 * k1[i] + E3 * k3[i] + E4 * k4[i] + E5 * k5[i] + E6 * k6[i] + E7 * k7[i])
+                };
+                let sc = |i: usize| d.atol + d.rtol * y[i].abs().max(y_new[i].abs());
+                return Err(rhs.non_finite_error(t + h, &y_new, |i| e(i) / sc(i)));
             }
             if err <= 1.0 {
                 let fac_max = if just_rejected { 1.0 } else { d.fac_max };

@@ -83,26 +83,22 @@ where
     M: Mechanism + ?Sized,
     U: FnMut(f64, &mut [[f64; 3]]),
 {
-    let dims = mech.dims();
-    let n = dims.n;
-    if dims.m != n {
-        return Err(BaumgarteError::NotSquare { m: dims.m, n });
-    }
-    if !(opts.dt > 0.0 && opts.dt.is_finite()) {
-        return Err(BaumgarteError::InvalidOptions("dt must be positive and finite"));
-    }
-    if !(opts.t0.is_finite() && opts.t_end.is_finite() && opts.t_end >= opts.t0) {
-        return Err(BaumgarteError::InvalidOptions("t0 and t_end must be finite with t_end >= t0"));
+    let n = rhs::square(mech)?;
+    if !(opts.dt > 0.0 && opts.dt.is_finite() && opts.t0.is_finite() && opts.t_end.is_finite())
+        || opts.t_end < opts.t0
+    {
+        return Err(BaumgarteError::Grid { t0: opts.t0, t_end: opts.t_end, dt: opts.dt });
     }
     if !(opts.alpha.is_finite() && opts.beta.is_finite()) {
-        return Err(BaumgarteError::InvalidOptions("alpha and beta must be finite"));
+        return Err(BaumgarteError::Gains { alpha: opts.alpha, beta: opts.beta });
     }
     if let Method::DormandPrince(d) = &opts.method {
         if !(d.rtol >= 0.0 && d.atol >= 0.0 && d.rtol + d.atol > 0.0) {
-            return Err(BaumgarteError::InvalidOptions("rtol and atol must be non-negative, not both zero"));
+            return Err(BaumgarteError::Tolerances { rtol: d.rtol, atol: d.atol });
         }
         if !(d.safety > 0.0 && d.fac_min > 0.0 && d.fac_min <= 1.0 && d.fac_max >= 1.0) {
-            return Err(BaumgarteError::InvalidOptions("need safety > 0 and 0 < fac_min <= 1 <= fac_max"));
+            let (safety, fac_min, fac_max) = (d.safety, d.fac_min, d.fac_max);
+            return Err(BaumgarteError::StepControl { safety, fac_min, fac_max });
         }
     }
     let steps = ((opts.t_end - opts.t0) / opts.dt * (1.0 + 1e-12)).floor() as usize;
@@ -113,12 +109,8 @@ where
     let mut y = vec![0.0; 2 * n];
     match start {
         Start::AsGiven { q0, qd0 } => {
-            if q0.len() != n {
-                return Err(BaumgarteError::Dimension { what: "q0", expected: n, got: q0.len() });
-            }
-            if qd0.len() != n {
-                return Err(BaumgarteError::Dimension { what: "qd0", expected: n, got: qd0.len() });
-            }
+            assert_eq!(q0.len(), n, "baumgarte::integrate: q0 has the wrong length");
+            assert_eq!(qd0.len(), n, "baumgarte::integrate: qd0 has the wrong length");
             y[..n].copy_from_slice(q0);
             y[n..].copy_from_slice(qd0);
         }
@@ -126,9 +118,9 @@ where
             let t0 = opts.t0;
             let (q, qd) = y.split_at_mut(n);
             match start {
-                Start::ConsistentFrom { guess } if guess.len() == n => q.copy_from_slice(guess),
                 Start::ConsistentFrom { guess } => {
-                    return Err(BaumgarteError::Dimension { what: "guess", expected: n, got: guess.len() })
+                    assert_eq!(guess.len(), n, "baumgarte::integrate: the guess has the wrong length");
+                    q.copy_from_slice(guess)
                 }
                 _ => mech.initial_guess(q),
             }
@@ -145,11 +137,9 @@ where
             }
             mech.jacobian_values(q, t0, &rhs.u, &mut rhs.jac);
             mech.g_t(q, t0, &rhs.u, &mut rhs.gt);
-            rhs.lu.factor(&rhs.jac, opts.singular_tol).map_err(|e| BaumgarteError::Singular {
-                t: t0,
-                col: e.col,
-                pivot: e.pivot,
-            })?;
+            if let Err(e) = rhs.lu.factor(&rhs.jac, opts.singular_tol) {
+                return Err(rhs.singular(t0, e.col));
+            }
             for (v, g) in qd.iter_mut().zip(&rhs.gt) {
                 *v = -g;
             }

@@ -2,6 +2,7 @@
 //! grid records, and [`acceleration`] at one state.
 
 use super::{BaumgarteError, BaumgarteOptions, BaumgarteRun};
+use crate::error::SolveError;
 use crate::linalg::{by_size, size};
 use crate::solver::LinearSolver;
 use crate::Mechanism;
@@ -26,11 +27,12 @@ pub(super) struct Rhs<'a, M: ?Sized, U> {
 }
 
 impl<'a, M: Mechanism + ?Sized, U: FnMut(f64, &mut [[f64; 3]])> Rhs<'a, M, U> {
-    /// Buffers for `mech` (square: checked by the caller) with the gains of `opts`.
+    /// Buffers for `mech` with the gains of `opts` (fails unless J is square and its pattern
+    /// usable).
     pub(super) fn new(mech: &'a M, inputs: U, opts: &BaumgarteOptions) -> Result<Self, BaumgarteError> {
         let dims = mech.dims();
-        let n = dims.n;
-        let lu = LinearSolver::for_mechanism(mech, opts.backend)?;
+        let n = square(mech)?;
+        let lu = LinearSolver::for_mechanism(mech, opts.backend).map_err(SolveError::from)?;
         Ok(Rhs {
             mech,
             inputs,
@@ -89,11 +91,13 @@ impl<'a, M: Mechanism + ?Sized, U: FnMut(f64, &mut [[f64; 3]])> Rhs<'a, M, U> {
         };
         self.evaluations += 1;
         if !finite {
-            return Err(BaumgarteError::NonFinite { t });
+            return Err(self.non_finite(t, y));
         }
-        self.lu
-            .factor_solve_in_place(&self.jac, self.singular_tol, &mut self.b, &mut self.scratch)
-            .map_err(|e| BaumgarteError::Singular { t, col: e.col, pivot: e.pivot })?;
+        if let Err(e) =
+            self.lu.factor_solve_in_place(&self.jac, self.singular_tol, &mut self.b, &mut self.scratch)
+        {
+            return Err(self.singular(t, e.col));
+        }
         by_size!(n, copy_halves(n, ydot, qd, &self.b));
         Ok(())
     }
@@ -118,7 +122,7 @@ impl<'a, M: Mechanism + ?Sized, U: FnMut(f64, &mut [[f64; 3]])> Rhs<'a, M, U> {
         let n = self.n;
         let (q, qd) = y.split_at(n);
         if y.iter().any(|x| !x.is_finite()) {
-            return Err(BaumgarteError::NonFinite { t });
+            return Err(self.non_finite_state(t, y));
         }
         let max_g = self.g.iter().fold(0.0, |a: f64, x| a.max(x.abs()));
         let max_gdot = if self.lu.pattern().is_none() {
@@ -136,6 +140,102 @@ impl<'a, M: Mechanism + ?Sized, U: FnMut(f64, &mut [[f64; 3]])> Rhs<'a, M, U> {
         run.max_g.push(max_g);
         run.max_gdot.push(max_gdot);
         Ok(())
+    }
+
+    /// The error for a J (as evaluated at time `t`) whose factorization found no pivot in
+    /// column `col`: [`SolveError::Singular`] with J's condition number and the coordinate.
+    #[cold]
+    #[inline(never)]
+    pub(super) fn singular(&self, t: f64, col: usize) -> BaumgarteError {
+        SolveError::singular_values(self.mech, t, &self.lu, &self.jac, Some(col), None).into()
+    }
+
+    /// The error for a non-finite right-hand side at state `y` and time `t`: the first
+    /// non-finite one of q, qd, the inputs, G, J, G_t and the stabilized gamma (which is all
+    /// that is left when the others are finite).
+    #[cold]
+    #[inline(never)]
+    fn non_finite(&self, t: f64, y: &[f64]) -> BaumgarteError {
+        let mech = self.mech;
+        let found = state_finite(mech, t, y)
+            .and_then(|()| inputs_finite(mech, t, &self.u))
+            .and_then(|()| SolveError::check_finite(mech, t, "residual", &self.g))
+            .and_then(|()| SolveError::check_finite_jacobian(mech, t, &self.jac, self.lu.pattern()))
+            .and_then(|()| SolveError::check_finite(mech, t, "G_t", &self.gt))
+            .and_then(|()| SolveError::check_finite(mech, t, "gamma", &self.b));
+        let e = found.err().unwrap_or_else(|| SolveError::NonFinite {
+            t,
+            what: "gamma",
+            index: 0,
+            name: mech.constraint_name(0).to_string(),
+        });
+        e.into()
+    }
+
+    /// The error for a non-finite local error norm of the step to `y_new` at time `t`: the
+    /// first non-finite entry of `y_new`, else the first entry whose scaled error `scaled(i)` is
+    /// not finite (a zero tolerance scale), else the largest one (the norm overflowed).
+    #[cold]
+    #[inline(never)]
+    pub(super) fn non_finite_error(
+        &self,
+        t: f64,
+        y_new: &[f64],
+        scaled: impl Fn(usize) -> f64,
+    ) -> BaumgarteError {
+        if let Err(e) = state_finite(self.mech, t, y_new) {
+            return e.into();
+        }
+        let (n, len) = (self.n, y_new.len());
+        let i = (0..len).find(|&i| !scaled(i).is_finite()).unwrap_or_else(|| {
+            (0..len).max_by(|&a, &b| scaled(a).abs().total_cmp(&scaled(b).abs())).unwrap_or(0)
+        });
+        let what = if i < n { "local error of q" } else { "local error of qd" };
+        let index = i % n.max(1);
+        SolveError::NonFinite { t, what, index, name: self.mech.coord_name(index).to_string() }.into()
+    }
+
+    /// The error for a non-finite state `y` at time `t` (q or qd, by coordinate).
+    #[cold]
+    #[inline(never)]
+    pub(super) fn non_finite_state(&self, t: f64, y: &[f64]) -> BaumgarteError {
+        let e = state_finite(self.mech, t, y).err().unwrap_or_else(|| SolveError::NonFinite {
+            t,
+            what: "q",
+            index: 0,
+            name: self.mech.coord_name(0).to_string(),
+        });
+        e.into()
+    }
+}
+
+/// The number of coordinates, which Baumgarte's form needs to equal the number of constraints.
+pub(super) fn square<M: Mechanism + ?Sized>(mech: &M) -> Result<usize, SolveError> {
+    let d = mech.dims();
+    if d.m != d.n {
+        return Err(SolveError::NotSquare { n: d.n, m: d.m });
+    }
+    Ok(d.n)
+}
+
+/// A [`SolveError::NonFinite`] for the first non-finite entry of the state `y = (q, qd)`.
+fn state_finite<M: Mechanism + ?Sized>(mech: &M, t: f64, y: &[f64]) -> Result<(), SolveError> {
+    let (q, qd) = y.split_at(mech.dims().n);
+    SolveError::check_finite(mech, t, "q", q)?;
+    SolveError::check_finite(mech, t, "qd", qd)
+}
+
+/// A [`SolveError::NonFinite`] for the first supplied input with a non-finite value or
+/// derivative (as tracking reports it).
+fn inputs_finite<M: Mechanism + ?Sized>(mech: &M, t: f64, u: &[[f64; 3]]) -> Result<(), SolveError> {
+    match u.iter().position(|v| v.iter().any(|x| !x.is_finite())) {
+        None => Ok(()),
+        Some(k) => Err(SolveError::NonFinite {
+            t,
+            what: "input",
+            index: k,
+            name: mech.input_name(mech.supplied_input(k)).to_string(),
+        }),
     }
 }
 

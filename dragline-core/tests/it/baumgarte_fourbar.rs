@@ -11,7 +11,7 @@ use dragline_core::baumgarte::{
     check_gains, integrate, DopriOptions, Method, Start, Warning, RK4_RHO_DT_LIMIT,
 };
 use dragline_core::linalg::Lu;
-use dragline_core::{BaumgarteError, BaumgarteOptions, BaumgarteRun, LsqOptions, Mechanism};
+use dragline_core::{BaumgarteError, BaumgarteOptions, BaumgarteRun, LsqOptions, Mechanism, SolveError};
 
 const TWO_PI: f64 = 2.0 * std::f64::consts::PI;
 
@@ -189,13 +189,13 @@ fn singular_jacobian_names_the_time() {
     let start = Start::AsGiven { q0: vec![0.5, 0.3, 1.2], qd0: vec![0.0; 3] };
     let o = BaumgarteOptions { t0: 0.25, t_end: 1.0, ..opts(6.0, 9.0, 1e-3, 1.0, Method::Rk4) };
     let err = integrate(&m, |_, _| {}, &start, &o).unwrap_err();
-    assert!(matches!(err, BaumgarteError::Singular { t, .. } if t == 0.25), "{err}");
+    assert!(matches!(err, BaumgarteError::Solve(SolveError::Singular { t, .. }) if t == 0.25), "{err}");
     assert!(err.to_string().contains("t = 0.25"), "{err}");
 
     // a non-square mechanism is refused
     let lin = diag_models::Linear::new(1, 2, vec![1.0, 1.0], vec![0.0]);
     let err = integrate(&lin, |_, _| {}, &Start::Consistent, &o).unwrap_err();
-    assert_eq!(err, BaumgarteError::NotSquare { m: 1, n: 2 });
+    assert_eq!(err, BaumgarteError::Solve(SolveError::NotSquare { m: 1, n: 2 }));
     // sanity of the LU on the square singular model
     let mut j = [0.0; 9];
     m.jacobian(&[0.5, 0.3, 1.2], 0.25, &[], &mut j);
