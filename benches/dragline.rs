@@ -56,18 +56,11 @@ fn workloads<M: Mechanism>(c: &mut Criterion, label: &str, m: &M) {
             traj = Some(out.trajectory);
         })
     });
-    let bopts = BaumgarteOptions {
-        alpha: 1.0,
-        beta: 0.25,
-        t0: 0.0,
-        t_end: 10.0,
-        dt: 1e-3,
-        method: Method::Rk4,
-        ..BaumgarteOptions::default()
-    };
-    let as_given = Start::AsGiven { q0: TABLE_2.to_vec(), qd0: vec![0.0; 3] };
+    let bopts = BaumgarteOptions::default().with_gains(1.0, 0.25).with_method(Method::Rk4);
+    let bgrid = TimeGrid::new(0.0, 10.0, 1e-3);
+    let as_given = Start::AsGiven { q0: &TABLE_2, qd0: &[0.0; 3] };
     group.bench_function("Baumgarte RK4 (1, 0.25) from Table 2, 10 s at 1 ms", |b| {
-        b.iter(|| integrate(m, |_, _| {}, &as_given, &bopts).unwrap())
+        b.iter(|| integrate(m, &bgrid, as_given, &mut NoInputs, &bopts).unwrap())
     });
     group.finish();
 }

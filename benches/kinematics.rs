@@ -33,7 +33,7 @@ mod references;
 
 use criterion::measurement::WallTime;
 use criterion::{criterion_group, criterion_main, BenchmarkGroup, Criterion, SamplingMode};
-use dragline::baumgarte::{self, BaumgarteRun, Start};
+use dragline::baumgarte::{self, BaumgarteError, BaumgarteRun, Start};
 use dragline::linalg::Lu;
 use dragline::{
     BaumgarteOptions, Kinematics, Mechanism, Model, Newton, NoInputs, TimeGrid, TrackOptions, Tracker,
@@ -152,13 +152,14 @@ fn load(path: &str) -> Model {
     Model::load(path).unwrap_or_else(|e| panic!("{e}"))
 }
 
-fn baumgarte_options(case: Case) -> BaumgarteOptions {
+fn baumgarte_options() -> BaumgarteOptions {
     // alpha^2 = 4 beta (critical damping, the paper's Eq. (13)); alpha dt = 0.01
-    BaumgarteOptions { alpha: 10.0, beta: 25.0, t0: 0.0, t_end: case.t_end(), dt: DT, ..Default::default() }
+    BaumgarteOptions::default().with_gains(10.0, 25.0)
 }
 
-/// The consistent start of the Baumgarte runs: the root and its velocity.
-fn baumgarte_start(case: Case) -> Start {
+/// The consistent start of the Baumgarte runs (as given to [`Start::AsGiven`]): the root and
+/// its velocity.
+fn baumgarte_start(case: Case) -> (Vec<f64>, Vec<f64>) {
     let q0 = case.root();
     let mut qd0 = vec![0.0; q0.len()];
     let mut run =
@@ -167,7 +168,14 @@ fn baumgarte_start(case: Case) -> Start {
         Case::Paper => run(&gen::DraglinePaper::default()),
         Case::Fourbar => run(&gen::Fourbar::default()),
     };
-    Start::AsGiven { q0, qd0 }
+    (q0, qd0)
+}
+
+/// The Baumgarte run of `case` for `mech`: RK4 over the case's grid from [`baumgarte_start`].
+fn baumgarte_run<M: Mechanism + ?Sized>(mech: &M, case: Case) -> Result<BaumgarteRun, BaumgarteError> {
+    let (q0, qd0) = baumgarte_start(case);
+    let start = Start::AsGiven { q0: &q0, qd0: &qd0 };
+    baumgarte::integrate(mech, &case.grid(), start, &mut NoInputs, &baumgarte_options())
 }
 
 fn max_diff(a: &[f64], b: &[f64]) -> f64 {
@@ -258,8 +266,7 @@ impl PerImpl for Verify {
         let iterations: usize = (0..tr.len()).map(|i| tr.iterations(i)).sum();
 
         // Baumgarte
-        let bg = baumgarte::integrate(mech, |_, _| {}, &baumgarte_start(case), &baumgarte_options(case))
-            .unwrap_or_else(|e| panic!("{label}: Baumgarte: {e}"));
+        let bg = baumgarte_run(mech, case).unwrap_or_else(|e| panic!("{label}: Baumgarte: {e}"));
         assert!(bg.warnings.is_empty(), "{label}: {:?}", bg.warnings);
 
         let reference = self.reference.get_or_insert_with(|| Reference {
@@ -331,8 +338,7 @@ fn count_evaluations<M: Mechanism + Clone>(case: Case, model: M) {
     let outcome = dragline::track(&mech, &grid, &case.root(), &mut NoInputs, &TrackOptions::default());
     assert!(outcome.is_complete());
     report("per tracking step (start included)", grid.len());
-    let run =
-        baumgarte::integrate(&mech, |_, _| {}, &baumgarte_start(case), &baumgarte_options(case)).unwrap();
+    let run = baumgarte_run(&mech, case).unwrap();
     report("per RK4 step (4 stages + the record)", run.stats.steps);
 }
 
@@ -417,11 +423,12 @@ struct BaumgarteBench<'g, 'c> {
 
 impl PerImpl for BaumgarteBench<'_, '_> {
     fn run<M: Mechanism>(&mut self, name: &str, mech: &M) {
-        let start = baumgarte_start(self.case);
-        let opts = baumgarte_options(self.case);
+        let (q0, qd0) = baumgarte_start(self.case);
+        let start = Start::AsGiven { q0: &q0, qd0: &qd0 };
+        let (grid, opts) = (self.case.grid(), baumgarte_options());
         self.group.bench_function(name, |b| {
             b.iter(|| {
-                let run = baumgarte::integrate(mech, |_, _| {}, black_box(&start), &opts).unwrap();
+                let run = baumgarte::integrate(mech, &grid, black_box(start), &mut NoInputs, &opts).unwrap();
                 black_box(run.max_drift());
             })
         });
@@ -455,13 +462,13 @@ fn bench_hand_baumgarte<H: HandModel<N>, const N: usize>(group: &mut BenchmarkGr
 where
     nalgebra::Const<N>: nalgebra::DimMin<nalgebra::Const<N>, Output = nalgebra::Const<N>>,
 {
-    let Start::AsGiven { q0, qd0 } = baumgarte_start(case) else { unreachable!() };
+    let (q0, qd0) = baumgarte_start(case);
     let (q0, qd0): ([f64; N], [f64; N]) = (q0.try_into().unwrap(), qd0.try_into().unwrap());
-    let opts = baumgarte_options(case);
+    let opts = baumgarte_options();
     let steps = case.grid().len() - 1;
     let mut out = Vec::with_capacity(steps + 1);
     hand::baumgarte_rk4::<H, N>(q0, qd0, 0.0, DT, steps, opts.alpha, opts.beta, &mut out).unwrap();
-    let ours = baumgarte::integrate(&*gen_model(case), |_, _| {}, &baumgarte_start(case), &opts).unwrap();
+    let ours = baumgarte_run(&*gen_model(case), case).unwrap();
     let dq = out.iter().enumerate().fold(0.0f64, |m, (k, q)| m.max(max_diff(q, ours.q(k))));
     assert!(dq < 1e-9, "{}: the hand-written Baumgarte motion differs by {dq:e}", case.label());
     eprintln!("{:<26} Baumgarte RK4 motion: dq {dq:7.1e}", format!("{}/{HAND_SOLVER}", case.label()));

@@ -79,10 +79,9 @@ fn paper_baumgarte() {
     let q0 = references::paper_root(&m);
     let mut qd0 = [0.0; 3];
     Kinematics::new(&m).unwrap().velocity(&m, &q0, 0.0, &[], &mut qd0).unwrap();
-    let start = Start::AsGiven { q0: q0.to_vec(), qd0: qd0.to_vec() };
-    let opts =
-        BaumgarteOptions { alpha: 10.0, beta: 25.0, t0: 0.0, t_end: 3.0, dt: 1e-3, ..Default::default() };
-    let run = measured(|| baumgarte::integrate(&m, |_, _| {}, black_box(&start), &opts));
+    let start = Start::AsGiven { q0: &q0, qd0: &qd0 };
+    let (grid, opts) = (TimeGrid::new(0.0, 3.0, 1e-3), BaumgarteOptions::default().with_gains(10.0, 25.0));
+    let run = measured(|| baumgarte::integrate(&m, &grid, black_box(start), &mut NoInputs, &opts));
     assert_eq!(run.unwrap().stats.steps, 3000);
 }
 

@@ -7,7 +7,7 @@ use crate::table::{Row, Table};
 use crate::{args, Failure};
 use dragline::baumgarte::{self, integrate, DopriOptions, Method, Start};
 use dragline::trajectory::Knot;
-use dragline::{BaumgarteOptions, InputSource, Mechanism, TrackOptions};
+use dragline::{BaumgarteOptions, InputSource, Mechanism, TimeGrid, TrackOptions};
 use serde_json::json;
 use std::fmt::Write as _;
 
@@ -68,13 +68,13 @@ pub fn run(a: &IntegrateArgs) -> Result<(), Failure> {
         }
         None => vec![0.0; n],
     };
-    let start = if a.as_given { Start::AsGiven { q0: q0.clone(), qd0 } } else { Start::Consistent };
+    let start = if a.as_given { Start::AsGiven { q0: &q0, qd0: &qd0 } } else { Start::Consistent };
     let method = match a.method {
         MethodArg::Rk4 => Method::Rk4,
         MethodArg::Dopri => Method::DormandPrince(DopriOptions::default()),
     };
-    let opts = BaumgarteOptions { alpha, beta, t0, t_end, dt, method, ..BaumgarteOptions::default() };
-    let mut run = integrate(&model, |t: f64, u: &mut [[f64; 3]]| inputs.inputs_at(t, u), &start, &opts)
+    let opts = BaumgarteOptions::default().with_gains(alpha, beta).with_method(method);
+    let mut run = integrate(&model, &TimeGrid::new(t0, t_end, dt), start, &mut inputs, &opts)
         .map_err(|e| Failure::stopped(format!("{}: integration failed: {e}", model.file())))?;
     for w in &run.warnings {
         eprintln!("{}: warning: {w}", model.file());

@@ -186,21 +186,13 @@ pub fn run(a: &ReportArgs) -> Result<(), Failure> {
 
     // 2. Baumgarte, the paper's two parameter sets, from both starts
     let mut drift = Vec::new();
+    let (bgrid, qd0) = (TimeGrid::new(0.0, last_t.max(dt), dt), vec![0.0; d.n]);
     for (alpha, beta) in [(1.0, 0.25), (6.0, 9.0)] {
-        for (label, start) in [
-            ("consistent", Start::Consistent),
-            ("as given", Start::AsGiven { q0: q0.clone(), qd0: vec![0.0; d.n] }),
-        ] {
-            let opts = BaumgarteOptions {
-                alpha,
-                beta,
-                t0: 0.0,
-                t_end: last_t.max(dt),
-                dt,
-                method: Method::Rk4,
-                ..BaumgarteOptions::default()
-            };
-            match integrate(&model, |t: f64, u: &mut [[f64; 3]]| inputs.inputs_at(t, u), &start, &opts) {
+        for (label, start) in
+            [("consistent", Start::Consistent), ("as given", Start::AsGiven { q0: &q0, qd0: &qd0 })]
+        {
+            let opts = BaumgarteOptions::default().with_gains(alpha, beta).with_method(Method::Rk4);
+            match integrate(&model, &bgrid, start, &mut inputs, &opts) {
                 Ok(mut r) => {
                     r.wrap_coordinates(&dragline::full_turn_wraps(&model));
                     let file = format!("baumgarte_{alpha}_{beta}_{}.svg", label.replace(' ', "_"));

@@ -199,16 +199,15 @@ fn hand_written_newton_reaches_the_same_root() {
 #[test]
 fn hand_written_baumgarte_integrates_the_same_motion() {
     use dragline::baumgarte::{integrate, Start};
-    use dragline::{BaumgarteOptions, Kinematics};
+    use dragline::{BaumgarteOptions, Kinematics, NoInputs, TimeGrid};
     use references::solvers::{baumgarte_rk4, PaperByHand};
     let paper = gen::DraglinePaper::default();
     let q0 = references::paper_root(&paper);
     let mut qd0 = [0.0; 3];
     Kinematics::new(&paper).unwrap().velocity(&paper, &q0, 0.0, &[], &mut qd0).unwrap();
-    let opts =
-        BaumgarteOptions { alpha: 10.0, beta: 25.0, t0: 0.0, t_end: 1.0, dt: 1e-3, ..Default::default() };
-    let run =
-        integrate(&paper, |_, _| {}, &Start::AsGiven { q0: q0.to_vec(), qd0: qd0.to_vec() }, &opts).unwrap();
+    let opts = BaumgarteOptions::default().with_gains(10.0, 25.0);
+    let start = Start::AsGiven { q0: &q0, qd0: &qd0 };
+    let run = integrate(&paper, &TimeGrid::new(0.0, 1.0, 1e-3), start, &mut NoInputs, &opts).unwrap();
     let mut hand = Vec::new();
     baumgarte_rk4::<PaperByHand, 3>(q0, qd0, 0.0, 1e-3, 1000, 10.0, 25.0, &mut hand).expect("regular J");
     assert_eq!(hand.len(), run.len());

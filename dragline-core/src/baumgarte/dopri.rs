@@ -1,7 +1,9 @@
 //! Adaptive Dormand-Prince 5(4) with error control, steps clipped to hit every grid point.
 
 use super::rhs::Rhs;
-use super::{BaumgarteError, BaumgarteOptions, BaumgarteRun, DopriOptions};
+use super::{BaumgarteError, BaumgarteRun, DopriOptions};
+use crate::track::InputSource;
+use crate::trajectory::TimeGrid;
 use crate::Mechanism;
 
 // Dormand-Prince 5(4) tableau.
@@ -38,13 +40,13 @@ const E5: f64 = -17253.0 / 339200.0;
 const E6: f64 = 22.0 / 525.0;
 const E7: f64 = -1.0 / 40.0;
 
-/// Adaptive Dormand-Prince 5(4), steps clipped to hit every grid point.
-pub(super) fn dopri<M: Mechanism + ?Sized, U: FnMut(f64, &mut [[f64; 3]])>(
-    rhs: &mut Rhs<'_, M, U>,
+/// Adaptive Dormand-Prince 5(4) from the state `y` at the first point of `grid` (valid,
+/// already recorded), steps clipped to hit every grid point, recording the others into `run`.
+pub(super) fn dopri<M: Mechanism + ?Sized, I: InputSource + ?Sized>(
+    rhs: &mut Rhs<'_, M, I>,
     y: &mut [f64],
-    opts: &BaumgarteOptions,
+    grid: &TimeGrid,
     d: &DopriOptions,
-    steps: usize,
     run: &mut BaumgarteRun,
 ) -> Result<(), BaumgarteError> {
     let len = y.len();
@@ -52,20 +54,20 @@ pub(super) fn dopri<M: Mechanism + ?Sized, U: FnMut(f64, &mut [[f64; 3]])>(
     let [k1, k2, k3, k4, k5, k6, k7] = &mut ks;
     let mut tmp = vec![0.0; len];
     let mut y_new = vec![0.0; len];
-    let grid = |k: usize| opts.t0 + k as f64 * opts.dt;
-    let mut t = opts.t0;
-    let mut h_prop = d.h_init.unwrap_or(opts.dt).min(d.h_max);
+    let steps = grid.len() - 1;
+    let mut t = grid.t0;
+    let mut h_prop = d.h_init.unwrap_or(grid.dt).min(d.h_max);
     let mut tries = 0usize;
     let mut just_rejected = false;
     rhs.eval(t, y, k1)?;
     for kk in 1..=steps {
-        let t_next = grid(kk);
+        let t_next = grid.time(kk);
         loop {
             if tries >= d.max_steps {
                 return Err(BaumgarteError::TooManySteps { t, steps: tries });
             }
             let remaining = t_next - t;
-            let clipped = h_prop >= remaining - 1e-10 * opts.dt;
+            let clipped = h_prop >= remaining - 1e-10 * grid.dt;
             let h = if clipped { remaining } else { h_prop };
             tries += 1;
             combo(&mut tmp, y, h, &[(A21, k1)]);

@@ -25,15 +25,16 @@
 //!
 //! # Integrators
 //!
-//! - [`Method::Rk4`]: classic fixed-step Runge-Kutta 4, one step per output interval `dt`.
+//! - [`Method::Rk4`]: classic fixed-step Runge-Kutta 4, one step per grid interval `dt`.
 //! - [`Method::DormandPrince`]: the embedded Dormand-Prince 5(4) pair (FSAL) with local
 //!   extrapolation, error norm sqrt(mean((err_i / (atol + rtol max(|y_i|, |y_new_i|)))^2)),
 //!   step factor `safety * err^(-1/5)` clamped to `[fac_min, fac_max]` (no growth right after
 //!   a rejection). Steps are clipped so that every output time is hit exactly; the proposal is
 //!   kept across a clipped step. A step below `h_min` is an error.
 //!
-//! Both report on the uniform grid t_k = t0 + k dt, k = 0 ..= floor((t_end - t0) / dt): the
-//! state, max|G| and the velocity-level drift max|J qd + G_t|.
+//! Both report on the points of the [`TimeGrid`] (as tracking does: t_k = t0 + k dt, the last
+//! within 1e-9 dt of t_end counting as t_end): the state, max|G| and the velocity-level drift
+//! max|J qd + G_t|.
 //!
 //! # Warnings (returned, never printed)
 //!
@@ -46,6 +47,14 @@
 //!   rho dt = 0.25 RK4 reproduces the per-step decay exp(-rho dt) to about 1e-5 relative.
 //!   (The adaptive method chooses its own steps, so it gets no such warning.)
 //!
+//! # Errors
+//!
+//! [`BaumgarteError`]: what the solvers share (a non-square model, a singular J, non-finite
+//! values) is a [`crate::SolveError`] in [`BaumgarteError::Solve`], with the time and the
+//! coordinate or constraint by name; the rest is the integration's own (the consistent
+//! start's position solve, invalid settings, the adaptive step control giving up). A slice of
+//! the wrong length is a programming error and panics, as in tracking.
+//!
 //! Every buffer is allocated once per run; the steps themselves do not allocate (with the small
 //! dense backend; see [`crate::solver`]). Large patterned models evaluate J's pattern values
 //! and factor them with faer's sparse LU ([`BaumgarteOptions::backend`]).
@@ -57,6 +66,7 @@ mod options;
 mod rhs;
 mod rk4;
 mod run;
+mod start;
 
 pub use error::BaumgarteError;
 pub use gains::{check_gains, error_dynamics_rate, Warning, RK4_RHO_DT_LIMIT};
@@ -64,30 +74,49 @@ pub use options::{BaumgarteOptions, DopriOptions, Method, Start};
 pub use rhs::acceleration;
 pub use run::{BaumgarteRun, Stats};
 
-use crate::lsq::solve_lsq;
-use crate::newton::{Newton, NewtonOptions};
+use crate::track::InputSource;
+use crate::trajectory::TimeGrid;
 use crate::Mechanism;
 use rhs::Rhs;
 
-/// Integrates the Baumgarte-stabilized motion of `mech` (see the [module docs](self)).
+/// Integrates the Baumgarte-stabilized motion of `mech` over `grid` from `start` (see the
+/// [module docs](self)), with the gains, integrator and solver settings of `opts`.
 ///
-/// `inputs(t, u)` fills the supplied inputs at time t (`u` has `dims().supplied` entries, each
-/// `[value, first derivative, second derivative]`); pass `|_, _| {}` when there are none.
-pub fn integrate<M, U>(
+/// `inputs` gives the supplied inputs over time (as in [`crate::track()`]; [`crate::NoInputs`]
+/// when there are none).
+///
+/// # Errors
+///
+/// - [`BaumgarteError::Grid`], [`BaumgarteError::Gains`], [`BaumgarteError::Tolerances`],
+///   [`BaumgarteError::StepControl`]: invalid settings, before any work;
+/// - [`BaumgarteError::Solve`]: [`SolveError::NotSquare`](crate::SolveError::NotSquare) or
+///   [`SolveError::Pattern`](crate::SolveError::Pattern) for a mechanism Baumgarte's form
+///   cannot take; [`SolveError::Singular`](crate::SolveError::Singular) for a singular J at the
+///   consistent start or at a step or stage time, and
+///   [`SolveError::NonFinite`](crate::SolveError::NonFinite) for NaN or infinity in the state,
+///   the inputs or the mechanism's values, each with its time;
+/// - [`BaumgarteError::Start`]: no consistent start (Newton and the least-squares Newton
+///   both failed);
+/// - [`BaumgarteError::StepTooSmall`], [`BaumgarteError::TooManySteps`]: the adaptive step
+///   control gave up.
+///
+/// # Panics
+///
+/// If a slice of `start` does not have one entry per coordinate.
+pub fn integrate<M, I>(
     mech: &M,
-    inputs: U,
-    start: &Start,
+    grid: &TimeGrid,
+    start: Start<'_>,
+    inputs: &mut I,
     opts: &BaumgarteOptions,
 ) -> Result<BaumgarteRun, BaumgarteError>
 where
     M: Mechanism + ?Sized,
-    U: FnMut(f64, &mut [[f64; 3]]),
+    I: InputSource + ?Sized,
 {
     let n = rhs::square(mech)?;
-    if !(opts.dt > 0.0 && opts.dt.is_finite() && opts.t0.is_finite() && opts.t_end.is_finite())
-        || opts.t_end < opts.t0
-    {
-        return Err(BaumgarteError::Grid { t0: opts.t0, t_end: opts.t_end, dt: opts.dt });
+    if grid.validate().is_err() {
+        return Err(BaumgarteError::Grid { t0: grid.t0, t_end: grid.t_end, dt: grid.dt });
     }
     if !(opts.alpha.is_finite() && opts.beta.is_finite()) {
         return Err(BaumgarteError::Gains { alpha: opts.alpha, beta: opts.beta });
@@ -101,67 +130,27 @@ where
             return Err(BaumgarteError::StepControl { safety, fac_min, fac_max });
         }
     }
-    let steps = ((opts.t_end - opts.t0) / opts.dt * (1.0 + 1e-12)).floor() as usize;
+    let points = grid.len();
 
     let mut rhs = Rhs::new(mech, inputs, opts)?;
-
-    // the initial state
     let mut y = vec![0.0; 2 * n];
-    match start {
-        Start::AsGiven { q0, qd0 } => {
-            assert_eq!(q0.len(), n, "baumgarte::integrate: q0 has the wrong length");
-            assert_eq!(qd0.len(), n, "baumgarte::integrate: qd0 has the wrong length");
-            y[..n].copy_from_slice(q0);
-            y[n..].copy_from_slice(qd0);
-        }
-        Start::Consistent | Start::ConsistentFrom { .. } => {
-            let t0 = opts.t0;
-            let (q, qd) = y.split_at_mut(n);
-            match start {
-                Start::ConsistentFrom { guess } => {
-                    assert_eq!(guess.len(), n, "baumgarte::integrate: the guess has the wrong length");
-                    q.copy_from_slice(guess)
-                }
-                _ => mech.initial_guess(q),
-            }
-            (rhs.inputs)(t0, &mut rhs.u);
-            // Newton reaches further from a poor guess; the least-squares Newton handles what it
-            // cannot (rank-deficient sets)
-            let guess = q.to_vec();
-            let newton_ok = Newton::with_backend(mech, opts.backend)
-                .and_then(|mut nw| nw.solve(mech, q, t0, &rhs.u, &NewtonOptions::default()))
-                .is_ok();
-            if !newton_ok {
-                q.copy_from_slice(&guess);
-                solve_lsq(mech, q, t0, &rhs.u, &opts.start_lsq)?;
-            }
-            mech.jacobian_values(q, t0, &rhs.u, &mut rhs.jac);
-            mech.g_t(q, t0, &rhs.u, &mut rhs.gt);
-            if let Err(e) = rhs.lu.factor(&rhs.jac, opts.singular_tol) {
-                return Err(rhs.singular(t0, e.col));
-            }
-            for (v, g) in qd.iter_mut().zip(&rhs.gt) {
-                *v = -g;
-            }
-            rhs.lu.solve_in_place(qd, &mut rhs.scratch);
-        }
-    }
+    start::initial_state(&mut rhs, start, grid.t0, opts, &mut y)?;
 
     let mut run = BaumgarteRun {
         n,
-        t: Vec::with_capacity(steps + 1),
-        q_flat: Vec::with_capacity((steps + 1) * n),
-        qd_flat: Vec::with_capacity((steps + 1) * n),
-        max_g: Vec::with_capacity(steps + 1),
-        max_gdot: Vec::with_capacity(steps + 1),
-        warnings: check_gains(opts.alpha, opts.beta, opts.dt, &opts.method),
+        t: Vec::with_capacity(points),
+        q_flat: Vec::with_capacity(points * n),
+        qd_flat: Vec::with_capacity(points * n),
+        max_g: Vec::with_capacity(points),
+        max_gdot: Vec::with_capacity(points),
+        warnings: check_gains(opts.alpha, opts.beta, grid.dt, &opts.method),
         stats: Stats::default(),
     };
-    match opts.method {
-        Method::Rk4 => rk4::rk4(&mut rhs, &mut y, opts, steps, &mut run)?,
+    match &opts.method {
+        Method::Rk4 => rk4::rk4(&mut rhs, &mut y, grid, &mut run)?,
         Method::DormandPrince(d) => {
-            rhs.record(opts.t0, &y, &mut run)?;
-            dopri::dopri(&mut rhs, &mut y, opts, &d, steps, &mut run)?
+            rhs.record(grid.t0, &y, &mut run)?;
+            dopri::dopri(&mut rhs, &mut y, grid, d, &mut run)?
         }
     }
     run.stats.evaluations = rhs.evaluations;

@@ -1,28 +1,40 @@
-//! Settings of [`integrate`](super::integrate): gains, integrator, start.
+//! Settings of [`integrate`](super::integrate): gains, integrator, linear solver, and where the
+//! integration starts. The time grid is an argument of its own ([`crate::TimeGrid`]), as in
+//! tracking.
 
 use crate::lsq::LsqOptions;
+use crate::newton::NewtonOptions;
 use crate::solver::BackendChoice;
 
-/// Settings of the adaptive Dormand-Prince 5(4) integrator.
+/// Settings of the adaptive Dormand-Prince 5(4) integrator ([`Method::DormandPrince`]).
+///
+/// Built from the defaults with the `with_*` methods:
+///
+/// ```
+/// use dragline_core::baumgarte::{DopriOptions, Method};
+///
+/// let method = Method::DormandPrince(DopriOptions::default().with_tolerances(1e-10, 1e-12));
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[non_exhaustive]
 pub struct DopriOptions {
-    /// Relative tolerance of the local error.
+    /// Relative tolerance of the local error (default 1e-8).
     pub rtol: f64,
-    /// Absolute tolerance of the local error.
+    /// Absolute tolerance of the local error (default 1e-10).
     pub atol: f64,
-    /// First trial step (default: the output interval `dt`).
+    /// First trial step (default `None`: the grid's step `dt`).
     pub h_init: Option<f64>,
-    /// Smallest step allowed; a step control that asks for less is an error.
+    /// Smallest step allowed; a step control that asks for less is an error (default 1e-12).
     pub h_min: f64,
-    /// Largest step allowed.
+    /// Largest step allowed (default infinite).
     pub h_max: f64,
-    /// Safety factor of the step-size control.
+    /// Safety factor of the step-size control (default 0.9).
     pub safety: f64,
-    /// Smallest step factor per step.
+    /// Smallest step factor per step (default 0.2).
     pub fac_min: f64,
-    /// Largest step factor per step.
+    /// Largest step factor per step (default 5).
     pub fac_max: f64,
-    /// Cap on the number of steps (accepted and rejected).
+    /// Cap on the number of steps, accepted and rejected (default 10^7).
     pub max_steps: usize,
 }
 
@@ -42,54 +54,104 @@ impl Default for DopriOptions {
     }
 }
 
+impl DopriOptions {
+    /// These options with the relative and absolute tolerances of the local error.
+    pub fn with_tolerances(mut self, rtol: f64, atol: f64) -> Self {
+        self.rtol = rtol;
+        self.atol = atol;
+        self
+    }
+
+    /// These options with the first trial step `h_init` (instead of the grid's step).
+    pub fn with_h_init(mut self, h_init: f64) -> Self {
+        self.h_init = Some(h_init);
+        self
+    }
+
+    /// These options with the smallest and largest step allowed.
+    pub fn with_step_limits(mut self, h_min: f64, h_max: f64) -> Self {
+        self.h_min = h_min;
+        self.h_max = h_max;
+        self
+    }
+
+    /// These options with the step-size control's safety factor and the smallest and largest
+    /// step factor per step.
+    pub fn with_step_control(mut self, safety: f64, fac_min: f64, fac_max: f64) -> Self {
+        self.safety = safety;
+        self.fac_min = fac_min;
+        self.fac_max = fac_max;
+        self
+    }
+
+    /// These options with a cap on the number of steps (accepted and rejected).
+    pub fn with_max_steps(mut self, max_steps: usize) -> Self {
+        self.max_steps = max_steps;
+        self
+    }
+}
+
 /// The time integrator.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[non_exhaustive]
 pub enum Method {
-    /// Fixed-step classic Runge-Kutta 4, step = the output interval.
+    /// Fixed-step classic Runge-Kutta 4, step = the grid's step.
     Rk4,
-    /// Adaptive Dormand-Prince 5(4) with error control.
+    /// Adaptive Dormand-Prince 5(4) with error control, reporting on the grid.
     DormandPrince(DopriOptions),
 }
 
-/// Where the integration starts.
-#[derive(Clone, Debug, PartialEq)]
-pub enum Start {
-    /// Solve G(q, t0) = 0 from the mechanism's initial guess (Newton with a line search, and the
-    /// least-squares Newton [`solve_lsq`] where that fails), then the velocity from J qd = -G_t.
+/// Where the integration starts (the slices are borrowed for the call).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Start<'a> {
+    /// Solve G(q, t0) = 0 from the mechanism's initial guess (Newton with
+    /// [`BaumgarteOptions::newton`], and the least-squares Newton [`crate::solve_lsq`] with
+    /// [`BaumgarteOptions::start_lsq`] where that fails), then the velocity from J qd = -G_t.
     Consistent,
     /// As [`Start::Consistent`], from this guess instead of the mechanism's.
     ConsistentFrom {
         /// The guess for q (length n).
-        guess: Vec<f64>,
+        guess: &'a [f64],
     },
     /// Start from these values as given, even if they violate the constraints (the paper
     /// starts from its Table 2 angles with zero velocity).
     AsGiven {
         /// Starting coordinates (length n).
-        q0: Vec<f64>,
+        q0: &'a [f64],
         /// Starting velocities (length n).
-        qd0: Vec<f64>,
+        qd0: &'a [f64],
     },
 }
 
-/// Settings of [`integrate`].
-#[derive(Clone, Copy, Debug, PartialEq)]
+/// Settings of [`integrate`](super::integrate) and [`acceleration`](super::acceleration).
+///
+/// Built from the defaults with the `with_*` methods:
+///
+/// ```
+/// use dragline_core::baumgarte::Method;
+/// use dragline_core::BaumgarteOptions;
+///
+/// let opts = BaumgarteOptions::default().with_gains(1.0, 0.25).with_method(Method::Rk4);
+/// assert_eq!((opts.alpha, opts.beta), (1.0, 0.25));
+/// ```
+#[derive(Clone, Debug, PartialEq)]
+#[non_exhaustive]
 pub struct BaumgarteOptions {
-    /// Velocity feedback gain alpha of G'' + alpha G' + beta G = 0.
+    /// Velocity feedback gain alpha of G'' + alpha G' + beta G = 0 (default 10).
     pub alpha: f64,
-    /// Position feedback gain beta.
+    /// Position feedback gain beta (default 25).
     pub beta: f64,
-    /// Start time.
-    pub t0: f64,
-    /// End time (the last grid point is the last t0 + k dt not beyond it).
-    pub t_end: f64,
-    /// Output interval (and RK4's step).
-    pub dt: f64,
-    /// The integrator.
+    /// The integrator (default [`Method::Rk4`]).
     pub method: Method,
-    /// Options of the position solve for [`Start::Consistent`].
+    /// Newton's options for the position solve of [`Start::Consistent`] and
+    /// [`Start::ConsistentFrom`] (tolerances, iterations, wrapped angles, its singular pivot
+    /// threshold; default [`NewtonOptions::default`]).
+    pub newton: NewtonOptions,
+    /// Options of the least-squares position solve that a consistent start falls back to
+    /// where Newton fails.
     pub start_lsq: LsqOptions,
-    /// A pivot below `singular_tol * ||J||_inf` makes J singular.
+    /// While integrating (and for the consistent start's velocity), a pivot below
+    /// `singular_tol * ||J||_inf` makes J singular (default 1e-12).
     pub singular_tol: f64,
     /// The linear solver of J (default [`BackendChoice::Auto`]).
     pub backend: BackendChoice,
@@ -100,13 +162,50 @@ impl Default for BaumgarteOptions {
         BaumgarteOptions {
             alpha: 10.0,
             beta: 25.0,
-            t0: 0.0,
-            t_end: 1.0,
-            dt: 1e-3,
             method: Method::Rk4,
+            newton: NewtonOptions::default(),
             start_lsq: LsqOptions::default(),
             singular_tol: 1e-12,
             backend: BackendChoice::Auto,
         }
+    }
+}
+
+impl BaumgarteOptions {
+    /// These options with the gains alpha and beta of G'' + alpha G' + beta G = 0.
+    pub fn with_gains(mut self, alpha: f64, beta: f64) -> Self {
+        self.alpha = alpha;
+        self.beta = beta;
+        self
+    }
+
+    /// These options with the integrator `method`.
+    pub fn with_method(mut self, method: Method) -> Self {
+        self.method = method;
+        self
+    }
+
+    /// These options with Newton's options for the consistent start's position solve.
+    pub fn with_newton(mut self, newton: NewtonOptions) -> Self {
+        self.newton = newton;
+        self
+    }
+
+    /// These options with the options of the consistent start's least-squares fallback.
+    pub fn with_start_lsq(mut self, start_lsq: LsqOptions) -> Self {
+        self.start_lsq = start_lsq;
+        self
+    }
+
+    /// These options with the singular pivot threshold of J while integrating.
+    pub fn with_singular_tol(mut self, singular_tol: f64) -> Self {
+        self.singular_tol = singular_tol;
+        self
+    }
+
+    /// These options with the linear solver of J.
+    pub fn with_backend(mut self, backend: BackendChoice) -> Self {
+        self.backend = backend;
+        self
     }
 }

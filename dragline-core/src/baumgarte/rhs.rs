@@ -5,31 +5,36 @@ use super::{BaumgarteError, BaumgarteOptions, BaumgarteRun};
 use crate::error::SolveError;
 use crate::linalg::{by_size, size};
 use crate::solver::LinearSolver;
+use crate::track::InputSource;
 use crate::Mechanism;
 
 /// The stabilized right-hand side y' = f(t, y), y = (q, qd), with its buffers.
-pub(super) struct Rhs<'a, M: ?Sized, U> {
+pub(super) struct Rhs<'a, M: ?Sized, I: ?Sized> {
     pub(super) mech: &'a M,
-    pub(super) inputs: U,
+    inputs: &'a mut I,
     pub(super) n: usize,
-    pub(super) alpha: f64,
-    pub(super) beta: f64,
-    pub(super) singular_tol: f64,
+    alpha: f64,
+    beta: f64,
+    singular_tol: f64,
     pub(super) u: Vec<[f64; 3]>,
-    pub(super) g: Vec<f64>,
+    g: Vec<f64>,
     /// J in the solver's layout (dense row-major, or the pattern's values).
     pub(super) jac: Vec<f64>,
     pub(super) gt: Vec<f64>,
-    pub(super) b: Vec<f64>,
+    b: Vec<f64>,
     pub(super) scratch: Vec<f64>,
     pub(super) lu: LinearSolver,
     pub(super) evaluations: usize,
 }
 
-impl<'a, M: Mechanism + ?Sized, U: FnMut(f64, &mut [[f64; 3]])> Rhs<'a, M, U> {
+impl<'a, M: Mechanism + ?Sized, I: InputSource + ?Sized> Rhs<'a, M, I> {
     /// Buffers for `mech` with the gains of `opts` (fails unless J is square and its pattern
     /// usable).
-    pub(super) fn new(mech: &'a M, inputs: U, opts: &BaumgarteOptions) -> Result<Self, BaumgarteError> {
+    pub(super) fn new(
+        mech: &'a M,
+        inputs: &'a mut I,
+        opts: &BaumgarteOptions,
+    ) -> Result<Self, BaumgarteError> {
         let dims = mech.dims();
         let n = square(mech)?;
         let lu = LinearSolver::for_mechanism(mech, opts.backend).map_err(SolveError::from)?;
@@ -49,6 +54,11 @@ impl<'a, M: Mechanism + ?Sized, U: FnMut(f64, &mut [[f64; 3]])> Rhs<'a, M, U> {
             lu,
             evaluations: 0,
         })
+    }
+
+    /// Evaluates the supplied inputs at `t` into `self.u`.
+    pub(super) fn inputs_at(&mut self, t: f64) {
+        self.inputs.inputs_at(t, &mut self.u);
     }
 
     /// `out = J x` for J in the solver's layout.
@@ -73,7 +83,7 @@ impl<'a, M: Mechanism + ?Sized, U: FnMut(f64, &mut [[f64; 3]])> Rhs<'a, M, U> {
     pub(super) fn eval(&mut self, t: f64, y: &[f64], ydot: &mut [f64]) -> Result<(), BaumgarteError> {
         let n = self.n;
         let (q, qd) = y.split_at(n);
-        (self.inputs)(t, &mut self.u);
+        self.inputs.inputs_at(t, &mut self.u);
         // J comes in the solver's layout: dense, or a patterned model's nonzeros
         let (g, jac, gt, b) = (&mut self.g, &mut self.jac, &mut self.gt, &mut self.b);
         self.mech.acceleration_terms(q, qd, t, &self.u, g, jac, gt, b);
@@ -105,7 +115,7 @@ impl<'a, M: Mechanism + ?Sized, U: FnMut(f64, &mut [[f64; 3]])> Rhs<'a, M, U> {
     /// Appends the grid record for state y at time t.
     pub(super) fn record(&mut self, t: f64, y: &[f64], run: &mut BaumgarteRun) -> Result<(), BaumgarteError> {
         let q = &y[..self.n];
-        (self.inputs)(t, &mut self.u);
+        self.inputs.inputs_at(t, &mut self.u);
         self.mech.residual_jacobian_values(q, t, &self.u, &mut self.g, &mut self.jac);
         self.mech.g_t(q, t, &self.u, &mut self.gt);
         self.record_evaluated(t, y, run)
@@ -289,8 +299,21 @@ fn copy_halves<const N: usize>(n: usize, ydot: &mut [f64], qd: &[f64], qdd: &[f6
 }
 
 /// The stabilized acceleration at one state: `qdd` from
-/// `J qdd = gamma - alpha (J qd + G_t) - beta G`, the gains and singular threshold from `opts`.
-/// Allocates its buffers: for tables and checks, not for stepping (that is [`integrate`]).
+/// `J qdd = gamma - alpha (J qd + G_t) - beta G` at `(q, qd, t)` with the supplied inputs `u`,
+/// the gains, singular threshold and linear solver from `opts`. Allocates its buffers: for
+/// tables and checks, not for stepping (that is [`integrate`](super::integrate)).
+///
+/// # Errors
+///
+/// [`BaumgarteError::Solve`] with [`SolveError::NotSquare`] or [`SolveError::Pattern`] for a
+/// mechanism Baumgarte's form cannot take, [`SolveError::NonFinite`] for NaN or infinity in
+/// the state, the inputs or the mechanism's values, and [`SolveError::Singular`] for a
+/// singular J.
+///
+/// # Panics
+///
+/// If `q`, `qd` or `qdd` does not have one entry per coordinate, or `u` one per supplied
+/// input.
 pub fn acceleration<M: Mechanism + ?Sized>(
     mech: &M,
     q: &[f64],
@@ -300,8 +323,14 @@ pub fn acceleration<M: Mechanism + ?Sized>(
     opts: &BaumgarteOptions,
     qdd: &mut [f64],
 ) -> Result<(), BaumgarteError> {
-    let n = mech.dims().n;
-    let mut rhs = Rhs::new(mech, |_: f64, slot: &mut [[f64; 3]]| slot.copy_from_slice(u), opts)?;
+    let d = mech.dims();
+    let n = d.n;
+    assert_eq!(q.len(), n, "baumgarte::acceleration: q has the wrong length");
+    assert_eq!(qd.len(), n, "baumgarte::acceleration: qd has the wrong length");
+    assert_eq!(qdd.len(), n, "baumgarte::acceleration: qdd has the wrong length");
+    assert_eq!(u.len(), d.supplied, "baumgarte::acceleration: u has the wrong length");
+    let mut given = |_: f64, slot: &mut [[f64; 3]]| slot.copy_from_slice(u);
+    let mut rhs = Rhs::new(mech, &mut given, opts)?;
     let (mut y, mut ydot) = (q.to_vec(), vec![0.0; 2 * n]);
     y.extend_from_slice(qd);
     rhs.eval(t, &y, &mut ydot)?;

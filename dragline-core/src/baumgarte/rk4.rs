@@ -1,16 +1,18 @@
 //! Classic fixed-step Runge-Kutta 4, one step per grid interval.
 
 use super::rhs::Rhs;
-use super::{BaumgarteError, BaumgarteOptions, BaumgarteRun};
+use super::{BaumgarteError, BaumgarteRun};
 use crate::linalg::{by_size, size};
+use crate::track::InputSource;
+use crate::trajectory::TimeGrid;
 use crate::Mechanism;
 
-/// Classic RK4, one step per grid interval.
-pub(super) fn rk4<M: Mechanism + ?Sized, U: FnMut(f64, &mut [[f64; 3]])>(
-    rhs: &mut Rhs<'_, M, U>,
+/// Classic RK4 from the state `y` at the first point of `grid` (valid), one step per grid
+/// interval, recording every grid point into `run`.
+pub(super) fn rk4<M: Mechanism + ?Sized, I: InputSource + ?Sized>(
+    rhs: &mut Rhs<'_, M, I>,
     y: &mut [f64],
-    opts: &BaumgarteOptions,
-    steps: usize,
+    grid: &TimeGrid,
     run: &mut BaumgarteRun,
 ) -> Result<(), BaumgarteError> {
     let len = y.len();
@@ -20,12 +22,12 @@ pub(super) fn rk4<M: Mechanism + ?Sized, U: FnMut(f64, &mut [[f64; 3]])>(
     let mut k3 = vec![0.0; len];
     let mut k4 = vec![0.0; len];
     let mut tmp = vec![0.0; len];
-    let grid = |k: usize| opts.t0 + k as f64 * opts.dt;
+    let steps = grid.len() - 1;
     // Each grid point is recorded from the first stage of the step leaving it, which evaluates
     // G, J and G_t at exactly that state: one evaluation per step saved. The last point has no
     // step leaving it and is evaluated for its record alone.
     for k in 1..=steps {
-        let (t, t1) = (grid(k - 1), grid(k));
+        let (t, t1) = (grid.time(k - 1), grid.time(k));
         let h = t1 - t;
         rhs.eval(t, y, &mut k1)?;
         rhs.record_evaluated(t, y, run)?;
@@ -38,7 +40,7 @@ pub(super) fn rk4<M: Mechanism + ?Sized, U: FnMut(f64, &mut [[f64; 3]])>(
         by_size!(n, rk4_update(n, y, h, [&k1, &k2, &k3, &k4]));
         run.stats.steps += 1;
     }
-    rhs.record(grid(steps), y, run)
+    rhs.record(grid.time(steps), y, run)
 }
 
 /// `out = y + a k` over the state (length 2 n).

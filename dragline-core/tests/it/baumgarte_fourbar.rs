@@ -11,20 +11,22 @@ use dragline_core::baumgarte::{
     check_gains, integrate, DopriOptions, Method, Start, Warning, RK4_RHO_DT_LIMIT,
 };
 use dragline_core::linalg::Lu;
-use dragline_core::{BaumgarteError, BaumgarteOptions, BaumgarteRun, LsqOptions, Mechanism, SolveError};
+use dragline_core::{
+    BaumgarteError, BaumgarteOptions, BaumgarteRun, LsqOptions, Mechanism, NoInputs, SolveError, TimeGrid,
+};
 
 const TWO_PI: f64 = 2.0 * std::f64::consts::PI;
 
-fn opts(alpha: f64, beta: f64, dt: f64, t_end: f64, method: Method) -> BaumgarteOptions {
-    BaumgarteOptions {
-        alpha,
-        beta,
-        dt,
-        t_end,
-        method,
-        start_lsq: LsqOptions { tol: 1e-13, ..LsqOptions::default() },
-        ..BaumgarteOptions::default()
-    }
+fn opts(alpha: f64, beta: f64, method: Method) -> BaumgarteOptions {
+    BaumgarteOptions::default()
+        .with_gains(alpha, beta)
+        .with_method(method)
+        .with_start_lsq(LsqOptions { tol: 1e-13, ..LsqOptions::default() })
+}
+
+/// The grid from 0 to `t_end` by `dt`.
+fn grid(dt: f64, t_end: f64) -> TimeGrid {
+    TimeGrid::new(0.0, t_end, dt)
 }
 
 fn wrap(x: f64) -> f64 {
@@ -46,7 +48,8 @@ fn closed_form_error(m: &FourBar, run: &BaumgarteRun) -> f64 {
 #[test]
 fn consistent_start_is_on_the_manifold() {
     let m = paper_fourbar();
-    let run = integrate(&m, |_, _| {}, &Start::Consistent, &opts(6.0, 9.0, 1e-3, 0.0, Method::Rk4)).unwrap();
+    let run = integrate(&m, &grid(1e-3, 0.0), Start::Consistent, &mut NoInputs, &opts(6.0, 9.0, Method::Rk4))
+        .unwrap();
     assert_eq!(run.len(), 1);
     assert!(run.max_g[0] < 1e-12 && run.max_gdot[0] < 1e-12, "{run:?}");
     let want = m.closed_form(0.0);
@@ -58,7 +61,9 @@ fn consistent_start_is_on_the_manifold() {
 #[test]
 fn consistent_start_drift_stays_small() {
     let m = paper_fourbar();
-    let rk4 = integrate(&m, |_, _| {}, &Start::Consistent, &opts(6.0, 9.0, 1e-3, 10.0, Method::Rk4)).unwrap();
+    let rk4 =
+        integrate(&m, &grid(1e-3, 10.0), Start::Consistent, &mut NoInputs, &opts(6.0, 9.0, Method::Rk4))
+            .unwrap();
     assert_eq!(rk4.len(), 10_001);
     assert!((rk4.t[10_000] - 10.0).abs() < 1e-12);
     assert!(rk4.warnings.is_empty(), "{:?}", rk4.warnings);
@@ -67,9 +72,9 @@ fn consistent_start_drift_stays_small() {
     assert!(rk4.max_velocity_drift() < 1e-8, "{:e}", rk4.max_velocity_drift());
     assert!(rk4_pos < 1e-8, "{rk4_pos:e}");
 
-    let dp = DopriOptions { rtol: 1e-10, atol: 1e-12, ..DopriOptions::default() };
-    let m2 = opts(6.0, 9.0, 0.01, 10.0, Method::DormandPrince(dp));
-    let dopri = integrate(&m, |_, _| {}, &Start::Consistent, &m2).unwrap();
+    let dp = DopriOptions::default().with_tolerances(1e-10, 1e-12);
+    let m2 = opts(6.0, 9.0, Method::DormandPrince(dp));
+    let dopri = integrate(&m, &grid(0.01, 10.0), Start::Consistent, &mut NoInputs, &m2).unwrap();
     assert_eq!(dopri.len(), 1001);
     let dopri_pos = closed_form_error(&m, &dopri);
     assert!(dopri.max_drift() < 1e-8, "DOPRI drift {:e}", dopri.max_drift());
@@ -99,12 +104,12 @@ fn inconsistent_start_decays_as_critically_damped() {
     m.residual_jacobian(&q0, 0.0, &[], &mut g0, &mut j);
     m.g_t(&q0, 0.0, &[], &mut gt);
     let gd0 = [j[0] * qd0[0] + j[1] * qd0[1] + gt[0], j[2] * qd0[0] + j[3] * qd0[1] + gt[1]];
-    let start = Start::AsGiven { q0, qd0 };
+    let start = Start::AsGiven { q0: &q0, qd0: &qd0 };
     let mut worst: f64 = 0.0;
     let mut decay_methods = Vec::new();
-    let dp = DopriOptions { rtol: 1e-11, atol: 1e-13, ..DopriOptions::default() };
+    let dp = DopriOptions::default().with_tolerances(1e-11, 1e-13);
     for method in [Method::Rk4, Method::DormandPrince(dp)] {
-        let run = integrate(&m, |_, _| {}, &start, &opts(alpha, beta, 1e-3, 3.0, method)).unwrap();
+        let run = integrate(&m, &grid(1e-3, 3.0), start, &mut NoInputs, &opts(alpha, beta, method)).unwrap();
         let mut err: f64 = 0.0;
         let mut g = [0.0; 2];
         for k in 0..run.len() {
@@ -133,9 +138,11 @@ fn inconsistent_start_decays_as_critically_damped() {
 fn stabilization_reduces_coarse_step_drift() {
     let m = paper_fourbar();
     let plain =
-        integrate(&m, |_, _| {}, &Start::Consistent, &opts(0.0, 0.0, 0.05, 10.0, Method::Rk4)).unwrap();
+        integrate(&m, &grid(0.05, 10.0), Start::Consistent, &mut NoInputs, &opts(0.0, 0.0, Method::Rk4))
+            .unwrap();
     let stab =
-        integrate(&m, |_, _| {}, &Start::Consistent, &opts(1.0, 0.25, 0.05, 10.0, Method::Rk4)).unwrap();
+        integrate(&m, &grid(0.05, 10.0), Start::Consistent, &mut NoInputs, &opts(1.0, 0.25, Method::Rk4))
+            .unwrap();
     let ratio = plain.max_drift() / stab.max_drift();
     eprintln!(
         "(iii) dt = 0.05: drift (0, 0) {:.3e}, (1, 0.25) {:.3e}, ratio {ratio:.1}; \
@@ -153,9 +160,13 @@ fn stabilization_reduces_coarse_step_drift() {
 #[test]
 fn warnings_follow_the_rules() {
     let m = paper_fourbar();
-    let run = integrate(&m, |_, _| {}, &Start::Consistent, &opts(1.0, 1.0, 1e-3, 0.01, Method::Rk4)).unwrap();
+    let run =
+        integrate(&m, &grid(1e-3, 0.01), Start::Consistent, &mut NoInputs, &opts(1.0, 1.0, Method::Rk4))
+            .unwrap();
     assert_eq!(run.warnings, [Warning::NotCriticallyDamped { alpha: 1.0, beta: 1.0 }]);
-    let run = integrate(&m, |_, _| {}, &Start::Consistent, &opts(6.0, 9.0, 1e-3, 0.01, Method::Rk4)).unwrap();
+    let run =
+        integrate(&m, &grid(1e-3, 0.01), Start::Consistent, &mut NoInputs, &opts(6.0, 9.0, Method::Rk4))
+            .unwrap();
     assert!(run.warnings.is_empty());
     assert!(check_gains(1.0, 0.25, 0.05, &Method::Rk4).is_empty());
     assert!(check_gains(0.0, 0.0, 0.05, &Method::Rk4).is_empty());
@@ -186,18 +197,92 @@ fn singular_jacobian_names_the_time() {
         extra: Extra::ScaledX(2.0),
         guess: vec![0.5, 0.3, 1.2],
     };
-    let start = Start::AsGiven { q0: vec![0.5, 0.3, 1.2], qd0: vec![0.0; 3] };
-    let o = BaumgarteOptions { t0: 0.25, t_end: 1.0, ..opts(6.0, 9.0, 1e-3, 1.0, Method::Rk4) };
-    let err = integrate(&m, |_, _| {}, &start, &o).unwrap_err();
+    let start = Start::AsGiven { q0: &[0.5, 0.3, 1.2], qd0: &[0.0; 3] };
+    let (g, o) = (TimeGrid::new(0.25, 1.0, 1e-3), opts(6.0, 9.0, Method::Rk4));
+    let err = integrate(&m, &g, start, &mut NoInputs, &o).unwrap_err();
     assert!(matches!(err, BaumgarteError::Solve(SolveError::Singular { t, .. }) if t == 0.25), "{err}");
     assert!(err.to_string().contains("t = 0.25"), "{err}");
 
     // a non-square mechanism is refused
     let lin = diag_models::Linear::new(1, 2, vec![1.0, 1.0], vec![0.0]);
-    let err = integrate(&lin, |_, _| {}, &Start::Consistent, &o).unwrap_err();
+    let err = integrate(&lin, &g, Start::Consistent, &mut NoInputs, &o).unwrap_err();
     assert_eq!(err, BaumgarteError::Solve(SolveError::NotSquare { m: 1, n: 2 }));
     // sanity of the LU on the square singular model
     let mut j = [0.0; 9];
     m.jacobian(&[0.5, 0.3, 1.2], 0.25, &[], &mut j);
     assert!(Lu::new(3).factor(&j, 1e-12).is_err());
+}
+
+/// NaN in the state is a `SolveError::NonFinite` naming the quantity and the coordinate.
+#[test]
+fn non_finite_state_names_the_coordinate() {
+    let m = paper_fourbar();
+    let start = Start::AsGiven { q0: &[f64::NAN, 0.3], qd0: &[0.0; 2] };
+    let err =
+        integrate(&m, &grid(1e-3, 0.1), start, &mut NoInputs, &opts(6.0, 9.0, Method::Rk4)).unwrap_err();
+    match &err {
+        BaumgarteError::Solve(SolveError::NonFinite { t, what, index, name }) => {
+            assert_eq!((*t, *what, *index, name.as_str()), (0.0, "q", 0, m.coord_name(0)), "{err}");
+        }
+        other => panic!("{other:?}"),
+    }
+    assert_eq!(err.time(), Some(0.0));
+}
+
+/// Settings that make no sense are refused before any work, each by its own variant.
+#[test]
+fn invalid_settings_are_refused() {
+    let m = paper_fourbar();
+    let o = opts(6.0, 9.0, Method::Rk4);
+    let run = |g: &TimeGrid, o: &BaumgarteOptions| integrate(&m, g, Start::Consistent, &mut NoInputs, o);
+    for g in [grid(0.0, 1.0), grid(-1e-3, 1.0), grid(1e-3, -1.0), TimeGrid::new(f64::NAN, 1.0, 1e-3)] {
+        assert!(matches!(run(&g, &o), Err(BaumgarteError::Grid { .. })), "{g:?}");
+    }
+    let bad_gains = opts(f64::INFINITY, 9.0, Method::Rk4);
+    assert!(matches!(run(&grid(1e-3, 1.0), &bad_gains), Err(BaumgarteError::Gains { .. })));
+    let dp = Method::DormandPrince(DopriOptions::default().with_tolerances(0.0, 0.0));
+    let err = run(&grid(1e-3, 1.0), &opts(6.0, 9.0, dp)).unwrap_err();
+    assert_eq!(err, BaumgarteError::Tolerances { rtol: 0.0, atol: 0.0 });
+    assert_eq!(err.time(), None);
+    let dp = Method::DormandPrince(DopriOptions::default().with_step_control(0.9, 2.0, 5.0));
+    let err = run(&grid(1e-3, 1.0), &opts(6.0, 9.0, dp)).unwrap_err();
+    assert!(matches!(err, BaumgarteError::StepControl { fac_min: 2.0, .. }), "{err}");
+    // the adaptive method's step cap
+    let dp = Method::DormandPrince(DopriOptions::default().with_max_steps(3));
+    let err = run(&grid(0.5, 10.0), &opts(6.0, 9.0, dp)).unwrap_err();
+    assert!(matches!(err, BaumgarteError::TooManySteps { steps: 3, .. }), "{err}");
+}
+
+/// A start of the wrong length is a programming error, as in tracking.
+#[test]
+#[should_panic(expected = "qd0 has the wrong length")]
+fn a_start_of_the_wrong_length_panics() {
+    let m = paper_fourbar();
+    let start = Start::AsGiven { q0: &[0.5, 0.3], qd0: &[0.0; 3] };
+    let _ = integrate(&m, &grid(1e-3, 0.1), start, &mut NoInputs, &opts(6.0, 9.0, Method::Rk4));
+}
+
+/// The consistent start solves its position with the caller's Newton options (here: the
+/// first angle wrapped into [10, 10 + 2 pi)), from the mechanism's guess or the one given.
+#[test]
+fn the_consistent_start_uses_the_callers_newton_options() {
+    let m = paper_fourbar();
+    // a field set after `default()` (not a struct literal) keeps this working should
+    // NewtonOptions become #[non_exhaustive]
+    #[allow(clippy::field_reassign_with_default)]
+    let newton = {
+        let mut newton = dragline_core::NewtonOptions::default();
+        newton.wrap = vec![(0, 10.0, 10.0 + TWO_PI)];
+        newton
+    };
+    let o = opts(6.0, 9.0, Method::Rk4).with_newton(newton);
+    let want = m.closed_form(0.0);
+    let guess = m.guess.clone();
+    for start in [Start::Consistent, Start::ConsistentFrom { guess: &guess }] {
+        let run = integrate(&m, &grid(1e-3, 0.0), start, &mut NoInputs, &o).unwrap();
+        let q = run.q(0);
+        assert!((10.0..10.0 + TWO_PI).contains(&q[0]), "{start:?}: {q:?}");
+        assert!(wrap(q[0] - want[0]).abs() < 1e-10 && (q[1] - want[1]).abs() < 1e-10, "{q:?}");
+        assert!(run.max_g[0] < 1e-12 && run.max_gdot[0] < 1e-12, "{run:?}");
+    }
 }

@@ -93,12 +93,12 @@ fn tracking_with_the_sparse_lu_equals_dense_and_the_closed_form() {
 fn baumgarte_with_the_sparse_lu_equals_dense() {
     let m = Ladder::new(100);
     let (q0, qd0, _) = m.closed_form(0.0);
-    let start = Start::AsGiven { q0, qd0 };
+    let start = Start::AsGiven { q0: &q0, qd0: &qd0 };
     let runs: Vec<_> = [SPARSE, DENSE]
         .into_iter()
         .map(|backend| {
-            let opts = BaumgarteOptions { t_end: 0.02, dt: 1e-3, backend, ..BaumgarteOptions::default() };
-            integrate(&m, |_, _| {}, &start, &opts).unwrap()
+            let opts = BaumgarteOptions::default().with_backend(backend);
+            integrate(&m, &TimeGrid::new(0.0, 0.02, 1e-3), start, &mut NoInputs, &opts).unwrap()
         })
         .collect();
     assert_eq!(runs[0].len(), 21);
