@@ -26,8 +26,10 @@ pub(super) fn rk4<M: Mechanism + ?Sized, I: InputSource + ?Sized>(
     // Each grid point is recorded from the first stage of the step leaving it, which evaluates
     // G, J and G_t at exactly that state: one evaluation per step saved. The last point has no
     // step leaving it and is evaluated for its record alone.
+    let mut t1 = grid.time(0);
     for k in 1..=steps {
-        let (t, t1) = (grid.time(k - 1), grid.time(k));
+        let t = t1;
+        t1 = grid.time(k);
         let h = t1 - t;
         rhs.eval(t, y, &mut k1)?;
         rhs.record_evaluated(t, y, run)?;
