@@ -69,7 +69,7 @@ pub fn error_dynamics_rate(alpha: f64, beta: f64) -> f64 {
     }
 }
 
-/// The warnings [`integrate`] would return for these gains, step and method.
+/// The warnings [`integrate`](super::integrate) would return for these gains, step and method.
 pub fn check_gains(alpha: f64, beta: f64, dt: f64, method: &Method) -> Vec<Warning> {
     let mut w = Vec::new();
     if alpha < 0.0 || beta < 0.0 {

@@ -36,6 +36,10 @@
 //! within 1e-9 dt of t_end counting as t_end): the state, max|G| and the velocity-level drift
 //! max|J qd + G_t|.
 //!
+//! Every buffer is allocated once per run; the steps themselves do not allocate (with the small
+//! dense backend; see [`crate::solver`]). Large patterned models evaluate J's pattern values
+//! and factor them with faer's sparse LU ([`BaumgarteOptions::backend`]).
+//!
 //! # Warnings (returned, never printed)
 //!
 //! - negative alpha or beta (the error dynamics grow);
@@ -54,10 +58,6 @@
 //! coordinate or constraint by name; the rest is the integration's own (the consistent
 //! start's position solve, invalid settings, the adaptive step control giving up). A slice of
 //! the wrong length is a programming error and panics, as in tracking.
-//!
-//! Every buffer is allocated once per run; the steps themselves do not allocate (with the small
-//! dense backend; see [`crate::solver`]). Large patterned models evaluate J's pattern values
-//! and factor them with faer's sparse LU ([`BaumgarteOptions::backend`]).
 
 mod dopri;
 mod error;

@@ -13,12 +13,12 @@ pub struct Stats {
     pub evaluations: usize,
 }
 
-/// The result of [`integrate`]: one record per grid point.
+/// The result of [`integrate`](super::integrate): one record per grid point.
 #[derive(Clone, Debug, PartialEq)]
 pub struct BaumgarteRun {
     /// Number of coordinates.
     pub n: usize,
-    /// Grid times t0 + k dt.
+    /// The grid's times ([`crate::TimeGrid::time`]).
     pub t: Vec<f64>,
     /// Coordinates, n per grid point (use [`BaumgarteRun::q`]).
     pub q_flat: Vec<f64>,
@@ -46,11 +46,19 @@ impl BaumgarteRun {
     }
 
     /// q at grid point k.
+    ///
+    /// # Panics
+    ///
+    /// If `k >= self.len()`.
     pub fn q(&self, k: usize) -> &[f64] {
         &self.q_flat[k * self.n..(k + 1) * self.n]
     }
 
     /// qd at grid point k.
+    ///
+    /// # Panics
+    ///
+    /// If `k >= self.len()`.
     pub fn qd(&self, k: usize) -> &[f64] {
         &self.qd_flat[k * self.n..(k + 1) * self.n]
     }
