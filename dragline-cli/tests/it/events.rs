@@ -1,37 +1,14 @@
 //! The `events` key of `track`, `integrate` and `solve` (issue 12, item 5): bound intervals,
 //! range intervals and the stops of a run, with their times at full precision, checked against
 //! closed forms.
-//!
-//! Self-contained (no shared test module), so it also works as a module of a combined test
-//! binary.
 
+use crate::common::{dragline, scratch, stderr};
 use serde_json::Value;
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::path::Path;
+use std::process::Output;
 
 /// The location tolerance of the tracker (`TrackOptions::default().locate_tol`).
 const LOCATE_TOL: f64 = 1e-9;
-
-/// Runs `dragline ARGS` in the workspace root.
-fn dragline(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_dragline"))
-        .args(args)
-        .current_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/.."))
-        .output()
-        .expect("the dragline binary runs")
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
-/// A fresh scratch directory of this file's tests.
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("dragline-events-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
 
 /// Writes a model file into `dir`.
 fn model(dir: &Path, name: &str, text: &str) -> String {
@@ -108,7 +85,7 @@ fn assert_located(t: f64, t_true: f64, what: &str) {
 /// `bound_violations` strings are unchanged.
 #[test]
 fn the_hoist_rope_limit_event_has_full_precision_and_agrees_with_the_csv() {
-    let dir = scratch("hoist");
+    let dir = scratch("events-hoist");
     let (csv, json) = (dir.join("dragline.csv"), dir.join("dragline.json"));
     let o = dragline(&[
         "track",
@@ -180,7 +157,7 @@ fn slider_time(v: f64) -> f64 {
 /// with the time it holds again; `bound_violations` still lists each bound's first violation.
 #[test]
 fn bound_intervals_are_left_and_reentered_at_the_closed_form_times() {
-    let dir = scratch("intervals");
+    let dir = scratch("events-intervals");
     let file = model(&dir, "slider", SLIDER);
     let (csv, json) = (dir.join("slider.csv"), dir.join("slider.json"));
     let o = dragline(&[
@@ -273,7 +250,7 @@ fn bound_intervals_are_left_and_reentered_at_the_closed_form_times() {
 /// paper model stops singular near t = 3.7.
 #[test]
 fn a_singular_stop_is_a_singular_event() {
-    let dir = scratch("singular");
+    let dir = scratch("events-singular");
     let file = model(
         &dir,
         "fold",
@@ -315,7 +292,7 @@ fn a_singular_stop_is_a_singular_event() {
 /// range at all past that time: the solution is lost. Both at t* = (2 pi - 1) / 10.
 #[test]
 fn lost_and_jump_stops_give_their_kinds() {
-    let dir = scratch("lost");
+    let dir = scratch("events-lost");
     let t_star = (2.0 * std::f64::consts::PI - 1.0) / 10.0;
     let jump = model(
         &dir,
@@ -355,7 +332,7 @@ fn lost_and_jump_stops_give_their_kinds() {
 /// `--stop-on-bound`: the bound's interval, open, and a stop event at the same time.
 #[test]
 fn a_run_stopped_at_a_bound_has_a_stop_event() {
-    let dir = scratch("stop");
+    let dir = scratch("events-stop");
     let file = model(
         &dir,
         "slider",
@@ -381,7 +358,7 @@ fn a_run_stopped_at_a_bound_has_a_stop_event() {
 /// and ranges violated there.
 #[test]
 fn integrate_and_solve_carry_the_events() {
-    let dir = scratch("integrate");
+    let dir = scratch("events-integrate");
     let file = model(&dir, "slider", SLIDER);
     let json = dir.join("slider.json");
     let o = dragline(&[
