@@ -9,7 +9,35 @@ pub fn load(path: &Path) -> Result<Model, Failure> {
     if path.is_dir() {
         return Err(Failure::usage(format!("error: `{}` is a directory, not a .loop file", path.display())));
     }
-    Model::load(path).map_err(|e| Failure::usage(e.to_string()))
+    crate::output::check_input(path, "a .loop model file", MAX_MODEL_BYTES)?;
+    let bytes = std::fs::read(path)
+        .map_err(|e| Failure::usage(format!("error: cannot read `{}`: {e}", path.display())))?;
+    match std::str::from_utf8(&bytes) {
+        // lone CR line ends (old Mac) read as LF: one byte for one, so columns stay
+        Ok(text) if text.contains('\r') => {
+            let mut chars = text.chars().peekable();
+            let mut text = String::with_capacity(bytes.len());
+            while let Some(c) = chars.next() {
+                text.push(if c == '\r' && chars.peek() != Some(&'\n') { '\n' } else { c });
+            }
+            Model::from_source(&path.display().to_string(), &text).map_err(|e| Failure::usage(e.to_string()))
+        }
+        _ => Model::load(path).map_err(|e| Failure::usage(e.to_string())),
+    }
+}
+
+/// The largest `.loop` file read (16 MiB; the shipped models have a few kB).
+pub const MAX_MODEL_BYTES: u64 = 16 << 20;
+
+/// A number as people read it: plain where that is short (`0.25`, `1500`), else in
+/// exponent form (`1e300`, `5e-324`), never hundreds of digits.
+pub fn show(x: f64) -> String {
+    let a = x.abs();
+    if x == 0.0 || !x.is_finite() || (1e-4..1e15).contains(&a) {
+        format!("{x}")
+    } else {
+        format!("{x:e}")
+    }
 }
 
 /// A finite number, or a usage error naming the flag.
@@ -17,21 +45,30 @@ pub fn number(text: &str, flag: &str) -> Result<f64, Failure> {
     let v: f64 = text
         .trim()
         .parse()
-        .map_err(|_| Failure::usage(format!("error: {flag}: `{text}` is not a number")))?;
+        .map_err(|_| Failure::usage(format!("error: {flag}: `{}` is not a number", text.escape_debug())))?;
     if v.is_finite() {
         Ok(v)
     } else {
-        Err(Failure::usage(format!("error: {flag}: `{text}` is not a finite number")))
+        Err(Failure::usage(format!("error: {flag}: `{}` is not a finite number", text.escape_debug())))
     }
 }
 
 /// `A,B,C` as exactly `len` finite numbers.
 pub fn list(text: &str, len: usize, flag: &str, what: &str) -> Result<Vec<f64>, Failure> {
-    let values: Vec<f64> = text
-        .split(',')
-        .filter(|s| !s.trim().is_empty())
-        .map(|s| number(s, flag))
-        .collect::<Result<_, _>>()?;
+    let values: Vec<f64> = if len == 0 && text.trim().is_empty() {
+        Vec::new()
+    } else {
+        text.split(',')
+            .enumerate()
+            .map(|(k, s)| {
+                if s.trim().is_empty() {
+                    Err(Failure::usage(format!("error: {flag}: value {} of `{text}` is empty", k + 1)))
+                } else {
+                    number(s, flag)
+                }
+            })
+            .collect::<Result<_, _>>()?
+    };
     if values.len() != len {
         return Err(Failure::usage(format!(
             "error: {flag} needs {len} values ({what}), found {}",

@@ -9,19 +9,42 @@ use std::path::Path;
 /// Reads `path` into a spline.
 pub fn read(path: &Path) -> Result<CubicSpline, Failure> {
     let shown = path.display().to_string();
-    let text = std::fs::read_to_string(path)
+    crate::output::check_input(path, "input data", MAX_DATA_BYTES)?;
+    let bytes = std::fs::read(path)
         .map_err(|e| Failure::usage(format!("error: cannot read input data `{shown}`: {e}")))?;
-    parse(&shown, &text)
+    let text = std::str::from_utf8(&bytes).map_err(|e| {
+        let line = bytes[..e.valid_up_to()].iter().filter(|&&b| b == b'\n').count() + 1;
+        Failure::usage(format!("{shown}:{line}: error: the file is not valid UTF-8"))
+    })?;
+    parse(&shown, text)
+}
+
+/// The largest field-data file read (256 MiB: about 10 million samples).
+pub const MAX_DATA_BYTES: u64 = 256 << 20;
+
+/// Lines ended by LF, CR LF or a lone CR, numbered from 1.
+fn lines(text: &str) -> impl Iterator<Item = (usize, &str)> {
+    let mut rest = text;
+    let mut number = 0;
+    std::iter::from_fn(move || {
+        if rest.is_empty() {
+            return None;
+        }
+        number += 1;
+        let end = rest.find(['\n', '\r']).unwrap_or(rest.len());
+        let line = &rest[..end];
+        let skip = if rest[end..].starts_with("\r\n") { 2 } else { usize::from(end < rest.len()) };
+        rest = &rest[end + skip..];
+        Some((number, line))
+    })
 }
 
 /// Parses CSV text; `file` names it in messages.
 pub fn parse(file: &str, text: &str) -> Result<CubicSpline, Failure> {
     let err = |line: usize, msg: String| Failure::usage(format!("{file}:{line}: error: {msg}"));
-    let mut rows = text
-        .lines()
-        .enumerate()
-        .map(|(i, l)| (i + 1, l.trim()))
-        .filter(|(_, l)| !l.is_empty() && !l.starts_with('#'));
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
+    let mut rows =
+        lines(text).map(|(i, l)| (i, l.trim())).filter(|(_, l)| !l.is_empty() && !l.starts_with('#'));
     let Some((header_line, header)) = rows.next() else {
         return Err(err(1, "no data: expected a header `t,value` and samples".into()));
     };
@@ -30,7 +53,7 @@ pub fn parse(file: &str, text: &str) -> Result<CubicSpline, Failure> {
     let (Some(ct), Some(cv)) = (column("t"), column("value")) else {
         return Err(err(
             header_line,
-            format!("expected columns `t` and `value` in the header, found `{header}`"),
+            format!("expected columns `t` and `value` in the header, found `{}`", header.escape_debug()),
         ));
     };
     let (mut t, mut v, mut lines) = (Vec::new(), Vec::new(), Vec::new());
@@ -38,11 +61,14 @@ pub fn parse(file: &str, text: &str) -> Result<CubicSpline, Failure> {
         let cells: Vec<&str> = text.split(',').map(str::trim).collect();
         let cell = |k: usize, what: &str| -> Result<f64, Failure> {
             let raw = cells.get(k).ok_or_else(|| err(line, format!("missing the `{what}` column")))?;
-            let x: f64 = raw.parse().map_err(|_| err(line, format!("`{raw}` is not a number")))?;
+            let shown = raw.escape_debug();
+            let x: f64 = raw.parse().map_err(|_| err(line, format!("`{shown}` is not a number")))?;
             if x.is_finite() {
                 Ok(x)
+            } else if raw.to_ascii_lowercase().contains("inf") || raw.to_ascii_lowercase().contains("nan") {
+                Err(err(line, format!("`{shown}` is not a finite number")))
             } else {
-                Err(err(line, format!("`{raw}` is not a finite number")))
+                Err(err(line, format!("`{shown}` is not a finite number (it overflows to infinity)")))
             }
         };
         t.push(cell(ct, "t")?);
@@ -57,10 +83,14 @@ pub fn parse(file: &str, text: &str) -> Result<CubicSpline, Failure> {
         let msg = match e {
             SplineError::TooFew { count } => format!("{count} samples: at least 2 are needed"),
             SplineError::NotIncreasing { t, previous, .. } if t == previous => {
-                format!("t = {t} repeats the previous sample's time")
+                format!("t = {} repeats the previous sample's time", crate::args::show(t))
             }
             SplineError::NotIncreasing { t, previous, .. } => {
-                format!("t = {t} comes before the previous sample's t = {previous}: times must increase")
+                format!(
+                    "t = {} comes before the previous sample's t = {}: times must increase",
+                    crate::args::show(t),
+                    crate::args::show(previous)
+                )
             }
             SplineError::NonFinite { .. } => "not a finite number".to_string(),
         };

@@ -5,7 +5,7 @@ use crate::events;
 use crate::run::{self, GridArgs, ModelArgs, OutputArgs};
 use crate::table::{Row, Table};
 use crate::{args, Failure};
-use dragline::baumgarte::{self, integrate, DopriOptions, Method, Start};
+use dragline::baumgarte::{self, integrate, Method, Start};
 use dragline::trajectory::Knot;
 use dragline::{BaumgarteOptions, InputSource, Mechanism, TrackOptions};
 use serde_json::json;
@@ -71,7 +71,7 @@ pub fn run(a: &IntegrateArgs) -> Result<(), Failure> {
     let start = if a.as_given { Start::AsGiven { q0: q0.clone(), qd0 } } else { Start::Consistent };
     let method = match a.method {
         MethodArg::Rk4 => Method::Rk4,
-        MethodArg::Dopri => Method::DormandPrince(DopriOptions::default()),
+        MethodArg::Dopri => Method::DormandPrince(run::dopri_options()),
     };
     let opts = BaumgarteOptions { alpha, beta, t0, t_end, dt, method, ..BaumgarteOptions::default() };
     let mut run = integrate(&model, |t: f64, u: &mut [[f64; 3]]| inputs.inputs_at(t, u), &start, &opts)

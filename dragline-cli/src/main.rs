@@ -71,6 +71,10 @@ impl Failure {
 }
 
 fn main() -> ExitCode {
+    if let Err(f) = output::standard_streams() {
+        eprintln!("{}", f.message);
+        return ExitCode::from(f.code);
+    }
     let cli = Cli::parse();
     let result = match &cli.command {
         Command::Check(a) => check::run(a),

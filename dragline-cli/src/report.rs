@@ -79,9 +79,12 @@ pub fn run(a: &ReportArgs) -> Result<(), Failure> {
     let dt = args::number(&a.dt, "--dt")?;
     if !(t_end > 0.0 && dt > 0.0 && dt <= t_end) {
         return Err(Failure::usage(format!(
-            "error: need 0 < --dt <= --t-end, found dt = {dt}, t-end = {t_end}"
+            "error: need 0 < --dt <= --t-end, found dt = {}, t-end = {}",
+            args::show(dt),
+            args::show(t_end)
         )));
     }
+    run::check_grid(0.0, t_end, dt)?;
     run::check_coverage(&model, &inputs, 0.0, t_end)?;
     std::fs::create_dir_all(&a.out).map_err(|e| Failure {
         code: 3,

@@ -52,22 +52,86 @@ pub struct GridArgs {
 }
 
 impl GridArgs {
-    /// (t0, t_end, dt), validated.
+    /// (t0, t_end, dt), validated by [`check_grid`].
     pub fn parse(&self) -> Result<(f64, f64, f64), Failure> {
         let t0 = args::number(&self.t0, "--t0")?;
         let t_end = args::number(&self.t_end, "--t-end")?;
         let dt = args::number(&self.dt, "--dt")?;
-        if t_end < t0 {
-            return Err(Failure::usage(format!("error: --t-end {t_end} is before --t0 {t0}")));
-        }
-        if dt <= 0.0 {
-            return Err(Failure::usage(format!("error: --dt must be positive, found {dt}")));
-        }
-        if t_end > t0 && dt > t_end - t0 {
-            return Err(Failure::usage(format!("error: --dt {dt} is larger than the span {}", t_end - t0)));
-        }
+        check_grid(t0, t_end, dt)?;
         Ok((t0, t_end, dt))
     }
+}
+
+/// The most points a time grid may have (10 million: a run stores every point, about 200 bytes
+/// a point for a small model, so 2 GB; the dragline model's 10 s at 1 ms is 10,001).
+pub const MAX_GRID_POINTS: f64 = 1e7;
+
+/// The most steps (accepted and rejected) of an adaptive Dormand-Prince run: 1 million, a few
+/// seconds to a minute; the four-bar takes about 111 a second of motion, so about 9,000 s of it.
+pub const MAX_DOPRI_STEPS: usize = 1_000_000;
+
+/// The Dormand-Prince options of `integrate --method dopri`: the defaults, with at most
+/// [`MAX_DOPRI_STEPS`] steps.
+pub fn dopri_options() -> dragline::baumgarte::DopriOptions {
+    dragline::baumgarte::DopriOptions { max_steps: MAX_DOPRI_STEPS, ..Default::default() }
+}
+
+/// The largest |time| of a grid (1e9 s, about 30 years: beyond it a step of 1e-12 s, the
+/// adaptive integrator's smallest, is lost in the rounding of t).
+pub const MAX_TIME: f64 = 1e9;
+
+/// The one validation of a time grid `t0, t0 + dt, ..., t_end`, for every subcommand that takes
+/// one (exit 2): finite times of at most [`MAX_TIME`], `t_end >= t0`, `0 < dt <= t_end - t0`, at most
+/// [`MAX_GRID_POINTS`] points, and a step that the times can resolve (`t + dt` must differ from
+/// `t` by more than rounding: dt at least 1e-12 of the largest |t|). Returns the number of points.
+pub fn check_grid(t0: f64, t_end: f64, dt: f64) -> Result<usize, Failure> {
+    let s = args::show;
+    if t_end < t0 {
+        return Err(Failure::usage(format!("error: --t-end {} is before --t0 {}", s(t_end), s(t0))));
+    }
+    if dt <= 0.0 {
+        return Err(Failure::usage(format!("error: --dt must be positive, found {}", s(dt))));
+    }
+    if t0.abs().max(t_end.abs()) > MAX_TIME {
+        return Err(Failure::usage(format!(
+            "error: the times {} .. {} s are beyond the largest allowed, |t| <= {} s (about 30 years)",
+            s(t0),
+            s(t_end),
+            s(MAX_TIME)
+        )));
+    }
+    let span = t_end - t0;
+    if !span.is_finite() {
+        return Err(Failure::usage(format!(
+            "error: the span --t0 {} .. --t-end {} is too large",
+            s(t0),
+            s(t_end)
+        )));
+    }
+    if t_end > t0 && dt > span {
+        return Err(Failure::usage(format!("error: --dt {} is larger than the span {}", s(dt), s(span))));
+    }
+    let scale = t0.abs().max(t_end.abs());
+    if dt < 1e-12 * scale {
+        return Err(Failure::usage(format!(
+            "error: --dt {} is below the resolution of the times near {} s (at least {} is needed)",
+            s(dt),
+            s(scale),
+            s(1e-12 * scale)
+        )));
+    }
+    let points = (span / dt + 1e-9).floor() + 1.0;
+    if !(points <= MAX_GRID_POINTS) {
+        return Err(Failure::usage(format!(
+            "error: the grid {} .. {} s by {} s has {} points; at most {} are allowed (a larger --dt, or a shorter run)",
+            s(t0),
+            s(t_end),
+            s(dt),
+            s(points),
+            MAX_GRID_POINTS as u64
+        )));
+    }
+    Ok(points as usize)
 }
 
 /// Loads the model, applies `--set`, reads `--input` data, and checks it can be run.
@@ -123,8 +187,12 @@ pub fn check_coverage(model: &Model, inputs: &SplineInputs, t0: f64, t_end: f64)
         let (lo, hi) = s.range();
         if t0 < lo || t_end > hi {
             return Err(Failure::usage(format!(
-                "error: the data of input `{}` covers t = {lo} .. {hi} s; the run needs {t0} .. {t_end} s",
-                model.input_name(model.supplied_input(k))
+                "error: the data of input `{}` covers t = {} .. {} s; the run needs {} .. {} s",
+                model.input_name(model.supplied_input(k)),
+                args::show(lo),
+                args::show(hi),
+                args::show(t0),
+                args::show(t_end)
             )));
         }
     }

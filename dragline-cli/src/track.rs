@@ -107,9 +107,10 @@ pub fn run(a: &TrackArgs) -> Result<(), Failure> {
     } else {
         let _ = writeln!(
             out,
-            "{}: tracked {} points, t = {t0} .. {last_t:.4} s, max|G| = {:.3e}",
+            "{}: tracked {} points, t = {} .. {last_t:.4} s, max|G| = {:.3e}",
             model.file(),
             traj.len(),
+            args::show(t0),
             traj.max_residual()
         );
     }

@@ -7,3 +7,4 @@ mod cli_field_data;
 mod cli_runs;
 mod common;
 mod events;
+mod hostile;
