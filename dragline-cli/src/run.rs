@@ -121,7 +121,7 @@ pub fn check_grid(t0: f64, t_end: f64, dt: f64) -> Result<usize, Failure> {
         )));
     }
     let points = (span / dt + 1e-9).floor() + 1.0;
-    if !(points <= MAX_GRID_POINTS) {
+    if points.is_nan() || points > MAX_GRID_POINTS {
         return Err(Failure::usage(format!(
             "error: the grid {} .. {} s by {} s has {} points; at most {} are allowed (a larger --dt, or a shorter run)",
             s(t0),
