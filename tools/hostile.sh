@@ -117,8 +117,10 @@ printf '\xff\xfe garbage' >"$W/bad.loop"; case_ 2 "model not UTF-8" -- check "$W
 head -c 4096 /dev/urandom >"$W/rand.loop"; case_ 2 "model of random bytes" -- check "$W/rand.loop"
 printf 'mechanism x\n' >"$W/empty_mech.loop"; case_ any "model with no coordinates" -- track "$W/empty_mech.loop" "${RUN[@]}"
 : >"$W/empty.loop"; case_ 2 "empty model" -- check "$W/empty.loop"
-python3 -c "print('mechanism deep'); print('param a = ' + '('*100000 + '1' + ')'*100000)" >"$W/deep.loop"; case_ 2 "deeply nested expression" -- check "$W/deep.loop"
-python3 -c "print('mechanism long'); print('param a = ' + '+'.join(['1']*200000))" >"$W/long.loop"; case_ any "a 200,000-term sum" -- check "$W/long.loop"
+if command -v python3 >/dev/null; then
+    python3 -c "print('mechanism deep'); print('param a = ' + '('*100000 + '1' + ')'*100000)" >"$W/deep.loop"; case_ 2 "deeply nested expression" -- check "$W/deep.loop"
+    python3 -c "print('mechanism long'); print('param a = ' + '+'.join(['1']*200000))" >"$W/long.loop"; case_ any "a 200,000-term sum" -- check "$W/long.loop"
+fi
 tr '\n' '\r' <$M >"$W/cr.loop"; case_ 0 "model with lone CR line ends" -- check "$W/cr.loop"
 sed 's/$/\r/' $M >"$W/crlf.loop"; case_ 0 "model with CRLF line ends" -- check "$W/crlf.loop"
 { printf '\xef\xbb\xbf'; cat $M; } >"$W/bom.loop"; case_ 0 "model with a BOM" -- check "$W/bom.loop"
