@@ -172,26 +172,36 @@ fn a_failed_output_leaves_no_temporary_file() {
 
 #[test]
 fn sigterm_while_writing_leaves_no_temporary_file() {
-    // a FIFO as the *directory entry* is written directly, so use a slow regular write instead:
-    // a run large enough that SIGTERM arrives while the output is being produced or written.
+    // a run that writes about 50 MB of output at its end: SIGTERM at fractions of its measured
+    // duration, several of which land while a temporary file exists
     let dir = scratch("hostile-sigterm");
-    let out = dir.join("out.csv");
-    for delay_ms in [150u64, 400, 800] {
-        let mut child = Command::new(env!("CARGO_BIN_EXE_dragline"))
-            .args(["track", "models/fourbar.loop", "--t-end", "20", "--dt", "0.0005", "--csv", s(&out)])
+    let out = |k: &str| dir.join(format!("o.{k}"));
+    let run = || {
+        Command::new(env!("CARGO_BIN_EXE_dragline"))
+            .args(["track", "models/fourbar.loop", "--t-end", "50", "--dt", "0.001"])
+            .args(["--csv", s(&out("csv")), "--json-out", s(&out("json")), "--plot", s(&out("svg"))])
             .current_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/.."))
             .stdout(Stdio::null())
             .stderr(Stdio::null())
             .spawn()
-            .unwrap();
-        std::thread::sleep(Duration::from_millis(delay_ms));
+            .unwrap()
+    };
+    let start = Instant::now();
+    run().wait().unwrap();
+    let whole = start.elapsed();
+    for fraction in (0..16).map(|k| 0.5 + 0.03 * f64::from(k)) {
+        for k in ["csv", "json", "svg"] {
+            let _ = std::fs::remove_file(out(k));
+        }
+        let mut child = run();
+        std::thread::sleep(whole.mul_f64(fraction));
         unsafe_kill(child.id());
         let _ = child.wait();
         let names: Vec<String> = std::fs::read_dir(&dir)
             .unwrap()
             .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
             .collect();
-        assert!(names.iter().all(|n| !n.contains(".tmp-")), "{names:?}");
+        assert!(names.iter().all(|n| !n.contains(".tmp-")), "killed at {fraction} of the run: {names:?}");
     }
 }
 
