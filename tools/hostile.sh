@@ -55,11 +55,13 @@ SUP=("$W/sup.loop" --input "theta2=$W/th.csv")
 RUN=(--t-end 1 --dt 0.1)
 
 # --- item 8: outputs
-mkfifo "$W/fifo"; mknod "$W/null" c 1 3 2>/dev/null || cp /dev/null "$W/null" 2>/dev/null || true
+mkfifo "$W/fifo"
 (cat "$W/fifo" >/dev/null &) ; case_ 0 "csv to a FIFO" -- track $M "${RUN[@]}" --csv "$W/fifo"
 [ -p "$W/fifo" ] || { lost=$((lost + 1)); echo "FILE   the FIFO was replaced"; }
-case_ 0 "csv to a device node (mknod c 1 3)" -- track $M "${RUN[@]}" --csv "$W/null"
-[ -c "$W/null" ] || [ ! -e "$W/null" ] || { lost=$((lost + 1)); echo "FILE   the device node was replaced"; }
+if mknod "$W/null" c 1 3 2>/dev/null; then
+    case_ 0 "csv to a device node (mknod c 1 3)" -- track $M "${RUN[@]}" --csv "$W/null"
+    [ -c "$W/null" ] || { lost=$((lost + 1)); echo "FILE   the device node was replaced"; }
+fi
 for tgt in "$W/th.csv" "$W/th_link.csv" "$W/th_hard.csv" "$W/./d/../th.csv"; do
     for flag in --csv --json-out --plot; do
         case_ 3 "$flag naming an input ($tgt)" -- track "${SUP[@]}" "${RUN[@]}" $flag "$tgt"
@@ -169,6 +171,9 @@ case_ 2 "unknown flag" -- track $M --frobnicate
 case_ 2 "unknown subcommand" -- frobnicate
 case_ 2 "expand --emit nonsense" -- expand $M --emit nonsense
 case_ 0 "expand | head (closed pipe)" -- expand $M
-( timeout -k 2 "$T" "$BIN" expand $M | head -c 1 >/dev/null ); rc=${PIPESTATUS[0]:-0}; cases=$((cases + 1))
+cases=$((cases + 1))
+timeout -k 2 "$T" "$BIN" expand $M 2>"$W/err" | head -c 1 >/dev/null
+rc=${PIPESTATUS[0]}
+[ "$rc" -eq 0 ] || { wrong=$((wrong + 1)); echo "EXIT   expand | head -c 1: $rc, expected 0: $(head -c 200 "$W/err")"; }
 echo "cases=$cases panics=$panics hangs=$hangs wrong_exit=$wrong lost_or_corrupted=$lost"
 [ $((panics + hangs + wrong + lost)) -eq 0 ]
