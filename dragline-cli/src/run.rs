@@ -73,7 +73,7 @@ pub const MAX_DOPRI_STEPS: usize = 1_000_000;
 /// The Dormand-Prince options of `integrate --method dopri`: the defaults, with at most
 /// [`MAX_DOPRI_STEPS`] steps.
 pub fn dopri_options() -> dragline::baumgarte::DopriOptions {
-    dragline::baumgarte::DopriOptions { max_steps: MAX_DOPRI_STEPS, ..Default::default() }
+    dragline::baumgarte::DopriOptions::default().with_max_steps(MAX_DOPRI_STEPS)
 }
 
 /// The largest |time| of a grid (1e9 s, about 30 years: beyond it a step of 1e-12 s, the
