@@ -67,8 +67,10 @@ impl Kinematics {
         self
     }
 
-    /// Evaluates and factors J(q, t); the factorization is then used by the `*_factored`
-    /// solves. Returns the condition estimate and determinant.
+    /// Evaluates and factors J(q, t), and returns its condition estimate and determinant. The
+    /// factorization is kept ([`Kinematics::lu`]) for the caller's own solves, or to pass to
+    /// [`Kinematics::velocity_acceleration_with`] at the same q and t; [`Kinematics::velocity`],
+    /// [`Kinematics::acceleration`] and [`Kinematics::velocity_acceleration`] call it first.
     pub fn factor<M: Mechanism + ?Sized>(
         &mut self,
         mech: &M,

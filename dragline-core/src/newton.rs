@@ -329,8 +329,6 @@ impl Newton {
         }
     }
 
-    /// The Newton direction `dq = -J^-1 G` from the current factorization; returns whether
-    /// it is below the step tolerance.
     /// The residual below which G cannot be resolved at `q` in floating point: a few ulps of
     /// the terms, whose size is about ||J||_inf (1 + max |q_i|).
     fn rounding_floor(&mut self, q: &[f64]) -> f64 {
@@ -350,6 +348,8 @@ impl Newton {
         16.0 * f64::EPSILON * j_inf * (1.0 + q_inf)
     }
 
+    /// The Newton direction `dq = -J^-1 G` from the current factorization; returns whether
+    /// it is below the step tolerance (relative to q).
     #[inline]
     fn newton_step(&mut self, q: &[f64], opts: &NewtonOptions) -> bool {
         let n = self.n;
