@@ -76,7 +76,9 @@ use crate::error::SolveError;
 use crate::linalg::{by_size, size, SingularPivot};
 use crate::solver::{Backend, BackendChoice, LinearSolver};
 use crate::Mechanism;
+use iteration::{decrease_limit, measure, Iteration, Memory, Path, Step, Verdict};
 
+mod iteration;
 mod predicted;
 pub(crate) use predicted::TrackPoint;
 
@@ -162,13 +164,10 @@ pub struct Newton {
     g_trial: Vec<f64>,
     j_trial: Vec<f64>,
     q_trial: Vec<f64>,
-    dq: Vec<f64>,
-    scratch: Vec<f64>,
-    lu: LinearSolver,
-    /// `lu` holds the factorization of J at the last solution.
+    /// The factorization of J at the iterate and the step from it.
+    iteration: Iteration,
+    /// `iteration.lu` holds the factorization of J at the last solution.
     at_solution: bool,
-    /// Where the last failed factorization stopped.
-    last_singular: Option<SingularPivot>,
 }
 
 impl Newton {
@@ -196,17 +195,14 @@ impl Newton {
             g_trial: vec![0.0; n],
             j_trial: vec![0.0; len],
             q_trial: vec![0.0; n],
-            dq: vec![0.0; n],
-            scratch: vec![0.0; n],
-            lu,
+            iteration: Iteration::new(lu),
             at_solution: false,
-            last_singular: None,
         })
     }
 
     /// The linear solver's backend.
     pub fn backend(&self) -> Backend {
-        self.lu.backend()
+        self.iteration.lu.backend()
     }
 
     /// Solves `G(q, t) = 0` starting from `q` (overwritten with the solution; on error it
@@ -229,82 +225,57 @@ impl Newton {
         let (mut res, mut f) = measure(&self.g, &self.j);
         if !f.is_finite() {
             SolveError::check_finite(mech, t, "residual", &self.g)?;
-            SolveError::check_finite_jacobian(mech, t, &self.j, self.lu.pattern())?;
+            SolveError::check_finite_jacobian(mech, t, &self.j, self.iteration.lu.pattern())?;
         }
-        let mut iterations = 0;
-        let mut step_converged = false;
-        let mut polished = false;
+        let (mut iterations, mut path) = (0, Path::start(Memory::Solve));
         loop {
-            // J at the current q is needed both for a step and for the final report
-            let factored = self.lu.factor(&self.j, opts.singular_tol);
-            if let Err(p) = factored {
-                self.last_singular = Some(p);
-            }
-            if step_converged && res > opts.tol_residual && res > self.rounding_floor(q) {
-                // the step is below tolerance only relative to a huge q: not a solution
-                return Err(SolveError::NoConvergence { t, iterations, residual: res });
-            }
-            if res <= opts.tol_residual || step_converged {
-                if factored.is_err() {
-                    // a root, but J is singular there: no factorization to hand out
-                    return Ok(self.report(iterations, res, false));
-                }
-                if step_converged || polished {
-                    return Ok(self.report(iterations, res, true));
-                }
-                // One polishing step: the correction costs two triangular solves with the
-                // factorization already made, and Newton's quadratic convergence turns a
-                // residual just under the tolerance into one at rounding level. It is taken
-                // only when it is not negligible and decreases |G|^2 sufficiently (near a
-                // singular J it may be noise), without re-checking afterwards.
-                polished = true;
-                let negligible = self.newton_step(q, opts);
-                if !self.dq.iter().all(|d| d.is_finite()) {
-                    return Ok(self.report(iterations, res, true));
-                }
-                if negligible {
-                    // A correction below the step tolerance in absolute terms too is applied
-                    // without evaluating G there: its effect on G is the LU's rounding plus a
-                    // second-order term of size |dq|^2, so q lands at the root's rounding level
-                    // rather than anywhere within the tolerance, and two implementations of the
-                    // same G agree on q. (Relative to a huge q, a "negligible" step can be
-                    // large in absolute terms: that one is left, q stays where G was measured.)
-                    if self.dq.iter().all(|d| d.abs() <= opts.tol_step) {
-                        for (x, d) in q.iter_mut().zip(&self.dq) {
+            let step = match self.iteration.decide(path, q, &self.g, &self.j, res, opts) {
+                Verdict::Converged { regular, correct } => {
+                    if correct {
+                        for (x, d) in q.iter_mut().zip(&self.iteration.dq) {
                             *x += d;
                         }
                         wrap_coordinates(q, &opts.wrap);
                     }
-                    return Ok(self.report(iterations, res, true));
+                    return Ok(self.report(iterations, res, regular));
                 }
-                let (f_trial, res_trial) = self.trial_point(mech, q, 1.0, t, u, opts);
-                if f_trial > (1.0 - 2.0 * ARMIJO_C) * f {
-                    return Ok(self.report(iterations, res, true));
+                Verdict::Stalled => return Err(SolveError::NoConvergence { t, iterations, residual: res }),
+                Verdict::Polish => {
+                    // One polishing step (the path has polished then): taken only when it
+                    // decreases |G|^2 sufficiently, since near a singular J the correction may be
+                    // noise; else q is the solution as it is.
+                    let (f_trial, res_trial) = self.trial_point(mech, q, 1.0, t, u, opts);
+                    if f_trial > decrease_limit(f, 1.0) {
+                        return Ok(self.report(iterations, res, true));
+                    }
+                    self.accept(q);
+                    iterations += 1;
+                    (res, f) = (res_trial, f_trial);
+                    path = path.took(Step::Polish);
+                    continue;
                 }
-                self.accept(q);
-                iterations += 1;
-                (res, f) = (res_trial, f_trial);
-                continue;
-            }
-            if iterations >= opts.max_iter {
-                return Err(SolveError::NoConvergence { t, iterations, residual: res });
-            }
-            if let Err(p) = factored {
-                return Err(self.singular_error(mech, t, Some(p.col), None));
-            }
-            let small = self.newton_step(q, opts);
-            SolveError::check_finite(mech, t, "step", &self.dq)?;
-
+                _ if iterations >= opts.max_iter => {
+                    return Err(SolveError::NoConvergence { t, iterations, residual: res });
+                }
+                Verdict::Singular(p) => return Err(self.singular_error(mech, t, Some(p.col), None)),
+                Verdict::NonFiniteStep => {
+                    let named = SolveError::check_finite(mech, t, "step", &self.iteration.dq);
+                    return Err(named.expect_err("a step that is not finite"));
+                }
+                Verdict::Step { small: true } => Step::Small,
+                Verdict::Step { small: false } => Step::Full,
+            };
+            let tested = step.tested(opts);
             let mut lambda = 1.0;
             let trial = loop {
                 let (f_trial, res_trial) = self.trial_point(mech, q, lambda, t, u, opts);
-                if small || !opts.line_search {
+                if !tested {
                     if !f_trial.is_finite() {
                         self.check_trial(mech, t)?;
                     }
                     break (f_trial, res_trial);
                 }
-                if f_trial <= (1.0 - 2.0 * ARMIJO_C * lambda) * f {
+                if f_trial <= decrease_limit(f, lambda) {
                     break (f_trial, res_trial);
                 }
                 // Minimizer of the quadratic through f(0), f'(0) = -2 f and f(lambda),
@@ -325,37 +296,8 @@ impl Newton {
             self.accept(q);
             iterations += 1;
             (f, res) = trial;
-            step_converged = small;
+            path = path.took(step);
         }
-    }
-
-    /// The residual below which G cannot be resolved at `q` in floating point: a few ulps of
-    /// the terms, whose size is about ||J||_inf (1 + max |q_i|).
-    fn rounding_floor(&mut self, q: &[f64]) -> f64 {
-        let n = q.len().max(1);
-        let j_inf = match self.lu.pattern() {
-            None => self.j.chunks(n).map(|row| row.iter().map(|x| x.abs()).sum::<f64>()).fold(0.0, f64::max),
-            Some(p) => {
-                let rows = &mut self.scratch[..q.len()];
-                rows.fill(0.0);
-                for (&(i, _), v) in p.iter().zip(&self.j) {
-                    rows[i as usize] += v.abs();
-                }
-                rows.iter().copied().fold(0.0, f64::max)
-            }
-        };
-        let q_inf = max_abs(q);
-        16.0 * f64::EPSILON * j_inf * (1.0 + q_inf)
-    }
-
-    /// The Newton direction `dq = -J^-1 G` from the current factorization; returns whether
-    /// it is below the step tolerance (relative to q).
-    #[inline]
-    fn newton_step(&mut self, q: &[f64], opts: &NewtonOptions) -> bool {
-        let n = self.n;
-        by_size!(n, negate(n, &self.g, &mut self.dq));
-        self.lu.solve_in_place(&mut self.dq, &mut self.scratch);
-        by_size!(n, step_is_small(n, &self.dq, q, opts.tol_step))
     }
 
     /// Evaluates G and J at `q + lambda dq` (wrapped) into the trial buffers; returns
@@ -371,7 +313,7 @@ impl Newton {
         opts: &NewtonOptions,
     ) -> (f64, f64) {
         let n = self.n;
-        by_size!(n, axpy(n, &mut self.q_trial, q, lambda, &self.dq));
+        by_size!(n, axpy(n, &mut self.q_trial, q, lambda, &self.iteration.dq));
         if !opts.wrap.is_empty() {
             wrap_coordinates(&mut self.q_trial, &opts.wrap);
         }
@@ -383,7 +325,7 @@ impl Newton {
     /// The `NonFinite` error of a trial point.
     fn check_trial<M: Mechanism + ?Sized>(&self, mech: &M, t: f64) -> Result<(), SolveError> {
         SolveError::check_finite(mech, t, "residual", &self.g_trial)?;
-        SolveError::check_finite_jacobian(mech, t, &self.j_trial, self.lu.pattern())
+        SolveError::check_finite_jacobian(mech, t, &self.j_trial, self.iteration.lu.pattern())
     }
 
     /// Moves to the trial point.
@@ -397,19 +339,20 @@ impl Newton {
     /// The report of a converged solve; `regular`: `lu` holds J at the solution.
     fn report(&mut self, iterations: usize, residual: f64, regular: bool) -> NewtonReport {
         self.at_solution = regular;
-        let cond_estimate = if regular { self.lu.condition_estimate_1norm() } else { f64::INFINITY };
+        let cond_estimate =
+            if regular { self.iteration.lu.condition_estimate_1norm() } else { f64::INFINITY };
         NewtonReport { iterations, residual, cond_estimate }
     }
 
     /// The LU factorization of J at the last solution, when that solve succeeded and J was
     /// regular there.
     pub fn lu(&self) -> Option<&LinearSolver> {
-        self.at_solution.then_some(&self.lu)
+        self.at_solution.then_some(&self.iteration.lu)
     }
 
     /// The linear solver, whatever state it is in (its layout, pattern and backend).
     pub fn solver(&self) -> &LinearSolver {
-        &self.lu
+        &self.iteration.lu
     }
 
     /// J at the last evaluated iterate (the solution after a successful solve), in the
@@ -422,7 +365,7 @@ impl Newton {
     /// Where the last failed factorization of J stopped (valid when [`Newton::lu`] is `None`
     /// after a solve that reached a root with a singular J).
     pub fn singular_pivot(&self) -> Option<SingularPivot> {
-        self.last_singular
+        self.iteration.last_singular
     }
 
     /// The [`SolveError::Singular`] for J at the last iterate: column `col` (or, if `None`, the
@@ -436,12 +379,12 @@ impl Newton {
         cond: Option<f64>,
     ) -> SolveError {
         let col = match col {
-            None if self.n > crate::solver::SVD_MAX_N && !self.lu.is_factored() => {
-                self.last_singular.map(|p| p.col)
+            None if self.n > crate::solver::SVD_MAX_N && !self.iteration.lu.is_factored() => {
+                self.iteration.last_singular.map(|p| p.col)
             }
             col => col,
         };
-        SolveError::singular_values(mech, t, &self.lu, &self.j, col, cond)
+        SolveError::singular_values(mech, t, &self.iteration.lu, &self.j, col, cond)
     }
 
     /// G at the last evaluated iterate.
@@ -477,62 +420,11 @@ pub fn wrap_coordinates(q: &mut [f64], wrap: &[(usize, f64, f64)]) {
     }
 }
 
-/// `max |v_i|` (0 for an empty slice).
-pub(crate) fn max_abs(v: &[f64]) -> f64 {
-    v.iter().fold(0.0, |m, x| m.max(x.abs()))
-}
-
-/// `(max |g_i|, |g|^2)` in one pass, with `|g|^2` infinite when g or j has a NaN or
-/// infinite entry (checked with one branch: the `&` of the entries' tests reassociates into a
-/// short tree, where a sum of `0 * x` would be a chain of dependent additions).
-#[inline]
-fn measure(g: &[f64], j: &[f64]) -> (f64, f64) {
-    let n = g.len();
-    if j.len() == n * n {
-        by_size!(n, measure_sized(n, g, j))
-    } else {
-        measure_sized::<0>(n, g, j)
-    }
-}
-
-// The per-iteration vector work at a compile-time size for n <= 6 (see `linalg::by_size`):
-// unrolled, without the loop set-up that dominates at n = 3.
-
-/// [`measure`] with J dense n x n when `N > 0`.
-#[inline(always)]
-fn measure_sized<const N: usize>(n: usize, g: &[f64], j: &[f64]) -> (f64, f64) {
-    let n = size::<N>(n);
-    let j = if N == 0 { j } else { &j[..N * N] };
-    let (mut res, mut f, mut finite) = (0.0f64, 0.0, true);
-    for &x in &g[..n] {
-        res = res.max(x.abs());
-        f += x * x;
-        finite &= x.is_finite();
-    }
-    for &x in j {
-        finite &= x.is_finite();
-    }
-    if finite {
-        (res, f)
-    } else {
-        (res, f64::INFINITY)
-    }
-}
-
 /// `out = v` (inline: `copy_from_slice` calls `memcpy` for a run-time length).
 #[inline(always)]
 fn copy<const N: usize>(n: usize, out: &mut [f64], v: &[f64]) {
     let n = size::<N>(n);
     out[..n].copy_from_slice(&v[..n]);
-}
-
-/// `out = -v`.
-#[inline(always)]
-fn negate<const N: usize>(n: usize, v: &[f64], out: &mut [f64]) {
-    let n = size::<N>(n);
-    for (o, x) in out[..n].iter_mut().zip(&v[..n]) {
-        *o = -x;
-    }
 }
 
 /// `out = x + a d`.
@@ -542,17 +434,6 @@ fn axpy<const N: usize>(n: usize, out: &mut [f64], x: &[f64], a: f64, d: &[f64])
     for ((o, x), d) in out[..n].iter_mut().zip(&x[..n]).zip(&d[..n]) {
         *o = x + a * d;
     }
-}
-
-/// `|dq_i| <= tol (1 + |q_i|)` for every i (one branch, not one per entry).
-#[inline(always)]
-fn step_is_small<const N: usize>(n: usize, dq: &[f64], q: &[f64], tol: f64) -> bool {
-    let n = size::<N>(n);
-    let mut small = true;
-    for (d, x) in dq[..n].iter().zip(&q[..n]) {
-        small &= d.abs() <= tol * (1.0 + x.abs());
-    }
-    small
 }
 
 #[cfg(test)]

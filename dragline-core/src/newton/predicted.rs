@@ -10,7 +10,8 @@
 //! iterations): the caller then runs the full solve from the last good iterate, which
 //! reports those cases with its usual errors.
 
-use super::{measure, negate, wrap_coordinates, Newton, NewtonOptions, NewtonReport, ARMIJO_C};
+use super::iteration::{measure, negate};
+use super::{wrap_coordinates, Newton, NewtonOptions, NewtonReport, ARMIJO_C};
 use crate::error::all_finite;
 use crate::linalg::by_size;
 use crate::solver::LinearSolver;
@@ -58,9 +59,9 @@ impl Newton {
         let mut f_limit = f64::INFINITY;
         loop {
             let mut judge = Judge {
-                lu: &mut self.lu,
-                dq: &mut self.dq,
-                scratch: &mut self.scratch,
+                lu: &mut self.iteration.lu,
+                dq: &mut self.iteration.dq,
+                scratch: &mut self.iteration.scratch,
                 q: &*q,
                 opts,
                 cond_limit,
@@ -80,7 +81,7 @@ impl Newton {
                     if !(accepted && all_finite(qd) && all_finite(qdd)) {
                         return TrackPoint::Declined { iterations: steps };
                     }
-                    move_by(q, &self.dq, &opts.wrap);
+                    move_by(q, &self.iteration.dq, &opts.wrap);
                     self.at_solution = true;
                     return TrackPoint::Solved(NewtonReport { iterations: steps, residual, cond_estimate });
                 }
@@ -113,7 +114,7 @@ impl Newton {
                     let armijo = last == Step::Polish || (last == Step::Full && opts.line_search);
                     f_limit = if armijo { (1.0 - 2.0 * ARMIJO_C) * f } else { f64::INFINITY };
                     self.q_trial.copy_from_slice(q);
-                    move_by(q, &self.dq, &opts.wrap);
+                    move_by(q, &self.iteration.dq, &opts.wrap);
                     steps += 1;
                 }
             }
