@@ -1,9 +1,11 @@
-//! One Newton iteration: the rules of [`Newton::solve`], as a core that the tracker's fast path
-//! ([`Newton::track_point`]) can drive too. A driver evaluates G and J at an iterate, measures
-//! them ([`measure`]) and tests |G|^2 as the step that led there demands ([`Step::tested`],
+//! One Newton iteration: the rules [`Newton::solve`] and the tracker's fast path
+//! ([`Newton::track_point`]) share. A driver evaluates G and J at an iterate, measures them
+//! ([`measure`]) and tests |G|^2 as the step that led there demands ([`Step::tested`],
 //! [`decrease_limit`]); [`Iteration::decide`] then gives the [`Verdict`] on the iterate and
-//! computes the step from it, and [`Path::took`] records the step the driver takes.
-//! `Newton::solve` line-searches its Newton steps and turns failures into errors.
+//! computes the step from it, and [`Path::took`] records the step the driver takes. What the
+//! drivers do with a verdict differs: `Newton::solve` line-searches its Newton steps and turns
+//! failures into errors; the fast path takes full steps only and leaves everything else to
+//! `Newton::solve`.
 //!
 //! The rules at an iterate q, with J factored there:
 //! - `max |G_i| <= tol_residual`: converged. The polishing correction `-J^-1 G` is computed
@@ -93,12 +95,16 @@ impl Step {
     }
 }
 
-/// How much of its path a driver remembers.
+/// How much of its path a driver remembers. The two drivers differed here before they shared
+/// this core, and still do, so that sharing it changed no result:
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub(super) enum Memory {
     /// [`Newton::solve`]: the whole solve. It polishes once, and a step below the step tolerance
     /// ends it (converged, or stalled above the rounding floor).
     Solve,
+    /// The tracker's fast path: the last step. After a Newton step it polishes again, and after a
+    /// step below the step tolerance that leaves the residual above its tolerance it steps on.
+    LastStep,
 }
 
 /// What the verdict on an iterate needs to know of the steps before it.
@@ -117,11 +123,25 @@ impl Path {
         Path { last: Step::None, polished: false, memory }
     }
 
+    /// The step that led to the current iterate.
+    #[inline]
+    pub(super) fn last(self) -> Step {
+        self.last
+    }
+
     /// The path to the iterate that `step` leads to.
     #[inline]
     pub(super) fn took(self, step: Step) -> Path {
         let remembered = self.polished && self.memory == Memory::Solve;
         Path { last: step, polished: remembered || step == Step::Polish, memory: self.memory }
+    }
+
+    /// The path back to the iterate before a polishing step that was taken back: that iterate is
+    /// the solution as it is.
+    #[inline]
+    pub(super) fn polish_undone(self) -> Path {
+        debug_assert_eq!(self.last, Step::Polish);
+        Path { last: Step::None, polished: true, memory: self.memory }
     }
 
     /// Within tolerance, the iterate is the solution without a polishing correction.
@@ -285,7 +305,7 @@ fn measure_sized<const N: usize>(n: usize, g: &[f64], j: &[f64]) -> (f64, f64) {
 
 /// `out = -v`.
 #[inline(always)]
-pub(super) fn negate<const N: usize>(n: usize, v: &[f64], out: &mut [f64]) {
+fn negate<const N: usize>(n: usize, v: &[f64], out: &mut [f64]) {
     let n = size::<N>(n);
     for (o, x) in out[..n].iter_mut().zip(&v[..n]) {
         *o = -x;

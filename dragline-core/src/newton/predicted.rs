@@ -4,17 +4,16 @@
 //! tolerances yields the velocity and acceleration too, so a tracking step evaluates the
 //! sines and cosines of q once per Newton iterate, not once more for the kinematics.
 //!
-//! It makes the checks and the polishing correction of [`Newton::solve`], takes full Newton
-//! steps while they decrease |G|^2 sufficiently, and declines everything else (a non-finite
-//! value, a singular or ill-conditioned J, a step the line search would shorten, too many
-//! iterations): the caller then runs the full solve from the last good iterate, which
-//! reports those cases with its usual errors.
+//! It drives the iteration core of [`Newton::solve`] (the [`iteration`](super::iteration)
+//! module: the same verdicts on an iterate, with [`Memory::LastStep`]), takes full steps whose
+//! |G|^2 passes the test [`Newton::solve`] makes of them, and declines everything else (a
+//! non-finite value, a singular or ill-conditioned J, a step the line search would shorten, too
+//! many steps): the caller then runs the full solve from the last good iterate, which reports
+//! those cases with its usual errors.
 
-use super::iteration::{measure, negate};
-use super::{wrap_coordinates, Newton, NewtonOptions, NewtonReport, ARMIJO_C};
+use super::iteration::{decrease_limit, measure, Iteration, Memory, Path, Step, Verdict};
+use super::{wrap_coordinates, Newton, NewtonOptions, NewtonReport};
 use crate::error::all_finite;
-use crate::linalg::by_size;
-use crate::solver::LinearSolver;
 use crate::{Mechanism, PointSolver};
 
 /// Full Newton steps the fast path takes before leaving a point to [`Newton::solve`].
@@ -33,11 +32,10 @@ pub(crate) enum TrackPoint {
 
 impl Newton {
     /// Solves G(q, t) = 0 from the predicted `q` (wrapped first) by full Newton steps, each
-    /// iterate evaluated by [`Mechanism::tracking_terms`]. It stops at the iterate whose G is
-    /// within `opts.tol_residual` with a regular J (condition estimate at most `cond_limit`)
-    /// and a negligible polishing correction, applies that correction to `q`, and writes the
-    /// velocity and acceleration there into `qd` and `qdd`. When it declines, `qd` and `qdd`
-    /// are unspecified.
+    /// iterate evaluated by [`Mechanism::tracking_terms`]. It stops at the iterate that the core
+    /// finds converged with a regular J whose condition estimate is at most `cond_limit`,
+    /// applies the negligible polishing correction there to `q`, and writes the velocity and
+    /// acceleration there into `qd` and `qdd`. When it declines, `qd` and `qdd` are unspecified.
     #[allow(clippy::too_many_arguments)]
     pub(crate) fn track_point<M: Mechanism + ?Sized>(
         &mut self,
@@ -53,31 +51,27 @@ impl Newton {
         // (a q that is not finite makes G so, which the judge declines)
         self.at_solution = false;
         wrap_coordinates(q, &opts.wrap);
-        // the Newton steps to the current iterate; what the last one was
-        let (mut steps, mut last) = (0, Step::None);
-        // |G|^2 must fall below this at the current iterate (the line search's test)
+        // the Newton steps to the current iterate, and the path there
+        let (mut steps, mut path) = (0, Path::start(Memory::LastStep));
+        // |G|^2 must not exceed this at the current iterate (the test of the step to it)
         let mut f_limit = f64::INFINITY;
         loop {
             let mut judge = Judge {
-                lu: &mut self.iteration.lu,
-                dq: &mut self.iteration.dq,
-                scratch: &mut self.iteration.scratch,
+                iteration: &mut self.iteration,
                 q: &*q,
                 opts,
                 cond_limit,
                 f_limit,
-                as_is: matches!(last, Step::Polish | Step::Small | Step::Undone),
-                verdict: Verdict::Unusable,
+                path,
+                judged: Judged::NonFinite,
                 residual: 0.0,
                 f: 0.0,
-                small: false,
                 cond: 0.0,
             };
             let accepted = mech.tracking_terms(q, t, u, &mut self.g, &mut self.j, &mut judge, qd, qdd);
-            let (verdict, residual, cond_estimate) = (judge.verdict, judge.residual, judge.cond);
-            let (f, judge_small) = (judge.f, judge.small);
-            match verdict {
-                Verdict::Accepted => {
+            let (judged, residual, f, cond_estimate) = (judge.judged, judge.residual, judge.f, judge.cond);
+            let step = match judged {
+                Judged::Accepted => {
                     if !(accepted && all_finite(qd) && all_finite(qdd)) {
                         return TrackPoint::Declined { iterations: steps };
                     }
@@ -85,56 +79,35 @@ impl Newton {
                     self.at_solution = true;
                     return TrackPoint::Solved(NewtonReport { iterations: steps, residual, cond_estimate });
                 }
-                Verdict::NoDecrease if last == Step::Polish => {
-                    // the polishing correction did not decrease |G|^2 (near a singular J it may
-                    // be noise): the iterate before stands as it is, evaluated once more
+                Judged::NoDecrease if path.last() == Step::Polish => {
+                    // the polishing step did not decrease |G|^2 (near a singular J it may be
+                    // noise): the iterate before stands as it is, evaluated once more
                     q.copy_from_slice(&self.q_trial);
-                    (steps, last, f_limit) = (steps - 1, Step::Undone, f64::INFINITY);
+                    (steps, path, f_limit) = (steps - 1, path.polish_undone(), f64::INFINITY);
+                    continue;
                 }
-                Verdict::Unusable | Verdict::NoDecrease => {
+                Judged::Core(Verdict::Polish) => Step::Polish,
+                Judged::Core(Verdict::Step { small: true }) => Step::Small,
+                Judged::Core(Verdict::Step { small: false }) => Step::Full,
+                _ => {
                     // the full solve takes over, from the iterate before a step (its line search
                     // shortens the step, its errors name the failure)
-                    if matches!(last, Step::Full | Step::Small | Step::Polish) {
+                    if path.last() != Step::None {
                         q.copy_from_slice(&self.q_trial);
                         return TrackPoint::Declined { iterations: steps - 1 };
                     }
                     return TrackPoint::Declined { iterations: steps };
                 }
-                Verdict::Far | Verdict::Correct => {
-                    if steps == MAX_FAST_STEPS {
-                        return TrackPoint::Declined { iterations: steps };
-                    }
-                    last = match verdict {
-                        Verdict::Correct => Step::Polish,
-                        _ if judge_small => Step::Small,
-                        _ => Step::Full,
-                    };
-                    // as in `Newton::solve`: a polishing step must decrease |G|^2, a full step
-                    // too when the line search is on, a step below the tolerance need not
-                    let armijo = last == Step::Polish || (last == Step::Full && opts.line_search);
-                    f_limit = if armijo { (1.0 - 2.0 * ARMIJO_C) * f } else { f64::INFINITY };
-                    self.q_trial.copy_from_slice(q);
-                    move_by(q, &self.iteration.dq, &opts.wrap);
-                    steps += 1;
-                }
+            };
+            if steps == MAX_FAST_STEPS {
+                return TrackPoint::Declined { iterations: steps };
             }
+            f_limit = if step.tested(opts) { decrease_limit(f, 1.0) } else { f64::INFINITY };
+            self.q_trial.copy_from_slice(q);
+            move_by(q, &self.iteration.dq, &opts.wrap);
+            (steps, path) = (steps + 1, path.took(step));
         }
     }
-}
-
-/// The step that led to the current iterate.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-enum Step {
-    /// None: the predicted point.
-    None,
-    /// A Newton step.
-    Full,
-    /// A Newton step below the step tolerance.
-    Small,
-    /// Newton's polishing correction at an iterate within tolerance.
-    Polish,
-    /// A polishing correction was taken back.
-    Undone,
 }
 
 /// `q += dq`, wrapped.
@@ -146,105 +119,77 @@ fn move_by(q: &mut [f64], dq: &[f64], wrap: &[(usize, f64, f64)]) {
     wrap_coordinates(q, wrap);
 }
 
-/// What the iterate is.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-enum Verdict {
-    /// Non-finite G, J or correction, or a singular or ill-conditioned J: for the full solve.
-    Unusable,
-    /// |G|^2 did not decrease as the step's line search demands.
+/// What the judge made of an iterate.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Judged {
+    /// G or J is not finite (or |G|^2 overflows): for the full solve.
+    NonFinite,
+    /// |G|^2 did not decrease as the step to the iterate demands.
     NoDecrease,
-    /// The residual is above tolerance; J is factored for a Newton step.
-    Far,
-    /// Within tolerance, but the polishing correction (in `dq`) is not negligible: a step.
-    Correct,
-    /// Accepted.
+    /// The core's verdict, when it is not a solution with a regular J.
+    Core(Verdict),
+    /// A solution, but J's condition estimate exceeds the limit (or is NaN).
+    IllConditioned,
+    /// A solution with a regular, well-conditioned J, factored for the velocity solves; `dq`
+    /// holds the correction to add to q (zero when there is none).
     Accepted,
 }
 
-/// The verdict on an iterate, and the solves with its J.
+/// The verdict on an iterate inside [`Mechanism::tracking_terms`], and the solves with its J.
 struct Judge<'a> {
-    lu: &'a mut LinearSolver,
-    dq: &'a mut [f64],
+    iteration: &'a mut Iteration,
     /// The iterate.
     q: &'a [f64],
-    scratch: &'a mut [f64],
     opts: &'a NewtonOptions,
     cond_limit: f64,
     /// |G|^2 must not exceed this.
     f_limit: f64,
-    /// Within tolerance, the iterate is accepted without a polishing correction (after a
-    /// polishing step or a step below the step tolerance, as [`Newton::solve`] does).
-    as_is: bool,
-    verdict: Verdict,
+    /// The path to the iterate.
+    path: Path,
+    judged: Judged,
     residual: f64,
     /// |G|^2.
     f: f64,
-    /// The step `dq` is below the step tolerance (relative to q).
-    small: bool,
     cond: f64,
 }
 
 impl Judge<'_> {
-    fn verdict(&mut self, g: &[f64], j_values: &[f64]) -> Verdict {
+    fn judge(&mut self, g: &[f64], j_values: &[f64]) -> Judged {
         // as `Newton::solve` measures a point: max |G_i| and |G|^2 (infinite when G or J is not
-        // finite, or on overflow: left to the full solve either way); -G for the Newton step
+        // finite, or on overflow: left to the full solve either way)
         let (residual, f) = measure(g, j_values);
-        by_size!(g.len(), negate(g.len(), g, self.dq));
         (self.f, self.residual) = (f, residual);
         if !f.is_finite() {
-            return Verdict::Unusable;
+            return Judged::NonFinite;
         }
         if f > self.f_limit {
-            return Verdict::NoDecrease;
+            return Judged::NoDecrease;
         }
-        if self.lu.factor(j_values, self.opts.singular_tol).is_err() {
-            return Verdict::Unusable;
+        let verdict = self.iteration.decide(self.path, self.q, g, j_values, residual, self.opts);
+        // (a root with J singular too is for `Newton::solve` to report)
+        let Verdict::Converged { regular: true, correct } = verdict else {
+            return Judged::Core(verdict);
+        };
+        if !correct {
+            self.iteration.dq.fill(0.0);
         }
-        let within = residual <= self.opts.tol_residual;
-        if within && self.as_is {
-            self.dq.fill(0.0);
-        } else {
-            // the Newton step; within tolerance it is the polishing correction, decided as in
-            // `Newton::solve`: applied without evaluating G again when negligible relative to q
-            // and in absolute terms too (only relative: q stays where G was measured; not
-            // finite: noise near a singular J, q stays too), a step otherwise
-            self.lu.solve_in_place(self.dq, self.scratch);
-            // NaN fails both tests
-            let tol = self.opts.tol_step;
-            let (mut relative, mut absolute) = (true, true);
-            for (d, x) in self.dq.iter().zip(self.q) {
-                relative &= d.abs() <= tol * (1.0 + x.abs());
-                absolute &= d.abs() <= tol;
-            }
-            let finite = all_finite(self.dq);
-            self.small = relative;
-            if !within {
-                return if finite { Verdict::Far } else { Verdict::Unusable };
-            }
-            if finite && !relative {
-                return Verdict::Correct;
-            }
-            if !absolute {
-                self.dq.fill(0.0);
-            }
-        }
-        self.cond = self.lu.condition_estimate_1norm();
+        self.cond = self.iteration.lu.condition_estimate_1norm();
         if self.cond <= self.cond_limit {
-            Verdict::Accepted
+            Judged::Accepted
         } else {
-            Verdict::Unusable
+            Judged::IllConditioned
         }
     }
 }
 
 impl PointSolver for Judge<'_> {
     fn accept(&mut self, g: &[f64], j_values: &[f64]) -> bool {
-        self.verdict = self.verdict(g, j_values);
-        self.verdict == Verdict::Accepted
+        self.judged = self.judge(g, j_values);
+        self.judged == Judged::Accepted
     }
 
     fn solve(&mut self, b: &mut [f64]) {
-        self.lu.solve_in_place(b, self.scratch);
+        self.iteration.lu.solve_in_place(b, &mut self.iteration.scratch);
     }
 }
 
