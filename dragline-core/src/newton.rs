@@ -11,20 +11,20 @@
 //! point where the model is not finite (e.g. `sqrt` of a negative number past a dead centre)
 //! counts as rejected.
 //!
-//! Convergence: `max |G_i| <= tol_residual`, or a full Newton step with
-//! `|dq_i| <= tol_step (1 + |q_i|)` for every i with the residual at the rounding floor of G at
-//! q (`16 eps ||J||_inf (1 + max |q_i|)`: a tolerance that cannot be met in floating point);
-//! a small step at a residual above both is not a solution (huge q make the relative step test
-//! loose) and gives `NoConvergence`. The step is taken without line search, since at the
-//! rounding floor `f` need not decrease. When the
-//! residual test passes, the correction `-J^-1 G` at that point is nearly free (J is factored
-//! there anyway); if it is not negligible, one *polishing* step is taken, provided it
-//! decreases `f` sufficiently, so a residual just under the tolerance becomes one at rounding
-//! level. A negligible correction (below the step tolerance, relative and absolute) is added
-//! without evaluating there (its effect on G is of rounding size); the reported residual is
-//! the one measured just before it. The factorization of J at the final point is kept ([`Newton::lu`]) for the
-//! velocity and acceleration solves of [`crate::Kinematics`], and its condition estimate goes
-//! into the report.
+//! Convergence ([`NewtonReport::stop`] says which test passed): `max |G_i| <= tol_residual`, or
+//! a full Newton step with `|dq_i| <= tol_step (1 + |q_i|)` for every i with the residual at the
+//! rounding floor of G at q (`16 eps ||J||_inf (1 + max |q_i|)`: a tolerance that cannot be met
+//! in floating point); a small step at a residual above both is not a solution (huge q make the
+//! relative step test loose) and gives `NoConvergence`. The step is taken without line search,
+//! since at the rounding floor `f` need not decrease. When the residual test passes, the
+//! correction `-J^-1 G` at that point is nearly free (J is factored there anyway); if it is not
+//! negligible, one *polishing* step is taken, provided it decreases `f` sufficiently, so a
+//! residual just under the tolerance becomes one at rounding level (no correction follows a
+//! polishing step or a small step). A negligible correction (below the step tolerance, relative
+//! and absolute) is added without evaluating there (its effect on G is of rounding size); the
+//! reported residual is the one measured just before it. The factorization of J at the final
+//! point is kept ([`Newton::lu`]) for the velocity and acceleration solves of
+//! [`crate::Kinematics`], and its condition estimate goes into the report.
 //!
 //! Angles listed in [`NewtonOptions::wrap`] are wrapped into `[lo, hi)` after every step.
 //!
@@ -92,7 +92,10 @@ const LAMBDA_MIN: f64 = 1e-10;
 pub struct NewtonOptions {
     /// Converged when `max |G_i| <= tol_residual`.
     pub tol_residual: f64,
-    /// Converged when a Newton step has `|dq_i| <= tol_step (1 + |q_i|)` for all i.
+    /// A Newton step with `|dq_i| <= tol_step (1 + |q_i|)` for all i is below the step
+    /// tolerance: it converges when it leaves `max |G_i|` within `tol_residual` or at the
+    /// rounding floor ([`NewtonStop::SmallStep`], [`NewtonStop::StepAtFloor`]); a polishing
+    /// correction below it is negligible ([`NewtonStop::Residual`]).
     pub tol_step: f64,
     /// Iteration limit.
     pub max_iter: usize,
@@ -144,14 +147,42 @@ pub fn full_turn_wraps<M: Mechanism + ?Sized>(mech: &M) -> Vec<(usize, f64, f64)
 /// Outcome of a converged [`Newton::solve`].
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct NewtonReport {
-    /// Newton steps taken (0 when the guess already satisfied the tolerance).
+    /// Newton steps taken, a polishing step included (0 when the guess already satisfied the
+    /// tolerance).
     pub iterations: usize,
-    /// `max |G_i|` at the solution.
+    /// `max |G_i|` at the solution, as measured there (before a negligible correction added
+    /// without evaluating G again).
     pub residual: f64,
     /// Cheap 1-norm condition estimate of J at the solution
     /// ([`LinearSolver::condition_estimate_1norm`]);
     /// infinite when J is singular there (a root was found but [`Newton::lu`] is `None`).
     pub cond_estimate: f64,
+    /// Which convergence test the solve stopped on.
+    pub stop: NewtonStop,
+}
+
+/// How a converged [`Newton::solve`] stopped ([`NewtonReport::stop`]; the module docs give the
+/// rules).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[non_exhaustive]
+pub enum NewtonStop {
+    /// `max |G_i| <= tol_residual`, and the polishing correction there negligible: below the step
+    /// tolerance relative to q, and added to q without evaluating G there when it is below
+    /// `tol_step` in absolute terms too, else left out (as it is when it is not finite, and not
+    /// computed when J is singular there).
+    Residual,
+    /// `max |G_i| <= tol_residual` after the solve's polishing step (a solve polishes once).
+    Polished,
+    /// `max |G_i| <= tol_residual`; the polishing correction there was not negligible, but did not
+    /// decrease `|G|^2` sufficiently (near a singular J it may be noise), and was not taken.
+    PolishRejected,
+    /// `max |G_i| <= tol_residual` after a Newton step below the step tolerance (taken without
+    /// line search; no polishing step follows it).
+    SmallStep,
+    /// A Newton step below the step tolerance left `max |G_i|` above `tol_residual` but at the
+    /// rounding floor of G at q, `16 eps ||J||_inf (1 + max |q_i|)`: a tolerance that cannot be
+    /// met in floating point.
+    StepAtFloor,
 }
 
 /// Newton-Raphson workspace for one mechanism's sizes: residuals, Jacobians, step, LU.
@@ -230,14 +261,14 @@ impl Newton {
         let (mut iterations, mut path) = (0, Path::start(Memory::Solve));
         loop {
             let step = match self.iteration.decide(path, q, &self.g, &self.j, res, opts) {
-                Verdict::Converged { regular, correct } => {
+                Verdict::Converged { stop, regular, correct } => {
                     if correct {
                         for (x, d) in q.iter_mut().zip(&self.iteration.dq) {
                             *x += d;
                         }
                         wrap_coordinates(q, &opts.wrap);
                     }
-                    return Ok(self.report(iterations, res, regular));
+                    return Ok(self.report(iterations, res, regular, stop));
                 }
                 Verdict::Stalled => return Err(SolveError::NoConvergence { t, iterations, residual: res }),
                 Verdict::Polish => {
@@ -246,7 +277,7 @@ impl Newton {
                     // noise; else q is the solution as it is.
                     let (f_trial, res_trial) = self.trial_point(mech, q, 1.0, t, u, opts);
                     if f_trial > decrease_limit(f, 1.0) {
-                        return Ok(self.report(iterations, res, true));
+                        return Ok(self.report(iterations, res, true, NewtonStop::PolishRejected));
                     }
                     self.accept(q);
                     iterations += 1;
@@ -337,11 +368,11 @@ impl Newton {
     }
 
     /// The report of a converged solve; `regular`: `lu` holds J at the solution.
-    fn report(&mut self, iterations: usize, residual: f64, regular: bool) -> NewtonReport {
+    fn report(&mut self, iterations: usize, residual: f64, regular: bool, stop: NewtonStop) -> NewtonReport {
         self.at_solution = regular;
         let cond_estimate =
             if regular { self.iteration.lu.condition_estimate_1norm() } else { f64::INFINITY };
-        NewtonReport { iterations, residual, cond_estimate }
+        NewtonReport { iterations, residual, cond_estimate, stop }
     }
 
     /// The LU factorization of J at the last solution, when that solve succeeded and J was

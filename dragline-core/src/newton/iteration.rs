@@ -21,7 +21,7 @@
 //!   else stalled (the step is below tolerance only relative to a huge q).
 //! - otherwise the Newton step `dq = -J^-1 G`, unless J is singular or the step is not finite.
 
-use super::{NewtonOptions, ARMIJO_C};
+use super::{NewtonOptions, NewtonStop, ARMIJO_C};
 use crate::linalg::{by_size, size, SingularPivot};
 use crate::solver::LinearSolver;
 
@@ -45,10 +45,10 @@ pub(super) struct Iteration {
 /// The verdict on an iterate.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub(super) enum Verdict {
-    /// A solution. `regular`: J is factored there (else J is singular at the root). `correct`:
-    /// `dq` holds the negligible polishing correction, to be added to q without evaluating G
-    /// there (else q stays as it is, and `dq` is unspecified).
-    Converged { regular: bool, correct: bool },
+    /// A solution, reached as `stop` says. `regular`: J is factored there (else J is singular
+    /// at the root). `correct`: `dq` holds the negligible polishing correction, to be added to q
+    /// without evaluating G there (else q stays as it is, and `dq` is unspecified).
+    Converged { stop: NewtonStop, regular: bool, correct: bool },
     /// Within the residual tolerance, with a polishing correction in `dq` that is not
     /// negligible: a polishing step, taken if it decreases |G|^2 sufficiently.
     Polish,
@@ -149,6 +149,17 @@ impl Path {
     fn as_is(self) -> bool {
         self.polished || self.last == Step::Small
     }
+
+    /// How a solve that stops at the iterate without computing a correction there stopped.
+    #[inline]
+    fn stop(self) -> NewtonStop {
+        match self.last {
+            Step::Small => NewtonStop::SmallStep,
+            Step::None if self.polished => NewtonStop::PolishRejected,
+            _ if self.polished => NewtonStop::Polished,
+            _ => NewtonStop::Residual,
+        }
+    }
 }
 
 /// The most |G|^2 may be after a step `lambda dq` from an iterate where it is `f`: the Armijo
@@ -187,7 +198,7 @@ impl Iteration {
         let regular = factored.is_ok();
         if residual <= opts.tol_residual {
             if !regular || path.as_is() {
-                return Verdict::Converged { regular, correct: false };
+                return Verdict::Converged { stop: path.stop(), regular, correct: false };
             }
             // The polishing correction costs two triangular solves with the factorization
             // already made, and Newton's quadratic convergence turns a residual just under the
@@ -197,20 +208,21 @@ impl Iteration {
             // evaluating G there: its effect on G is the LU's rounding plus a second-order term
             // of size |dq|^2, so q lands at the root's rounding level rather than anywhere
             // within the tolerance, and two implementations of the same G agree on q.
+            let stop = NewtonStop::Residual;
             return match step {
                 StepSize { relative: true, absolute, .. } => {
-                    Verdict::Converged { regular, correct: absolute }
+                    Verdict::Converged { stop, regular, correct: absolute }
                 }
                 StepSize { finite: true, .. } => Verdict::Polish,
                 // noise near a singular J (NaN and infinities fail the tolerance tests too)
-                StepSize { finite: false, .. } => Verdict::Converged { regular, correct: false },
+                StepSize { finite: false, .. } => Verdict::Converged { stop, regular, correct: false },
             };
         }
         if path.last == Step::Small && path.memory == Memory::Solve {
             return if residual > self.rounding_floor(q, j) {
                 Verdict::Stalled
             } else {
-                Verdict::Converged { regular, correct: false }
+                Verdict::Converged { stop: NewtonStop::StepAtFloor, regular, correct: false }
             };
         }
         if let Err(p) = factored {

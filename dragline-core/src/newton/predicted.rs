@@ -12,7 +12,7 @@
 //! those cases with its usual errors.
 
 use super::iteration::{decrease_limit, measure, Iteration, Memory, Path, Step, Verdict};
-use super::{wrap_coordinates, Newton, NewtonOptions, NewtonReport};
+use super::{wrap_coordinates, Newton, NewtonOptions, NewtonReport, NewtonStop};
 use crate::error::all_finite;
 use crate::{Mechanism, PointSolver};
 
@@ -71,13 +71,14 @@ impl Newton {
             let accepted = mech.tracking_terms(q, t, u, &mut self.g, &mut self.j, &mut judge, qd, qdd);
             let (judged, residual, f, cond_estimate) = (judge.judged, judge.residual, judge.f, judge.cond);
             let step = match judged {
-                Judged::Accepted => {
+                Judged::Accepted(stop) => {
                     if !(accepted && all_finite(qd) && all_finite(qdd)) {
                         return TrackPoint::Declined { iterations: steps };
                     }
                     move_by(q, &self.iteration.dq, &opts.wrap);
                     self.at_solution = true;
-                    return TrackPoint::Solved(NewtonReport { iterations: steps, residual, cond_estimate });
+                    let report = NewtonReport { iterations: steps, residual, cond_estimate, stop };
+                    return TrackPoint::Solved(report);
                 }
                 Judged::NoDecrease if path.last() == Step::Polish => {
                     // the polishing step did not decrease |G|^2 (near a singular J it may be
@@ -132,7 +133,7 @@ enum Judged {
     IllConditioned,
     /// A solution with a regular, well-conditioned J, factored for the velocity solves; `dq`
     /// holds the correction to add to q (zero when there is none).
-    Accepted,
+    Accepted(NewtonStop),
 }
 
 /// The verdict on an iterate inside [`Mechanism::tracking_terms`], and the solves with its J.
@@ -167,7 +168,7 @@ impl Judge<'_> {
         }
         let verdict = self.iteration.decide(self.path, self.q, g, j_values, residual, self.opts);
         // (a root with J singular too is for `Newton::solve` to report)
-        let Verdict::Converged { regular: true, correct } = verdict else {
+        let Verdict::Converged { stop, regular: true, correct } = verdict else {
             return Judged::Core(verdict);
         };
         if !correct {
@@ -175,7 +176,7 @@ impl Judge<'_> {
         }
         self.cond = self.iteration.lu.condition_estimate_1norm();
         if self.cond <= self.cond_limit {
-            Judged::Accepted
+            Judged::Accepted(stop)
         } else {
             Judged::IllConditioned
         }
@@ -185,7 +186,7 @@ impl Judge<'_> {
 impl PointSolver for Judge<'_> {
     fn accept(&mut self, g: &[f64], j_values: &[f64]) -> bool {
         self.judged = self.judge(g, j_values);
-        self.judged == Judged::Accepted
+        matches!(self.judged, Judged::Accepted(_))
     }
 
     fn solve(&mut self, b: &mut [f64]) {
@@ -294,6 +295,7 @@ mod tests {
                             assert!((a - b).abs() <= 1e-12 * b.abs().max(1.0), "start {start:?}: {a} vs {b}");
                         }
                         assert_eq!(report.residual, reference.residual, "start {start:?}");
+                        assert_eq!(report.stop, reference.stop, "start {start:?}");
                         assert!((report.cond_estimate / reference.cond_estimate - 1.0).abs() < 1e-12);
                         report.iterations
                     }
@@ -308,5 +310,119 @@ mod tests {
         }
         // the grid meets both outcomes (108 and 117 of 225 starts when written)
         assert!(solved > 50 && declined > 50, "{solved} solved, {declined} declined, {failed} failed");
+    }
+
+    /// One coordinate, G(x) = g(x).
+    struct Scalar {
+        g: fn(f64) -> f64,
+        dg: fn(f64) -> f64,
+    }
+
+    impl Mechanism for Scalar {
+        fn dims(&self) -> Dims {
+            Dims { n: 1, m: 1, ..Dims::default() }
+        }
+        fn name(&self) -> &str {
+            "scalar"
+        }
+        fn coord_name(&self, _: usize) -> &str {
+            "x"
+        }
+        fn constraint_name(&self, _: usize) -> &str {
+            "g"
+        }
+        fn input_name(&self, _: usize) -> &str {
+            ""
+        }
+        fn supplied_input(&self, _: usize) -> usize {
+            0
+        }
+        fn point_name(&self, _: usize) -> &str {
+            ""
+        }
+        fn output_name(&self, _: usize) -> &str {
+            ""
+        }
+        fn bound_info(&self, _: usize) -> BoundInfo<'_> {
+            unreachable!()
+        }
+        fn initial_guess(&self, q: &mut [f64]) {
+            q[0] = 1.0;
+        }
+        fn coord_range(&self, _: usize) -> Option<(f64, f64)> {
+            None
+        }
+        fn inputs(&self, _: f64, _: &[[f64; 3]], _: &mut [[f64; 3]]) {}
+        fn residual(&self, q: &[f64], _: f64, _: &[[f64; 3]], g: &mut [f64]) {
+            g[0] = (self.g)(q[0]);
+        }
+        fn jacobian(&self, q: &[f64], _: f64, _: &[[f64; 3]], j: &mut [f64]) {
+            j[0] = (self.dg)(q[0]);
+        }
+        fn g_t(&self, _: &[f64], _: f64, _: &[[f64; 3]], out: &mut [f64]) {
+            out[0] = 0.0;
+        }
+        fn g_tt(&self, _: &[f64], _: f64, _: &[[f64; 3]], out: &mut [f64]) {
+            out[0] = 0.0;
+        }
+        fn j_t(&self, _: &[f64], _: f64, _: &[[f64; 3]], out: &mut [f64]) {
+            out[0] = 0.0;
+        }
+        fn gamma(&self, _: &[f64], _: &[f64], _: f64, _: &[[f64; 3]], out: &mut [f64]) {
+            out[0] = 0.0;
+        }
+        fn points(&self, _: &[f64], _: f64, _: &[[f64; 3]], _: &mut [[f64; 3]]) {}
+        fn point_velocities(&self, _: &[f64], _: &[f64], _: f64, _: &[[f64; 3]], _: &mut [[f64; 3]]) {}
+        fn outputs(&self, _: &[f64], _: f64, _: &[[f64; 3]], _: &mut [f64]) {}
+        fn bound_values(&self, _: &[f64], _: f64, _: &[[f64; 3]], _: &mut [f64]) {}
+    }
+
+    /// Every way a solve stops, from starts chosen to reach it: `Newton::solve` reports it, and
+    /// the fast path stops the same way at the same q, except where its shorter memory
+    /// ([`Memory::LastStep`]) makes it step on past the rounding floor.
+    #[test]
+    fn each_stop_is_reported_by_both_drivers() {
+        let square = Scalar { g: |x| x * x - 4.0, dg: |x| 2.0 * x };
+        let two = Scalar { g: |x| x * x - 2.0, dg: |x| 2.0 * x };
+        // Newton steps from x to -2x, so a polishing step raises |G|
+        let cube_root = Scalar { g: |x| 1e-6 * x.cbrt(), dg: |x| 1e-6 / (3.0 * x.cbrt() * x.cbrt()) };
+        let defaults = NewtonOptions::default();
+        let tight = NewtonOptions { tol_residual: 1e-12, ..NewtonOptions::default() };
+        let unreachable = NewtonOptions { tol_residual: 0.0, ..NewtonOptions::default() };
+        let cases: [(&Scalar, f64, &NewtonOptions, NewtonStop, usize); 6] = [
+            (&square, 2.0, &defaults, NewtonStop::Residual, 0),
+            // a correction of one ulp, added without evaluating
+            (&square, 2.0000000000000004, &defaults, NewtonStop::Residual, 0),
+            (&square, 2.0 + 1e-11, &defaults, NewtonStop::Polished, 1),
+            (&cube_root, 5e-13, &defaults, NewtonStop::PolishRejected, 0),
+            (&square, 2.0 + 1e-12, &tight, NewtonStop::SmallStep, 1),
+            (&two, 2f64.sqrt() + 1e-12, &unreachable, NewtonStop::StepAtFloor, 1),
+        ];
+        for (m, start, opts, stop, iterations) in cases {
+            let mut q = [start];
+            let report = Newton::new(m).unwrap().solve(m, &mut q, 0.0, &[], opts).unwrap();
+            assert_eq!((report.stop, report.iterations), (stop, iterations), "from {start}: {report:?}");
+            match stop {
+                // (the correction of the second start is added)
+                NewtonStop::Residual => assert!(report.residual <= opts.tol_residual && q == [2.0]),
+                NewtonStop::PolishRejected => assert_eq!(q, [start]),
+                NewtonStop::StepAtFloor => assert!(report.residual > 0.0 && report.residual < 1e-14),
+                _ => {}
+            }
+            let mut fast = Newton::new(m).unwrap();
+            let (mut q_fast, mut qd, mut qdd) = ([start], [0.0], [0.0]);
+            let point = fast.track_point(m, &mut q_fast, 0.0, &[], opts, 1e12, &mut qd, &mut qdd);
+            if stop == NewtonStop::StepAtFloor {
+                // the floor rule is `Newton::solve`'s: the fast path steps on, and leaves the
+                // point to it after its last step
+                assert_eq!(point, TrackPoint::Declined { iterations: MAX_FAST_STEPS }, "from {start}");
+                let rest = fast.solve(m, &mut q_fast, 0.0, &[], opts).unwrap();
+                assert_eq!(rest.stop, NewtonStop::StepAtFloor);
+                continue;
+            }
+            let TrackPoint::Solved(fast_report) = point else { panic!("from {start}: {point:?}") };
+            assert_eq!(fast_report, report, "from {start}");
+            assert_eq!(q_fast, q, "from {start}");
+        }
     }
 }
