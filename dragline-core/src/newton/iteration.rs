@@ -16,9 +16,9 @@
 //!   huge q a negligible step can be large; a correction that is not finite is noise near a
 //!   singular J). A correction that is not negligible is a polishing step, whose |G|^2 must
 //!   decrease sufficiently.
-//! - above the tolerance, after a step below the step tolerance ([`Memory::Solve`]):
-//!   converged when the residual is at the rounding floor of G at q ([`Iteration::rounding_floor`]),
-//!   else stalled (the step is below tolerance only relative to a huge q).
+//! - above the tolerance, after a step below the step tolerance ([`Memory::Solve`]): converged
+//!   when the residual is at the rounding floor of G at q ([`Iteration::rounding_floor`]), else
+//!   stalled (the step is below tolerance only relative to a huge q).
 //! - otherwise the Newton step `dq = -J^-1 G`, unless J is singular or the step is not finite.
 
 use super::{NewtonOptions, NewtonStop, ARMIJO_C};
@@ -96,14 +96,15 @@ impl Step {
 }
 
 /// How much of its path a driver remembers. The two drivers differed here before they shared
-/// this core, and still do, so that sharing it changed no result:
+/// this core; the difference is kept, so that sharing the core changed no result.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub(super) enum Memory {
     /// [`Newton::solve`]: the whole solve. It polishes once, and a step below the step tolerance
     /// ends it (converged, or stalled above the rounding floor).
     Solve,
-    /// The tracker's fast path: the last step. After a Newton step it polishes again, and after a
-    /// step below the step tolerance that leaves the residual above its tolerance it steps on.
+    /// The tracker's fast path: the last step only. It forgets a polishing step once a Newton
+    /// step follows (and may polish again), and after a step below the step tolerance that
+    /// leaves the residual above its tolerance it steps on (no floor rule).
     LastStep,
 }
 
@@ -246,7 +247,7 @@ impl Iteration {
 
     /// The residual below which G cannot be resolved at `q` in floating point: a few ulps of
     /// the terms, whose size is about ||J||_inf (1 + max |q_i|), with J's values `j`.
-    pub(super) fn rounding_floor(&mut self, q: &[f64], j: &[f64]) -> f64 {
+    fn rounding_floor(&mut self, q: &[f64], j: &[f64]) -> f64 {
         let n = q.len().max(1);
         let j_inf = match self.lu.pattern() {
             None => j.chunks(n).map(|row| row.iter().map(|x| x.abs()).sum::<f64>()).fold(0.0, f64::max),
