@@ -4,16 +4,16 @@
 //! tolerances yields the velocity and acceleration too, so a tracking step evaluates the
 //! sines and cosines of q once per Newton iterate, not once more for the kinematics.
 //!
-//! It makes the checks and the polishing correction of [`Newton::solve`], takes full Newton
-//! steps while they decrease |G|^2 sufficiently, and declines everything else (a non-finite
-//! value, a singular or ill-conditioned J, a step the line search would shorten, too many
-//! iterations): the caller then runs the full solve from the last good iterate, which
-//! reports those cases with its usual errors.
+//! It drives the iteration core of [`Newton::solve`] (the [`iteration`](super::iteration)
+//! module: the same verdicts on an iterate, with [`Memory::LastStep`]), takes full steps whose
+//! |G|^2 passes the test [`Newton::solve`] makes of them, and declines everything else (a
+//! non-finite value, a singular or ill-conditioned J, a step the line search would shorten, too
+//! many steps): the caller then runs the full solve from the last good iterate, which reports
+//! those cases with its usual errors.
 
-use super::{measure, negate, wrap_coordinates, Newton, NewtonOptions, NewtonReport, ARMIJO_C};
+use super::iteration::{decrease_limit, measure, Iteration, Memory, Path, Step, Verdict};
+use super::{wrap_coordinates, Newton, NewtonOptions, NewtonReport, NewtonStop};
 use crate::error::all_finite;
-use crate::linalg::by_size;
-use crate::solver::LinearSolver;
 use crate::{Mechanism, PointSolver};
 
 /// Full Newton steps the fast path takes before leaving a point to [`Newton::solve`].
@@ -32,11 +32,10 @@ pub(crate) enum TrackPoint {
 
 impl Newton {
     /// Solves G(q, t) = 0 from the predicted `q` (wrapped first) by full Newton steps, each
-    /// iterate evaluated by [`Mechanism::tracking_terms`]. It stops at the iterate whose G is
-    /// within `opts.tol_residual` with a regular J (condition estimate at most `cond_limit`)
-    /// and a negligible polishing correction, applies that correction to `q`, and writes the
-    /// velocity and acceleration there into `qd` and `qdd`. When it declines, `qd` and `qdd`
-    /// are unspecified.
+    /// iterate evaluated by [`Mechanism::tracking_terms`]. It stops at the iterate that the core
+    /// finds converged with a regular J whose condition estimate is at most `cond_limit`,
+    /// applies the negligible polishing correction there to `q`, and writes the velocity and
+    /// acceleration there into `qd` and `qdd`. When it declines, `qd` and `qdd` are unspecified.
     #[allow(clippy::too_many_arguments)]
     pub(crate) fn track_point<M: Mechanism + ?Sized>(
         &mut self,
@@ -52,88 +51,64 @@ impl Newton {
         // (a q that is not finite makes G so, which the judge declines)
         self.at_solution = false;
         wrap_coordinates(q, &opts.wrap);
-        // the Newton steps to the current iterate; what the last one was
-        let (mut steps, mut last) = (0, Step::None);
-        // |G|^2 must fall below this at the current iterate (the line search's test)
+        // the Newton steps to the current iterate, and the path there
+        let (mut steps, mut path) = (0, Path::start(Memory::LastStep));
+        // |G|^2 must not exceed this at the current iterate (the test of the step to it)
         let mut f_limit = f64::INFINITY;
         loop {
             let mut judge = Judge {
-                lu: &mut self.lu,
-                dq: &mut self.dq,
-                scratch: &mut self.scratch,
+                iteration: &mut self.iteration,
                 q: &*q,
                 opts,
                 cond_limit,
                 f_limit,
-                as_is: matches!(last, Step::Polish | Step::Small | Step::Undone),
-                verdict: Verdict::Unusable,
+                path,
+                judged: Judged::NonFinite,
                 residual: 0.0,
                 f: 0.0,
-                small: false,
                 cond: 0.0,
             };
             let accepted = mech.tracking_terms(q, t, u, &mut self.g, &mut self.j, &mut judge, qd, qdd);
-            let (verdict, residual, cond_estimate) = (judge.verdict, judge.residual, judge.cond);
-            let (f, judge_small) = (judge.f, judge.small);
-            match verdict {
-                Verdict::Accepted => {
+            let (judged, residual, f, cond_estimate) = (judge.judged, judge.residual, judge.f, judge.cond);
+            let step = match judged {
+                Judged::Accepted(stop) => {
                     if !(accepted && all_finite(qd) && all_finite(qdd)) {
                         return TrackPoint::Declined { iterations: steps };
                     }
-                    move_by(q, &self.dq, &opts.wrap);
+                    move_by(q, &self.iteration.dq, &opts.wrap);
                     self.at_solution = true;
-                    return TrackPoint::Solved(NewtonReport { iterations: steps, residual, cond_estimate });
+                    let report = NewtonReport { iterations: steps, residual, cond_estimate, stop };
+                    return TrackPoint::Solved(report);
                 }
-                Verdict::NoDecrease if last == Step::Polish => {
-                    // the polishing correction did not decrease |G|^2 (near a singular J it may
-                    // be noise): the iterate before stands as it is, evaluated once more
+                Judged::NoDecrease if path.last() == Step::Polish => {
+                    // the polishing step did not decrease |G|^2 (near a singular J it may be
+                    // noise): the iterate before stands as it is, evaluated once more
                     q.copy_from_slice(&self.q_trial);
-                    (steps, last, f_limit) = (steps - 1, Step::Undone, f64::INFINITY);
+                    (steps, path, f_limit) = (steps - 1, path.polish_undone(), f64::INFINITY);
+                    continue;
                 }
-                Verdict::Unusable | Verdict::NoDecrease => {
+                Judged::Core(Verdict::Polish) => Step::Polish,
+                Judged::Core(Verdict::Step { small: true }) => Step::Small,
+                Judged::Core(Verdict::Step { small: false }) => Step::Full,
+                _ => {
                     // the full solve takes over, from the iterate before a step (its line search
                     // shortens the step, its errors name the failure)
-                    if matches!(last, Step::Full | Step::Small | Step::Polish) {
+                    if path.last() != Step::None {
                         q.copy_from_slice(&self.q_trial);
                         return TrackPoint::Declined { iterations: steps - 1 };
                     }
                     return TrackPoint::Declined { iterations: steps };
                 }
-                Verdict::Far | Verdict::Correct => {
-                    if steps == MAX_FAST_STEPS {
-                        return TrackPoint::Declined { iterations: steps };
-                    }
-                    last = match verdict {
-                        Verdict::Correct => Step::Polish,
-                        _ if judge_small => Step::Small,
-                        _ => Step::Full,
-                    };
-                    // as in `Newton::solve`: a polishing step must decrease |G|^2, a full step
-                    // too when the line search is on, a step below the tolerance need not
-                    let armijo = last == Step::Polish || (last == Step::Full && opts.line_search);
-                    f_limit = if armijo { (1.0 - 2.0 * ARMIJO_C) * f } else { f64::INFINITY };
-                    self.q_trial.copy_from_slice(q);
-                    move_by(q, &self.dq, &opts.wrap);
-                    steps += 1;
-                }
+            };
+            if steps == MAX_FAST_STEPS {
+                return TrackPoint::Declined { iterations: steps };
             }
+            f_limit = if step.tested(opts) { decrease_limit(f, 1.0) } else { f64::INFINITY };
+            self.q_trial.copy_from_slice(q);
+            move_by(q, &self.iteration.dq, &opts.wrap);
+            (steps, path) = (steps + 1, path.took(step));
         }
     }
-}
-
-/// The step that led to the current iterate.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-enum Step {
-    /// None: the predicted point.
-    None,
-    /// A Newton step.
-    Full,
-    /// A Newton step below the step tolerance.
-    Small,
-    /// Newton's polishing correction at an iterate within tolerance.
-    Polish,
-    /// A polishing correction was taken back.
-    Undone,
 }
 
 /// `q += dq`, wrapped.
@@ -145,105 +120,77 @@ fn move_by(q: &mut [f64], dq: &[f64], wrap: &[(usize, f64, f64)]) {
     wrap_coordinates(q, wrap);
 }
 
-/// What the iterate is.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-enum Verdict {
-    /// Non-finite G, J or correction, or a singular or ill-conditioned J: for the full solve.
-    Unusable,
-    /// |G|^2 did not decrease as the step's line search demands.
+/// What the judge made of an iterate.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Judged {
+    /// G or J is not finite (or |G|^2 overflows): for the full solve.
+    NonFinite,
+    /// |G|^2 did not decrease as the step to the iterate demands.
     NoDecrease,
-    /// The residual is above tolerance; J is factored for a Newton step.
-    Far,
-    /// Within tolerance, but the polishing correction (in `dq`) is not negligible: a step.
-    Correct,
-    /// Accepted.
-    Accepted,
+    /// The core's verdict, when it is not a solution with a regular J.
+    Core(Verdict),
+    /// A solution, but J's condition estimate exceeds the limit (or is NaN).
+    IllConditioned,
+    /// A solution with a regular, well-conditioned J, factored for the velocity solves; `dq`
+    /// holds the correction to add to q (zero when there is none).
+    Accepted(NewtonStop),
 }
 
-/// The verdict on an iterate, and the solves with its J.
+/// The verdict on an iterate inside [`Mechanism::tracking_terms`], and the solves with its J.
 struct Judge<'a> {
-    lu: &'a mut LinearSolver,
-    dq: &'a mut [f64],
+    iteration: &'a mut Iteration,
     /// The iterate.
     q: &'a [f64],
-    scratch: &'a mut [f64],
     opts: &'a NewtonOptions,
     cond_limit: f64,
     /// |G|^2 must not exceed this.
     f_limit: f64,
-    /// Within tolerance, the iterate is accepted without a polishing correction (after a
-    /// polishing step or a step below the step tolerance, as [`Newton::solve`] does).
-    as_is: bool,
-    verdict: Verdict,
+    /// The path to the iterate.
+    path: Path,
+    judged: Judged,
     residual: f64,
     /// |G|^2.
     f: f64,
-    /// The step `dq` is below the step tolerance (relative to q).
-    small: bool,
     cond: f64,
 }
 
 impl Judge<'_> {
-    fn verdict(&mut self, g: &[f64], j_values: &[f64]) -> Verdict {
+    fn judge(&mut self, g: &[f64], j_values: &[f64]) -> Judged {
         // as `Newton::solve` measures a point: max |G_i| and |G|^2 (infinite when G or J is not
-        // finite, or on overflow: left to the full solve either way); -G for the Newton step
+        // finite, or on overflow: left to the full solve either way)
         let (residual, f) = measure(g, j_values);
-        by_size!(g.len(), negate(g.len(), g, self.dq));
         (self.f, self.residual) = (f, residual);
         if !f.is_finite() {
-            return Verdict::Unusable;
+            return Judged::NonFinite;
         }
         if f > self.f_limit {
-            return Verdict::NoDecrease;
+            return Judged::NoDecrease;
         }
-        if self.lu.factor(j_values, self.opts.singular_tol).is_err() {
-            return Verdict::Unusable;
+        let verdict = self.iteration.decide(self.path, self.q, g, j_values, residual, self.opts);
+        // (a root with J singular too is for `Newton::solve` to report)
+        let Verdict::Converged { stop, regular: true, correct } = verdict else {
+            return Judged::Core(verdict);
+        };
+        if !correct {
+            self.iteration.dq.fill(0.0);
         }
-        let within = residual <= self.opts.tol_residual;
-        if within && self.as_is {
-            self.dq.fill(0.0);
-        } else {
-            // the Newton step; within tolerance it is the polishing correction, decided as in
-            // `Newton::solve`: applied without evaluating G again when negligible relative to q
-            // and in absolute terms too (only relative: q stays where G was measured; not
-            // finite: noise near a singular J, q stays too), a step otherwise
-            self.lu.solve_in_place(self.dq, self.scratch);
-            // NaN fails both tests
-            let tol = self.opts.tol_step;
-            let (mut relative, mut absolute) = (true, true);
-            for (d, x) in self.dq.iter().zip(self.q) {
-                relative &= d.abs() <= tol * (1.0 + x.abs());
-                absolute &= d.abs() <= tol;
-            }
-            let finite = all_finite(self.dq);
-            self.small = relative;
-            if !within {
-                return if finite { Verdict::Far } else { Verdict::Unusable };
-            }
-            if finite && !relative {
-                return Verdict::Correct;
-            }
-            if !absolute {
-                self.dq.fill(0.0);
-            }
-        }
-        self.cond = self.lu.condition_estimate_1norm();
+        self.cond = self.iteration.lu.condition_estimate_1norm();
         if self.cond <= self.cond_limit {
-            Verdict::Accepted
+            Judged::Accepted(stop)
         } else {
-            Verdict::Unusable
+            Judged::IllConditioned
         }
     }
 }
 
 impl PointSolver for Judge<'_> {
     fn accept(&mut self, g: &[f64], j_values: &[f64]) -> bool {
-        self.verdict = self.verdict(g, j_values);
-        self.verdict == Verdict::Accepted
+        self.judged = self.judge(g, j_values);
+        matches!(self.judged, Judged::Accepted(_))
     }
 
     fn solve(&mut self, b: &mut [f64]) {
-        self.lu.solve_in_place(b, self.scratch);
+        self.iteration.lu.solve_in_place(b, &mut self.iteration.scratch);
     }
 }
 
@@ -351,6 +298,7 @@ mod tests {
                             assert!((a - b).abs() <= 1e-12 * b.abs().max(1.0), "start {start:?}: {a} vs {b}");
                         }
                         assert_eq!(report.residual, reference.residual, "start {start:?}");
+                        assert_eq!(report.stop, reference.stop, "start {start:?}");
                         assert!((report.cond_estimate / reference.cond_estimate - 1.0).abs() < 1e-12);
                         report.iterations
                     }
@@ -365,5 +313,119 @@ mod tests {
         }
         // the grid meets both outcomes (108 and 117 of 225 starts when written)
         assert!(solved > 50 && declined > 50, "{solved} solved, {declined} declined, {failed} failed");
+    }
+
+    /// One coordinate, G(x) = g(x).
+    struct Scalar {
+        g: fn(f64) -> f64,
+        dg: fn(f64) -> f64,
+    }
+
+    impl Mechanism for Scalar {
+        fn dims(&self) -> Dims {
+            Dims { n: 1, m: 1, ..Dims::default() }
+        }
+        fn name(&self) -> &str {
+            "scalar"
+        }
+        fn coord_name(&self, _: usize) -> &str {
+            "x"
+        }
+        fn constraint_name(&self, _: usize) -> &str {
+            "g"
+        }
+        fn input_name(&self, _: usize) -> &str {
+            ""
+        }
+        fn supplied_input(&self, _: usize) -> usize {
+            0
+        }
+        fn point_name(&self, _: usize) -> &str {
+            ""
+        }
+        fn output_name(&self, _: usize) -> &str {
+            ""
+        }
+        fn bound_info(&self, _: usize) -> BoundInfo<'_> {
+            unreachable!()
+        }
+        fn initial_guess(&self, q: &mut [f64]) {
+            q[0] = 1.0;
+        }
+        fn coord_range(&self, _: usize) -> Option<(f64, f64)> {
+            None
+        }
+        fn inputs(&self, _: f64, _: &[[f64; 3]], _: &mut [[f64; 3]]) {}
+        fn residual(&self, q: &[f64], _: f64, _: &[[f64; 3]], g: &mut [f64]) {
+            g[0] = (self.g)(q[0]);
+        }
+        fn jacobian(&self, q: &[f64], _: f64, _: &[[f64; 3]], j: &mut [f64]) {
+            j[0] = (self.dg)(q[0]);
+        }
+        fn g_t(&self, _: &[f64], _: f64, _: &[[f64; 3]], out: &mut [f64]) {
+            out[0] = 0.0;
+        }
+        fn g_tt(&self, _: &[f64], _: f64, _: &[[f64; 3]], out: &mut [f64]) {
+            out[0] = 0.0;
+        }
+        fn j_t(&self, _: &[f64], _: f64, _: &[[f64; 3]], out: &mut [f64]) {
+            out[0] = 0.0;
+        }
+        fn gamma(&self, _: &[f64], _: &[f64], _: f64, _: &[[f64; 3]], out: &mut [f64]) {
+            out[0] = 0.0;
+        }
+        fn points(&self, _: &[f64], _: f64, _: &[[f64; 3]], _: &mut [[f64; 3]]) {}
+        fn point_velocities(&self, _: &[f64], _: &[f64], _: f64, _: &[[f64; 3]], _: &mut [[f64; 3]]) {}
+        fn outputs(&self, _: &[f64], _: f64, _: &[[f64; 3]], _: &mut [f64]) {}
+        fn bound_values(&self, _: &[f64], _: f64, _: &[[f64; 3]], _: &mut [f64]) {}
+    }
+
+    /// Every way a solve stops, from starts chosen to reach it: `Newton::solve` reports it, and
+    /// the fast path stops the same way at the same q, except where its shorter memory
+    /// ([`Memory::LastStep`]) makes it step on past the rounding floor.
+    #[test]
+    fn each_stop_is_reported_by_both_drivers() {
+        let square = Scalar { g: |x| x * x - 4.0, dg: |x| 2.0 * x };
+        let two = Scalar { g: |x| x * x - 2.0, dg: |x| 2.0 * x };
+        // Newton steps from x to -2x, so a polishing step raises |G|
+        let cube_root = Scalar { g: |x| 1e-6 * x.cbrt(), dg: |x| 1e-6 / (3.0 * x.cbrt() * x.cbrt()) };
+        let defaults = NewtonOptions::default();
+        let tight = NewtonOptions { tol_residual: 1e-12, ..NewtonOptions::default() };
+        let unreachable = NewtonOptions { tol_residual: 0.0, ..NewtonOptions::default() };
+        let cases: [(&Scalar, f64, &NewtonOptions, NewtonStop, usize); 6] = [
+            (&square, 2.0, &defaults, NewtonStop::Residual, 0),
+            // a correction of one ulp, added without evaluating
+            (&square, 2.0000000000000004, &defaults, NewtonStop::Residual, 0),
+            (&square, 2.0 + 1e-11, &defaults, NewtonStop::Polished, 1),
+            (&cube_root, 5e-13, &defaults, NewtonStop::PolishRejected, 0),
+            (&square, 2.0 + 1e-12, &tight, NewtonStop::SmallStep, 1),
+            (&two, 2f64.sqrt() + 1e-12, &unreachable, NewtonStop::StepAtFloor, 1),
+        ];
+        for (m, start, opts, stop, iterations) in cases {
+            let mut q = [start];
+            let report = Newton::new(m).unwrap().solve(m, &mut q, 0.0, &[], opts).unwrap();
+            assert_eq!((report.stop, report.iterations), (stop, iterations), "from {start}: {report:?}");
+            match stop {
+                // (the correction of the second start is added)
+                NewtonStop::Residual => assert!(report.residual <= opts.tol_residual && q == [2.0]),
+                NewtonStop::PolishRejected => assert_eq!(q, [start]),
+                NewtonStop::StepAtFloor => assert!(report.residual > 0.0 && report.residual < 1e-14),
+                _ => {}
+            }
+            let mut fast = Newton::new(m).unwrap();
+            let (mut q_fast, mut qd, mut qdd) = ([start], [0.0], [0.0]);
+            let point = fast.track_point(m, &mut q_fast, 0.0, &[], opts, 1e12, &mut qd, &mut qdd);
+            if stop == NewtonStop::StepAtFloor {
+                // the floor rule is `Newton::solve`'s: the fast path steps on, and leaves the
+                // point to it after its last step
+                assert_eq!(point, TrackPoint::Declined { iterations: MAX_FAST_STEPS }, "from {start}");
+                let rest = fast.solve(m, &mut q_fast, 0.0, &[], opts).unwrap();
+                assert_eq!(rest.stop, NewtonStop::StepAtFloor);
+                continue;
+            }
+            let TrackPoint::Solved(fast_report) = point else { panic!("from {start}: {point:?}") };
+            assert_eq!(fast_report, report, "from {start}");
+            assert_eq!(q_fast, q, "from {start}");
+        }
     }
 }
