@@ -321,10 +321,7 @@ mod tests {
         dg: fn(f64) -> f64,
     }
 
-    impl Mechanism for Scalar {
-        fn dims(&self) -> Dims {
-            Dims { n: 1, m: 1, ..Dims::default() }
-        }
+    impl Describe for Scalar {
         fn name(&self) -> &str {
             "scalar"
         }
@@ -336,9 +333,6 @@ mod tests {
         }
         fn input_name(&self, _: usize) -> &str {
             ""
-        }
-        fn supplied_input(&self, _: usize) -> usize {
-            0
         }
         fn point_name(&self, _: usize) -> &str {
             ""
@@ -354,6 +348,15 @@ mod tests {
         }
         fn coord_range(&self, _: usize) -> Option<(f64, f64)> {
             None
+        }
+    }
+
+    impl Mechanism for Scalar {
+        fn dims(&self) -> Dims {
+            Dims { n: 1, m: 1, ..Dims::default() }
+        }
+        fn supplied_input(&self, _: usize) -> usize {
+            0
         }
         fn inputs(&self, _: f64, _: &[[f64; 3]], _: &mut [[f64; 3]]) {}
         fn residual(&self, q: &[f64], _: f64, _: &[[f64; 3]], g: &mut [f64]) {
