@@ -17,10 +17,9 @@ pub struct CheckArgs {
     pub json: bool,
 }
 
-/// Runs `check`.
-pub fn run(a: &CheckArgs) -> Result<(), Failure> {
-    let mut out = String::new();
-    let model = args::load(&a.file)?;
+/// The `check --json` object of a loaded model: what it declares, its warnings, its rank at a
+/// solved configuration and the sizes of its expression graphs.
+pub fn report(model: &dragline::Model) -> serde_json::Value {
     let m = &model.compiled().model;
     let d = model.dims();
     let dof = d.n as i64 - d.m as i64;
@@ -32,37 +31,49 @@ pub fn run(a: &CheckArgs) -> Result<(), Failure> {
             InputKind::Supplied { .. } => json!({"name": i.name, "kind": "supplied"}),
         })
         .collect();
-    let warnings = model.warnings();
     let c = model.compiled();
     let sizes = c.derived.sizes(&c.model.graph);
-    let rank = rank_report(&model);
+    let rank = rank_report(model);
+    json!({
+        "file": model.file(),
+        "name": m.name,
+        "description": m.description,
+        "coords": m.coords.iter().map(|c| &c.name).collect::<Vec<_>>(),
+        "constraints": m.constraints.iter().map(|c| &c.name).collect::<Vec<_>>(),
+        "inputs": inputs,
+        "params": m.params.iter().map(|p| json!({"name": p.name, "value": p.default})).collect::<Vec<_>>(),
+        "points": m.points.iter().map(|p| &p.name).collect::<Vec<_>>(),
+        "outputs": m.outputs.iter().map(|p| &p.name).collect::<Vec<_>>(),
+        "bounds": m.bounds.iter().map(|b| &b.name).collect::<Vec<_>>(),
+        "n": d.n,
+        "m": d.m,
+        "dof": dof,
+        "warnings": model.warnings(),
+        "rank": rank.rank,
+        "dependent": rank.dependent,
+        "undetermined": rank.undetermined,
+        "diagnosed_at": rank.at,
+        "graph_sizes": {
+            "G": sizes.residual, "J": sizes.jacobian, "G_and_J": sizes.residual_jacobian,
+            "G_t": sizes.g_t, "G_tt": sizes.g_tt, "J_t": sizes.j_t, "gamma": sizes.gamma,
+        },
+    })
+}
+
+/// Runs `check`.
+pub fn run(a: &CheckArgs) -> Result<(), Failure> {
+    let mut out = String::new();
+    let model = args::load(&a.file)?;
+    let m = &model.compiled().model;
+    let d = model.dims();
+    let dof = d.n as i64 - d.m as i64;
     if a.json {
-        let report = json!({
-            "file": model.file(),
-            "name": m.name,
-            "description": m.description,
-            "coords": m.coords.iter().map(|c| &c.name).collect::<Vec<_>>(),
-            "constraints": m.constraints.iter().map(|c| &c.name).collect::<Vec<_>>(),
-            "inputs": inputs,
-            "params": m.params.iter().map(|p| json!({"name": p.name, "value": p.default})).collect::<Vec<_>>(),
-            "points": m.points.iter().map(|p| &p.name).collect::<Vec<_>>(),
-            "outputs": m.outputs.iter().map(|p| &p.name).collect::<Vec<_>>(),
-            "bounds": m.bounds.iter().map(|b| &b.name).collect::<Vec<_>>(),
-            "n": d.n,
-            "m": d.m,
-            "dof": dof,
-            "warnings": warnings,
-            "rank": rank.rank,
-            "dependent": rank.dependent,
-            "undetermined": rank.undetermined,
-            "diagnosed_at": rank.at,
-            "graph_sizes": {
-                "G": sizes.residual, "J": sizes.jacobian, "G_and_J": sizes.residual_jacobian,
-                "G_t": sizes.g_t, "G_tt": sizes.g_tt, "J_t": sizes.j_t, "gamma": sizes.gamma,
-            },
-        });
-        let _ = writeln!(out, "{}", serde_json::to_string_pretty(&report).unwrap_or_default());
+        let _ = writeln!(out, "{}", serde_json::to_string_pretty(&report(&model)).unwrap_or_default());
     } else {
+        let warnings = model.warnings();
+        let c = model.compiled();
+        let sizes = c.derived.sizes(&c.model.graph);
+        let rank = rank_report(&model);
         let desc = m.description.as_deref().map(|s| format!(" ({s})")).unwrap_or_default();
         let _ = writeln!(out, "{}: mechanism `{}`{desc}", model.file(), m.name);
         let _ = writeln!(out, "  coordinates ({}): {}", d.n, args::coord_names(&model));

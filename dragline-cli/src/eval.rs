@@ -74,10 +74,9 @@ pub fn supplied_inputs(model: &Model, flags: &[String]) -> Result<Vec<[f64; 3]>,
         let (name, values) = f
             .split_once('=')
             .ok_or_else(|| Failure::usage(format!("error: --u expects NAME=V,D1,D2, found `{f}`")))?;
-        let slot =
-            (0..d.supplied).find(|&k| model.input_name(model.supplied_input(k)) == name.trim()).ok_or_else(
-                || Failure::usage(format!("error: --u: `{name}` is not a supplied input of the model")),
-            )?;
+        let slot = crate::run::supplied_slot(model, name).ok_or_else(|| {
+            Failure::usage(format!("error: --u: `{name}` is not a supplied input of the model"))
+        })?;
         let v = args::list(values, 3, "--u", "value, first and second derivative")?;
         u[slot] = Some([v[0], v[1], v[2]]);
     }

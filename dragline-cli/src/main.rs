@@ -4,23 +4,8 @@
 //! solve, non-finite values); 2 usage or model error; 3 an output could not be written; 4 the
 //! run stopped at a bound (`--stop-on-bound`).
 
-mod args;
-mod check;
-mod drawing;
-mod eval;
-mod events;
-mod expand;
-mod field_data;
-mod integrate;
-mod output;
-mod plot;
-mod report;
-mod run;
-mod solve;
-mod table;
-mod track;
-
 use clap::{Parser, Subcommand};
+use dragline_cli::{check, eval, expand, integrate, output, report, solve, track};
 use std::process::ExitCode;
 
 /// Closed-loop rope mechanism kinematics from `.loop` files.
@@ -47,27 +32,6 @@ enum Command {
     Integrate(integrate::IntegrateArgs),
     /// Figures and an HTML page of the model's experiments.
     Report(report::ReportArgs),
-}
-
-/// A failure with its exit code; the message is printed to stderr.
-#[derive(Debug)]
-pub struct Failure {
-    /// Exit code.
-    pub code: u8,
-    /// One or more lines for stderr.
-    pub message: String,
-}
-
-impl Failure {
-    /// A usage or model error (exit 2).
-    pub fn usage(message: impl Into<String>) -> Self {
-        Failure { code: 2, message: message.into() }
-    }
-
-    /// A run that could not go on (exit 1).
-    pub fn stopped(message: impl Into<String>) -> Self {
-        Failure { code: 1, message: message.into() }
-    }
 }
 
 fn main() -> ExitCode {

@@ -18,6 +18,8 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 /// Arguments of `report`.
+// the help texts give units as `[s]`, which rustdoc would read as links
+#[allow(rustdoc::broken_intra_doc_links)]
 #[derive(clap::Args, Debug)]
 pub struct ReportArgs {
     #[command(flatten)]
@@ -97,7 +99,7 @@ pub fn run(a: &ReportArgs) -> Result<(), Failure> {
     let name = model.name().to_string();
 
     // 1. tracking
-    let q0 = run::start_guess(&model, &a.model)?;
+    let q0 = run::start_guess(&model, run::parse_q0(&model, &a.model)?, "--q0")?;
     let opts = TrackOptions { newton: crate::run::newton_options(&model), ..TrackOptions::default() };
     let outcome = track(&model, &TimeGrid::new(0.0, t_end, dt), &q0, &mut inputs, &opts);
     let traj = &outcome.trajectory;

@@ -38,6 +38,8 @@ pub struct OutputArgs {
 }
 
 /// The time grid of a run.
+// the help texts give units as `[s]`, which rustdoc would read as links
+#[allow(rustdoc::broken_intra_doc_links)]
 #[derive(clap::Args, Debug)]
 pub struct GridArgs {
     /// Start time [s].
@@ -138,7 +140,23 @@ pub fn check_grid(t0: f64, t_end: f64, dt: f64) -> Result<usize, Failure> {
 pub fn load(a: &ModelArgs) -> Result<(Model, SplineInputs), Failure> {
     let mut model = args::load(&a.file)?;
     args::apply_sets(&mut model, &a.sets)?;
-    let inputs = supplied_inputs(&model, &a.inputs)?;
+    let flags = a
+        .inputs
+        .iter()
+        .map(|f| {
+            let (name, file) = f.split_once('=').ok_or_else(|| {
+                Failure::usage(format!("error: --input expects NAME=FILE.csv, found `{f}`"))
+            })?;
+            Ok((name, move || field_data::read(Path::new(file.trim()))))
+        })
+        .collect::<Result<Vec<_>, Failure>>()?;
+    let inputs = assign_inputs(&model, flags, "--input", "--input NAME=FILE.csv")?;
+    require_square(&model)?;
+    Ok((model, inputs))
+}
+
+/// Solving, tracking and integrating need as many coordinates as constraints (exit 2).
+pub fn require_square(model: &Model) -> Result<(), Failure> {
     let d = model.dims();
     if d.n != d.m {
         return Err(Failure::usage(format!(
@@ -148,25 +166,36 @@ pub fn load(a: &ModelArgs) -> Result<(Model, SplineInputs), Failure> {
             d.m
         )));
     }
-    Ok((model, inputs))
+    Ok(())
 }
 
-/// One spline per supplied input, from `--input NAME=FILE.csv`; every supplied input needs one.
-fn supplied_inputs(model: &Model, flags: &[String]) -> Result<SplineInputs, Failure> {
+/// The slot of the supplied input `name` (its index among the model's `supplied` inputs).
+pub fn supplied_slot(model: &Model, name: &str) -> Option<usize> {
+    (0..model.dims().supplied).find(|&k| model.input_name(model.supplied_input(k)) == name.trim())
+}
+
+/// The model's supplied inputs from `(name, data)` pairs of any source (`--input` files, arrays
+/// of a binding): each name must be a supplied input, and every supplied input needs data.
+/// `data` is called only once its name is known, so a wrong name is reported before any file
+/// is read. `flag` names the source in messages, `how` says how to give the data.
+pub fn assign_inputs<N, F>(
+    model: &Model,
+    items: impl IntoIterator<Item = (N, F)>,
+    flag: &str,
+    how: &str,
+) -> Result<SplineInputs, Failure>
+where
+    N: AsRef<str>,
+    F: FnOnce() -> Result<CubicSpline, Failure>,
+{
     let d = model.dims();
     let mut splines: Vec<Option<CubicSpline>> = vec![None; d.supplied];
-    for f in flags {
-        let (name, file) = f
-            .split_once('=')
-            .ok_or_else(|| Failure::usage(format!("error: --input expects NAME=FILE.csv, found `{f}`")))?;
-        let slot = (0..d.supplied)
-            .find(|&k| model.input_name(model.supplied_input(k)) == name.trim())
-            .ok_or_else(|| {
-                Failure::usage(format!(
-                    "error: --input: `{name}` is not an input the model declares `supplied`"
-                ))
-            })?;
-        splines[slot] = Some(field_data::read(Path::new(file.trim()))?);
+    for (name, data) in items {
+        let name = name.as_ref();
+        let slot = supplied_slot(model, name).ok_or_else(|| {
+            Failure::usage(format!("error: {flag}: `{name}` is not an input the model declares `supplied`"))
+        })?;
+        splines[slot] = Some(data()?);
     }
     let missing: Vec<&str> = (0..d.supplied)
         .filter(|&k| splines[k].is_none())
@@ -174,7 +203,7 @@ fn supplied_inputs(model: &Model, flags: &[String]) -> Result<SplineInputs, Fail
         .collect();
     if !missing.is_empty() {
         return Err(Failure::usage(format!(
-            "error: the model's inputs {} are supplied at run time: give their data with --input NAME=FILE.csv",
+            "error: the model's inputs {} are supplied at run time: give their data with {how}",
             missing.join(", ")
         )));
     }
@@ -199,17 +228,35 @@ pub fn check_coverage(model: &Model, inputs: &SplineInputs, t0: f64, t_end: f64)
     Ok(())
 }
 
-/// The start guess: `--q0` or the file's.
-pub fn start_guess(model: &Model, a: &ModelArgs) -> Result<Vec<f64>, Failure> {
+/// The start guess: `given` (already parsed, e.g. from `--q0`) or the file's guesses. `flag`
+/// names it in messages: it needs one finite value per coordinate (exit 2).
+pub fn start_guess(model: &Model, given: Option<Vec<f64>>, flag: &str) -> Result<Vec<f64>, Failure> {
     let n = model.dims().n;
-    match &a.q0 {
-        Some(s) => args::list(s, n, "--q0", &args::coord_names(model)),
+    match given {
+        Some(q) if q.len() != n => Err(Failure::usage(format!(
+            "error: {flag} needs {n} values ({}), found {}",
+            args::coord_names(model),
+            q.len()
+        ))),
+        Some(q) => match q.iter().position(|v| !v.is_finite()) {
+            Some(k) => Err(Failure::usage(format!(
+                "error: {flag}: value {} ({}) is not a finite number",
+                k + 1,
+                model.coord_name(k)
+            ))),
+            None => Ok(q),
+        },
         None => {
             let mut q = vec![0.0; n];
             model.initial_guess(&mut q);
             Ok(q)
         }
     }
+}
+
+/// `--q0` parsed (one number per coordinate), or `None` when not given.
+pub fn parse_q0(model: &Model, a: &ModelArgs) -> Result<Option<Vec<f64>>, Failure> {
+    a.q0.as_deref().map(|s| args::list(s, model.dims().n, "--q0", &args::coord_names(model))).transpose()
 }
 
 /// The options of the Newton solves: angles whose declared range is a full turn are wrapped

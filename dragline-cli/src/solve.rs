@@ -10,6 +10,8 @@ use serde_json::json;
 use std::fmt::Write as _;
 
 /// Arguments of `solve`.
+// the help texts give units as `[s]`, which rustdoc would read as links
+#[allow(rustdoc::broken_intra_doc_links)]
 #[derive(clap::Args, Debug)]
 pub struct SolveArgs {
     #[command(flatten)]
@@ -30,7 +32,7 @@ pub fn run(a: &SolveArgs) -> Result<(), Failure> {
     run::check_coverage(&model, &inputs, t, t)?;
     let mut u = vec![[0.0; 3]; model.dims().supplied];
     inputs.inputs_at(t, &mut u);
-    let mut q = run::start_guess(&model, &a.model)?;
+    let mut q = run::start_guess(&model, run::parse_q0(&model, &a.model)?, "--q0")?;
     let n = model.dims().n;
     let stopped = |e: &dyn std::fmt::Display| Failure::stopped(format!("error: {}: {e}", model.file()));
     let mut newton = Newton::new(&model).map_err(|e| stopped(&e))?;
