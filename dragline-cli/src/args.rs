@@ -1,29 +1,62 @@
 //! Argument values shared by the subcommands: number lists, `NAME=VALUE` pairs, model loading.
 
 use crate::Failure;
-use dragline::{Describe, Mechanism, Model};
+use dragline::{Describe, LoadError, Mechanism, Model};
 use std::path::Path;
 
 /// Loads a model, turning every failure into a usage error (exit 2) with `FILE:LINE:COL`.
 pub fn load(path: &Path) -> Result<Model, Failure> {
+    load_model(path).map_err(|e| match e {
+        LoadFailure::File(f) => f,
+        LoadFailure::Model { error, .. } => Failure::usage(error.to_string()),
+    })
+}
+
+/// Why [`load_model`] failed.
+#[derive(Debug)]
+pub enum LoadFailure {
+    /// The file's own problem (a directory, not a regular file, too large, unreadable).
+    File(Failure),
+    /// The model's errors, with the text they were found in (for their lines and columns).
+    Model {
+        /// The errors.
+        error: LoadError,
+        /// The text as compiled.
+        source: String,
+    },
+}
+
+/// Loads a model, keeping the model's errors apart from the file's (see [`LoadFailure`]).
+pub fn load_model(path: &Path) -> Result<Model, LoadFailure> {
     if path.is_dir() {
-        return Err(Failure::usage(format!("error: `{}` is a directory, not a .loop file", path.display())));
+        return Err(LoadFailure::File(Failure::usage(format!(
+            "error: `{}` is a directory, not a .loop file",
+            path.display()
+        ))));
     }
-    crate::output::check_input(path, "a .loop model file", MAX_MODEL_BYTES)?;
-    let bytes = std::fs::read(path)
-        .map_err(|e| Failure::usage(format!("error: cannot read `{}`: {e}", path.display())))?;
-    match std::str::from_utf8(&bytes) {
-        // lone CR line ends (old Mac) read as LF: one byte for one, so columns stay
+    crate::output::check_input(path, "a .loop model file", MAX_MODEL_BYTES).map_err(LoadFailure::File)?;
+    let bytes = std::fs::read(path).map_err(|e| {
+        LoadFailure::File(Failure::usage(format!("error: cannot read `{}`: {e}", path.display())))
+    })?;
+    let (result, source) = match std::str::from_utf8(&bytes) {
         Ok(text) if text.contains('\r') => {
-            let mut chars = text.chars().peekable();
-            let mut text = String::with_capacity(bytes.len());
-            while let Some(c) = chars.next() {
-                text.push(if c == '\r' && chars.peek() != Some(&'\n') { '\n' } else { c });
-            }
-            Model::from_source(&path.display().to_string(), &text).map_err(|e| Failure::usage(e.to_string()))
+            let text = lone_cr_as_lf(text);
+            (Model::from_source(&path.display().to_string(), &text), text)
         }
-        _ => Model::load(path).map_err(|e| Failure::usage(e.to_string())),
+        Ok(text) => (Model::load(path), text.to_string()),
+        Err(_) => (Model::load(path), String::from_utf8_lossy(&bytes).into_owned()),
+    };
+    result.map_err(|error| LoadFailure::Model { error, source })
+}
+
+/// Lone CR line ends (old Mac) read as LF: one byte for one, so columns stay.
+pub fn lone_cr_as_lf(text: &str) -> String {
+    let mut chars = text.chars().peekable();
+    let mut out = String::with_capacity(text.len());
+    while let Some(c) = chars.next() {
+        out.push(if c == '\r' && chars.peek() != Some(&'\n') { '\n' } else { c });
     }
+    out
 }
 
 /// The largest `.loop` file read (16 MiB; the shipped models have a few kB).

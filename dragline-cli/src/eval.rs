@@ -68,30 +68,76 @@ pub fn evaluate(model: &Model, q: &[f64], qd: &[f64], t: f64, u: &[[f64; 3]]) ->
 
 /// Parses `--u NAME=V,D1,D2` flags into the supplied-input array.
 pub fn supplied_inputs(model: &Model, flags: &[String]) -> Result<Vec<[f64; 3]>, Failure> {
-    let d = model.dims();
-    let mut u = vec![None; d.supplied];
-    for f in flags {
-        let (name, values) = f
-            .split_once('=')
-            .ok_or_else(|| Failure::usage(format!("error: --u expects NAME=V,D1,D2, found `{f}`")))?;
+    let values = flags
+        .iter()
+        .map(|f| {
+            let (name, values) = f
+                .split_once('=')
+                .ok_or_else(|| Failure::usage(format!("error: --u expects NAME=V,D1,D2, found `{f}`")))?;
+            Ok((name, values))
+        })
+        .collect::<Result<Vec<_>, Failure>>()?;
+    let values = values.into_iter().map(|(name, values)| {
+        (name, move || {
+            let v = args::list(values, 3, "--u", "value, first and second derivative")?;
+            Ok([v[0], v[1], v[2]])
+        })
+    });
+    assign_supplied(model, values, "--u", |name| format!("--u {name}=V,D1,D2"))
+}
+
+/// The supplied-input array from `(name, value)` pairs of any source: each name a supplied
+/// input ([`crate::run::supplied_slot`]), every supplied input given a value, its first and
+/// second derivative. `value` is called once its name is known; `flag` names the source in
+/// messages, `how(name)` says how to give a value.
+pub fn assign_supplied<N, F>(
+    model: &Model,
+    items: impl IntoIterator<Item = (N, F)>,
+    flag: &str,
+    how: impl Fn(&str) -> String,
+) -> Result<Vec<[f64; 3]>, Failure>
+where
+    N: AsRef<str>,
+    F: FnOnce() -> Result<[f64; 3], Failure>,
+{
+    let mut u = vec![None; model.dims().supplied];
+    for (name, value) in items {
+        let name = name.as_ref();
         let slot = crate::run::supplied_slot(model, name).ok_or_else(|| {
-            Failure::usage(format!("error: --u: `{name}` is not a supplied input of the model"))
+            Failure::usage(format!("error: {flag}: `{name}` is not a supplied input of the model"))
         })?;
-        let v = args::list(values, 3, "--u", "value, first and second derivative")?;
-        u[slot] = Some([v[0], v[1], v[2]]);
+        u[slot] = Some(value()?);
     }
     u.iter()
         .enumerate()
         .map(|(k, v)| {
             v.ok_or_else(|| {
-                Failure::usage(format!(
-                    "error: supplied input `{}` needs a value: --u {}=V,D1,D2",
-                    model.input_name(model.supplied_input(k)),
-                    model.input_name(model.supplied_input(k))
-                ))
+                let name = model.input_name(model.supplied_input(k));
+                Failure::usage(format!("error: supplied input `{name}` needs a value: {}", how(name)))
             })
         })
         .collect()
+}
+
+/// Evaluates every quantity and checks it: an operation outside its domain (located in the
+/// file) or a value that is not finite stops (exit 1).
+pub fn compute(model: &Model, q: &[f64], qd: &[f64], t: f64, u: &[[f64; 3]]) -> Result<Evaluation, Failure> {
+    let ev = evaluate(model, q, qd, t, u);
+    if let Some(failure) = model.check_domain(q, qd, t, u) {
+        return Err(Failure::stopped(failure.to_string()));
+    }
+    for (name, values, cols) in &ev.entries {
+        if let Some(k) = values.iter().position(|v| !v.is_finite()) {
+            let at = match cols {
+                Some(c) => format!("[{}][{}]", k / c, k % c),
+                None => format!("[{k}]"),
+            };
+            return Err(Failure::stopped(format!(
+                "error: {name}{at} is not finite at q = {q:?}, t = {t} (an operation left its domain: sqrt or ln of a negative number, division by zero, ...)"
+            )));
+        }
+    }
+    Ok(ev)
 }
 
 /// Runs `eval`.
@@ -108,21 +154,7 @@ pub fn run(a: &EvalArgs) -> Result<(), Failure> {
     };
     let t = args::number(&a.t, "--t")?;
     let u = supplied_inputs(&model, &a.supplied)?;
-    let ev = evaluate(&model, &q, &qd, t, &u);
-    if let Some(failure) = model.check_domain(&q, &qd, t, &u) {
-        return Err(Failure::stopped(failure.to_string()));
-    }
-    for (name, values, cols) in &ev.entries {
-        if let Some(k) = values.iter().position(|v| !v.is_finite()) {
-            let at = match cols {
-                Some(c) => format!("[{}][{}]", k / c, k % c),
-                None => format!("[{k}]"),
-            };
-            return Err(Failure::stopped(format!(
-                "error: {name}{at} is not finite at q = {q:?}, t = {t} (an operation left its domain: sqrt or ln of a negative number, division by zero, ...)"
-            )));
-        }
-    }
+    let ev = compute(&model, &q, &qd, t, &u)?;
     if a.json {
         let mut obj = serde_json::Map::new();
         for (name, values, cols) in &ev.entries {

@@ -80,22 +80,47 @@ pub fn parse(file: &str, text: &str) -> Result<CubicSpline, Failure> {
             SplineError::NonFinite { row } | SplineError::NotIncreasing { row, .. } => lines[row],
             SplineError::TooFew { .. } => header_line,
         };
-        let msg = match e {
-            SplineError::TooFew { count } => format!("{count} samples: at least 2 are needed"),
-            SplineError::NotIncreasing { t, previous, .. } if t == previous => {
-                format!("t = {} repeats the previous sample's time", crate::args::show(t))
-            }
-            SplineError::NotIncreasing { t, previous, .. } => {
-                format!(
-                    "t = {} comes before the previous sample's t = {}: times must increase",
-                    crate::args::show(t),
-                    crate::args::show(previous)
-                )
-            }
-            SplineError::NonFinite { .. } => "not a finite number".to_string(),
-        };
-        err(line, msg)
+        err(line, spline_message(&e))
     })
+}
+
+/// A spline from samples given as arrays (a binding's `inputs`); `what` names them in messages,
+/// which number the samples from 0.
+pub fn from_samples(what: &str, t: Vec<f64>, v: Vec<f64>) -> Result<CubicSpline, Failure> {
+    if t.len() != v.len() {
+        return Err(Failure::usage(format!(
+            "error: {what}: {} times and {} values: one value per time is needed",
+            t.len(),
+            v.len()
+        )));
+    }
+    CubicSpline::new(t, v).map_err(|e| {
+        let at = match e {
+            SplineError::NonFinite { row } | SplineError::NotIncreasing { row, .. } => {
+                format!(" sample {row}:")
+            }
+            SplineError::TooFew { .. } => String::new(),
+        };
+        Failure::usage(format!("error: {what}:{at} {}", spline_message(&e)))
+    })
+}
+
+/// What is wrong with the samples, without where.
+fn spline_message(e: &SplineError) -> String {
+    match *e {
+        SplineError::TooFew { count } => format!("{count} samples: at least 2 are needed"),
+        SplineError::NotIncreasing { t, previous, .. } if t == previous => {
+            format!("t = {} repeats the previous sample's time", crate::args::show(t))
+        }
+        SplineError::NotIncreasing { t, previous, .. } => {
+            format!(
+                "t = {} comes before the previous sample's t = {}: times must increase",
+                crate::args::show(t),
+                crate::args::show(previous)
+            )
+        }
+        SplineError::NonFinite { .. } => "not a finite number".to_string(),
+    }
 }
 
 #[cfg(test)]

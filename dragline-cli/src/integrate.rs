@@ -96,6 +96,60 @@ pub fn options(alpha: f64, beta: f64, method: MethodArg) -> BaumgarteOptions {
     BaumgarteOptions::default().with_gains(alpha, beta).with_method(method)
 }
 
+/// The method by its name on the command line (`rk4`, `dopri`).
+pub fn method_named(name: &str) -> Result<MethodArg, Failure> {
+    <MethodArg as clap::ValueEnum>::from_str(name, true)
+        .map_err(|_| Failure::usage(format!("error: method: `{name}` is not one of rk4, dopri")))
+}
+
+/// Where an integration starts: consistent (solved from the start guess), or the given `q0`
+/// and `qd0` taken as they are.
+pub struct StartValues {
+    q0: Vec<f64>,
+    qd0: Vec<f64>,
+    as_given: bool,
+}
+
+impl StartValues {
+    /// `q0` from [`run::start_guess`]; `qd0` (default zero) goes with `as_given` only, one value
+    /// per coordinate. `flags` name the two in messages (`("--qd0", "--as-given")`).
+    pub fn new(
+        model: &Model,
+        q0: Vec<f64>,
+        qd0: Option<Vec<f64>>,
+        as_given: bool,
+        flags: (&str, &str),
+    ) -> Result<StartValues, Failure> {
+        let n = model.dims().n;
+        let (flag, with) = flags;
+        let qd0 = match qd0 {
+            Some(_) if !as_given => {
+                return Err(Failure::usage(format!(
+                    "error: {flag} goes with {with} (a consistent start solves its own velocities)"
+                )))
+            }
+            Some(v) if v.len() != n || v.iter().any(|x| !x.is_finite()) => {
+                return Err(Failure::usage(format!(
+                    "error: {flag} needs {n} finite values ({}), found {v:?}",
+                    args::coord_names(model)
+                )))
+            }
+            Some(v) => v,
+            None => vec![0.0; n],
+        };
+        Ok(StartValues { q0, qd0, as_given })
+    }
+
+    /// The integrator's start.
+    pub fn start(&self) -> Start<'_> {
+        if self.as_given {
+            Start::AsGiven { q0: &self.q0, qd0: &self.qd0 }
+        } else {
+            Start::Consistent
+        }
+    }
+}
+
 /// Integrates `model` over `grid` from `start` and builds what `integrate` reports; prints
 /// nothing. The inputs must cover the grid ([`run::check_coverage`]).
 ///
@@ -155,18 +209,15 @@ pub fn run(a: &IntegrateArgs) -> Result<(), Failure> {
     let beta = args::number(&a.beta, "--beta")?;
     let n = model.dims().n;
     let q0 = run::start_guess(&model, run::parse_q0(&model, &a.model)?, "--q0")?;
+    // parsed only with --as-given: without it, any --qd0 is refused as such
     let qd0 = match &a.qd0 {
-        Some(s) if a.as_given => args::list(s, n, "--qd0", &args::coord_names(&model))?,
-        Some(_) => {
-            return Err(Failure::usage(
-                "error: --qd0 goes with --as-given (a consistent start solves its own velocities)",
-            ))
-        }
-        None => vec![0.0; n],
+        Some(s) if a.as_given => Some(args::list(s, n, "--qd0", &args::coord_names(&model))?),
+        Some(_) => Some(Vec::new()),
+        None => None,
     };
-    let start = if a.as_given { Start::AsGiven { q0: &q0, qd0: &qd0 } } else { Start::Consistent };
+    let start = StartValues::new(&model, q0, qd0, a.as_given, ("--qd0", "--as-given"))?;
     let opts = options(alpha, beta, a.method);
-    let result = compute(&model, &mut inputs, &TimeGrid::new(t0, t_end, dt), start, &opts)?;
+    let result = compute(&model, &mut inputs, &TimeGrid::new(t0, t_end, dt), start.start(), &opts)?;
     for w in &result.warnings {
         eprintln!("{}: warning: {w}", model.file());
     }
