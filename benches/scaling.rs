@@ -157,12 +157,12 @@ fn expansion(src: &str, reps: usize) -> (f64, f64, f64, usize, usize) {
     let (mut chars, mut n) = (0, 0);
     for _ in 0..reps {
         let t0 = Instant::now();
-        let (file, diags) = dragline_codegen::parser::parse(src);
-        assert!(!dragline_codegen::diag::has_errors(&diags));
-        let (model, _) = dragline_codegen::check::check(&file, src);
+        let (file, diags) = dragline_codegen::syntax::parser::parse(src);
+        assert!(!dragline_codegen::syntax::diag::has_errors(&diags));
+        let (model, _) = dragline_codegen::semantics::check::check(&file, src);
         let mut model = model.expect("the family's models check");
         let t1 = Instant::now();
-        let derived = dragline_codegen::derive::derive(&mut model);
+        let derived = dragline_codegen::symbolic::derive::derive(&mut model);
         let t2 = Instant::now();
         let tokens = emit(&model, &derived, &EmitOptions::default());
         let t3 = Instant::now();

@@ -58,12 +58,12 @@ fn main() {
         // where compile time goes: parse, check, differentiate
         let src = chain(args[1].parse().expect("a number of loops"));
         let start = Instant::now();
-        let (file, _) = dragline_codegen::parser::parse(&src);
+        let (file, _) = dragline_codegen::syntax::parser::parse(&src);
         let parsed = start.elapsed().as_secs_f64();
-        let (model, _) = dragline_codegen::check::check(&file, &src);
+        let (model, _) = dragline_codegen::semantics::check::check(&file, &src);
         let checked = start.elapsed().as_secs_f64();
         let mut model = model.expect("the chain checks");
-        let _ = dragline_codegen::derive::derive(&mut model);
+        let _ = dragline_codegen::symbolic::derive::derive(&mut model);
         let derived = start.elapsed().as_secs_f64();
         println!(
             "parse {:.1} ms, check {:.1} ms, derive {:.1} ms",

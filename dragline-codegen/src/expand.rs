@@ -8,8 +8,8 @@
 //! may be followed by `, jacobian = "dense"` or `, jacobian = "sparse"` to force the layout
 //! (default: by size, see [`crate::emit::SPARSE_THRESHOLD`]).
 
-use crate::diag::Diagnostic;
 use crate::emit::{emit, EmitOptions, JacobianStorage};
+use crate::syntax::diag::Diagnostic;
 use proc_macro2::{Span, TokenStream};
 use std::path::PathBuf;
 use syn::parse::{Parse, ParseStream};
@@ -86,7 +86,7 @@ fn try_expand(input: TokenStream) -> syn::Result<TokenStream> {
             let path = base.join(&rel);
             let bytes = std::fs::read(&path)
                 .map_err(|e| syn::Error::new(lit.span(), format!("cannot read `{}`: {e}", path.display())))?;
-            let text = match crate::parser::decode(&bytes) {
+            let text = match crate::syntax::parser::decode(&bytes) {
                 Ok(t) => t.to_string(),
                 Err(d) => {
                     let shown = String::from_utf8_lossy(&bytes).into_owned();
@@ -112,7 +112,7 @@ fn try_expand(input: TokenStream) -> syn::Result<TokenStream> {
 /// One `syn::Error` carrying every error diagnostic, rendered as `FILE:LINE:COL: error: ...`.
 fn errors(file: &str, src: &str, diags: &[Diagnostic], span: Span) -> syn::Error {
     let mut combined: Option<syn::Error> = None;
-    for d in diags.iter().filter(|d| d.severity == crate::diag::Severity::Error) {
+    for d in diags.iter().filter(|d| d.severity == crate::syntax::diag::Severity::Error) {
         let e = syn::Error::new(span, d.render(file, src));
         match &mut combined {
             Some(c) => c.combine(e),

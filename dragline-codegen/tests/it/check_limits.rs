@@ -54,7 +54,7 @@ fn a_cycle_through_a_long_chain_is_reported_once_not_a_crash() {
         .expect("no stack overflow")
         .expect("an error");
     let errors: Vec<_> =
-        diags.iter().filter(|d| d.severity == dragline_codegen::diag::Severity::Error).collect();
+        diags.iter().filter(|d| d.severity == dragline_codegen::syntax::diag::Severity::Error).collect();
     assert!(
         errors
             .iter()

@@ -7,7 +7,7 @@
 //! Self-contained: no shared test helpers, so this file also works as a module of a combined
 //! test binary.
 
-use dragline_codegen::tape::{Env, Tape};
+use dragline_codegen::evaluator::tape::{Env, Tape};
 
 /// Every row of G, point (world position), output and bounded expression of a model, by name.
 struct Values {
@@ -45,7 +45,7 @@ fn evaluate(src: &str, q: &[f64]) -> Values {
     let c = dragline_codegen::compile(src).unwrap_or_else(|d| {
         let messages: Vec<String> = d
             .iter()
-            .filter(|d| d.severity == dragline_codegen::diag::Severity::Error)
+            .filter(|d| d.severity == dragline_codegen::syntax::diag::Severity::Error)
             .map(|d| format!("{}: {}", &src[d.span.start..d.span.end], d.message))
             .collect();
         panic!("the model does not compile: {messages:?}")

@@ -17,11 +17,11 @@
 use std::collections::{HashMap, HashSet};
 use std::f64::consts::PI;
 
-use dragline_codegen::diff::{Differ, Wrt};
-use dragline_codegen::graph::{Func, Graph, Id, Node};
-use dragline_codegen::print::{to_math, DefaultNames};
-use dragline_codegen::subst::substitute;
-use dragline_codegen::tape::{Env, Tape};
+use dragline_codegen::evaluator::tape::{Env, Tape};
+use dragline_codegen::symbolic::diff::{Differ, Wrt};
+use dragline_codegen::symbolic::graph::{Func, Graph, Id, Node};
+use dragline_codegen::symbolic::print::{to_math, DefaultNames};
+use dragline_codegen::symbolic::subst::substitute;
 use proptest::prelude::*;
 use proptest::sample::select;
 use proptest::strategy::ValueTree;

@@ -1,8 +1,8 @@
 //! Rows of G that reach many coordinates (a rope's closure: sums down the whole chain) get
 //! their J row by reverse accumulation in `derive`; the values are forward mode's.
 
-use dragline_codegen::diff::jacobian;
-use dragline_codegen::tape::{Env, Tape};
+use dragline_codegen::evaluator::tape::{Env, Tape};
+use dragline_codegen::symbolic::diff::jacobian;
 
 /// A hoist rope of `n` segments hanging in equilibrium (the `dragline-family rope` model).
 fn rope(n: usize) -> String {

@@ -4,12 +4,12 @@
 //! frame is built once, on first use, with cycle detection. Every problem becomes a
 //! [`Diagnostic`] and checking goes on, so one run reports all of them.
 
-use crate::ast::{self, BinOp, CmpOp, Expr, ExprKind, Item, ItemKind};
-use crate::diag::{has_errors, Diagnostic};
-use crate::graph::{Func, Graph, Id, Node};
-use crate::model::{self, Model};
-use crate::span::Span;
-use crate::values::{Frame, Place, Value, Vector, Weight};
+use crate::semantics::model::{self, Model};
+use crate::semantics::values::{Frame, Place, Value, Vector, Weight};
+use crate::symbolic::graph::{Func, Graph, Id, Node};
+use crate::syntax::ast::{self, BinOp, CmpOp, Expr, ExprKind, Item, ItemKind};
+use crate::syntax::diag::{has_errors, Diagnostic};
+use crate::syntax::span::Span;
 use std::collections::{HashMap, HashSet};
 
 /// Names with a fixed meaning, which declarations may not reuse.
@@ -185,7 +185,7 @@ impl<'a> Checker<'a> {
         } else if Func::from_name(n).is_some() || (OTHER_FUNCTIONS.contains(&n) && !AXES.contains(&n)) {
             self.error(name.span, format!("`{n}` is a built-in function and cannot be declared"));
         } else if let Some((_, first)) = self.names.get(n) {
-            let (line, col) = crate::span::line_col(self.src, first.start);
+            let (line, col) = crate::syntax::span::line_col(self.src, first.start);
             self.error(name.span, format!("`{n}` is already declared at line {line}:{col}"));
         } else {
             self.names.insert(n.to_string(), (decl, name.span));
@@ -324,7 +324,7 @@ impl<'a> Checker<'a> {
         for item in self.items {
             if let ItemKind::Equilibrium { name, minimize, potential } = &item.kind {
                 if let Some(prev) = first {
-                    let (line, col) = crate::span::line_col(self.src, prev.start);
+                    let (line, col) = crate::syntax::span::line_col(self.src, prev.start);
                     self.error(
                         item.span,
                         format!("a model has one `equilibrium`; the first is at {line}:{col}"),
@@ -358,12 +358,12 @@ impl<'a> Checker<'a> {
         }
         let name = label.map_or("equilibrium".to_string(), |l| l.name.clone());
         let rows: Vec<Id> = self.model.constraints.iter().map(|c| c.expr).collect();
-        let form = match crate::equilibrium::closure(&mut self.model.graph, &rows, n, v) {
-            crate::equilibrium::Closure::Determinant(det) => {
+        let form = match crate::semantics::equilibrium::closure(&mut self.model.graph, &rows, n, v) {
+            crate::semantics::equilibrium::Closure::Determinant(det) => {
                 self.push_constraint(name.clone(), det, item.span);
                 model::ClosureForm::Determinant
             }
-            crate::equilibrium::Closure::Lagrange(eqs) => {
+            crate::semantics::equilibrium::Closure::Lagrange(eqs) => {
                 for i in 0..rows.len() {
                     let cname = self.model.constraints[i].name.clone();
                     let guess = self.g().constant(0.0);

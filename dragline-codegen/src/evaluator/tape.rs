@@ -29,8 +29,8 @@
 
 use std::fmt;
 
-use crate::graph::{Func, Graph, Id, Node};
-use crate::order::reachable;
+use crate::symbolic::graph::{Func, Graph, Id, Node};
+use crate::symbolic::order::reachable;
 
 /// Where the leaves' values come from.
 #[derive(Clone, Copy, Debug)]
@@ -337,7 +337,7 @@ impl Tape {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::print::test_parse::parse;
+    use crate::symbolic::print::test_parse::parse;
 
     fn env<'a>(q: &'a [f64], inputs: &'a [[f64; 3]]) -> Env<'a> {
         Env { q, qd: &[0.5, -0.25], t: 0.75, params: &[2.0, 3.0], inputs }

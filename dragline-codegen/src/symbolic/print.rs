@@ -14,8 +14,8 @@
 use std::collections::HashSet;
 use std::fmt::Write;
 
-use crate::graph::{Graph, Id, Node};
-use crate::order::reachable;
+use crate::symbolic::graph::{Graph, Id, Node};
+use crate::symbolic::order::reachable;
 
 /// How leaves are spelled.
 pub trait Names {
@@ -243,7 +243,7 @@ pub fn to_lets(g: &Graph, roots: &[Id], names: &dyn Names) -> String {
 /// syntax of [`to_math`] with [`DefaultNames`], built through the simplifying constructors.
 #[cfg(test)]
 pub(crate) mod test_parse {
-    use crate::graph::{Func, Graph, Id};
+    use crate::symbolic::graph::{Func, Graph, Id};
 
     struct P<'s> {
         s: &'s [u8],
@@ -387,7 +387,7 @@ pub(crate) mod test_parse {
 mod tests {
     use super::test_parse::parse;
     use super::*;
-    use crate::graph::Func;
+    use crate::symbolic::graph::Func;
 
     fn show(g: &Graph, id: Id) -> String {
         to_math(g, id, &DefaultNames)

@@ -9,8 +9,8 @@
 //!
 //! Everything is built in the graph, so the new rows are differentiated like any other.
 
-use crate::diff::{jacobian_rows, reverse_gradient, Differ, Wrt, REVERSE_MIN_WIDTH};
-use crate::graph::{Graph, Id};
+use crate::symbolic::diff::{jacobian_rows, reverse_gradient, Differ, Wrt, REVERSE_MIN_WIDTH};
+use crate::symbolic::graph::{Graph, Id};
 use std::collections::HashMap;
 
 /// Above this size the determinant form is not used (its expansion grows like n 2^n).
@@ -89,7 +89,7 @@ fn minor(g: &mut Graph, rows: &[Vec<Id>], r: usize, cols: u32, memo: &mut HashMa
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::tape::{Env, Tape};
+    use crate::evaluator::tape::{Env, Tape};
 
     #[test]
     fn determinant_of_a_numeric_matrix() {

@@ -17,9 +17,9 @@
 //! magnitude at most about 1 (sines and cosines are bounded), so the result differs from the
 //! direct form by a few units in the last place of 1, not of the (possibly small) result.
 
-use crate::derive::Derived;
-use crate::graph::{Func, Graph, Id, Node};
-use crate::order::{pending, reachable};
+use crate::symbolic::derive::Derived;
+use crate::symbolic::graph::{Func, Graph, Id, Node};
+use crate::symbolic::order::{pending, reachable};
 use std::collections::{HashMap, HashSet};
 
 /// The rewrite, memoized across all the roots it is applied to.
@@ -219,8 +219,8 @@ fn add_angle(g: &mut Graph, (sa, ca): (Id, Id), (sb, cb): (Id, Id)) -> (Id, Id) 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::print::test_parse::parse;
-    use crate::tape::{Env, Tape};
+    use crate::evaluator::tape::{Env, Tape};
+    use crate::symbolic::print::test_parse::parse;
 
     /// Number of sin and cos nodes reachable from `roots`, by argument.
     fn angles(g: &Graph, roots: &[Id]) -> HashSet<Id> {

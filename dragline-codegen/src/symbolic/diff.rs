@@ -8,7 +8,7 @@
 //! reuses `tan(x)`), never exponentially larger.
 //!
 //! Nodes are processed in increasing `Id` order over the set reachable from the root
-//! ([`crate::order::pending`]), children before parents, with no recursion: graphs thousands
+//! ([`crate::symbolic::order::pending`]), children before parents, with no recursion: graphs thousands
 //! of levels deep differentiate in constant stack.
 //!
 //! The model stage builds every derivative the solvers need from three seeds:
@@ -17,7 +17,7 @@
 
 use std::collections::HashMap;
 
-use crate::graph::{Func, Graph, Id, Node};
+use crate::symbolic::graph::{Func, Graph, Id, Node};
 
 /// What to differentiate with respect to.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -93,7 +93,7 @@ impl Differ {
     }
 
     /// Fills `self.order` with the nodes below `root` (not memoized, possibly depending on the
-    /// variable), ascending: children first. Like [`crate::order::pending`], without descending into nodes
+    /// variable), ascending: children first. Like [`crate::symbolic::order::pending`], without descending into nodes
     /// whose derivative is known to be 0.
     fn collect(&mut self, g: &Graph, root: Id) {
         self.order.clear();
@@ -403,9 +403,9 @@ pub fn derivative(g: &mut Graph, roots: &[Id], wrt: Wrt) -> Vec<Id> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::print::test_parse::parse;
-    use crate::print::{to_math, DefaultNames};
-    use crate::tape::{Env, Tape};
+    use crate::evaluator::tape::{Env, Tape};
+    use crate::symbolic::print::test_parse::parse;
+    use crate::symbolic::print::{to_math, DefaultNames};
 
     const Q0: Wrt = Wrt::Coord(0);
     const Q1: Wrt = Wrt::Coord(1);

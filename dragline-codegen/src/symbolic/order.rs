@@ -6,7 +6,7 @@
 
 use std::collections::HashMap;
 
-use crate::graph::{Graph, Id};
+use crate::symbolic::graph::{Graph, Id};
 
 /// Every node reachable from `roots` (the roots included), ascending: a topological order.
 pub fn reachable(g: &Graph, roots: &[Id]) -> Vec<Id> {
@@ -34,7 +34,7 @@ pub fn reachable(g: &Graph, roots: &[Id]) -> Vec<Id> {
 
 /// The nodes reachable from `root` that `known` does not hold yet, ascending; the traversal
 /// does not descend below a known node. This is the work list of every memoized pass
-/// ([`crate::diff::Differ`], [`crate::subst::substitute`]): the memo of a node is always
+/// ([`crate::symbolic::diff::Differ`], [`crate::symbolic::subst::substitute`]): the memo of a node is always
 /// filled after the memos of its children, so a known node's children are known too.
 pub fn pending<V>(g: &Graph, root: Id, known: &HashMap<Id, V>) -> Vec<Id> {
     let mut out = Vec::new();
@@ -93,7 +93,7 @@ pub fn depth(g: &Graph, roots: &[Id]) -> Vec<usize> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::graph::Func;
+    use crate::symbolic::graph::Func;
 
     #[test]
     fn reachable_is_sorted_and_shared() {

@@ -1,7 +1,7 @@
 //! Values of `.loop` expressions during checking: scalars, vectors (with the coordinates their
 //! components are given in) and frame transforms.
 
-use crate::graph::{Func, Graph, Id};
+use crate::symbolic::graph::{Func, Graph, Id};
 
 /// A checked expression's value.
 #[derive(Clone, Debug)]

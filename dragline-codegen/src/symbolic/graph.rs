@@ -37,7 +37,7 @@
 //! simplified on purpose: `sqrt(x^2)` (it is `|x|`), `(x^0.5)^2` (undefined for `x < 0`),
 //! `x^0.5` to `sqrt(x)` (a different rounding), cancellation such as `(x + y) - y`.
 
-use crate::span::Span;
+use crate::syntax::span::Span;
 use std::collections::HashMap;
 
 /// A node's index in its [`Graph`].
@@ -920,8 +920,8 @@ mod tests {
         let cn = g.func(Func::Cos, near);
         assert_eq!(g.as_const(cn), Some((FRAC_PI_2 + 1e-9).cos()));
     }
-    use crate::print::test_parse::parse;
-    use crate::print::{to_math, DefaultNames};
+    use crate::symbolic::print::test_parse::parse;
+    use crate::symbolic::print::{to_math, DefaultNames};
 
     #[test]
     fn dependencies_are_summarized_and_never_missed() {

@@ -12,10 +12,10 @@
 //! (parentheses, unary minus, `^`, call arguments), and no syntax tree is more than
 //! [`MAX_HEIGHT`] nodes deep (a long sum builds a deep left-leaning tree without nesting).
 
-use crate::ast::{self, BinOp, CmpOp, Expr, ExprKind, Ident, InputDef, Item, ItemKind};
-use crate::diag::Diagnostic;
-use crate::lexer::{lex, Keyword, Token, TokenKind};
-use crate::span::Span;
+use crate::syntax::ast::{self, BinOp, CmpOp, Expr, ExprKind, Ident, InputDef, Item, ItemKind};
+use crate::syntax::diag::Diagnostic;
+use crate::syntax::lexer::{lex, Keyword, Token, TokenKind};
+use crate::syntax::span::Span;
 
 /// How deeply expressions may nest: parentheses, unary minus, `^` exponents and call arguments
 /// each count one level.
@@ -710,7 +710,7 @@ impl<'a> Parser<'a> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::ast::File;
+    use crate::syntax::ast::File;
 
     /// The tree printed back fully parenthesized: `(a + (b * c))`, `(-x)`, `(x deg)`, `f(a, b)`,
     /// tuples as `[a, b]`.

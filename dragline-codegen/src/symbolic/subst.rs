@@ -7,8 +7,8 @@
 
 use std::collections::HashMap;
 
-use crate::graph::{Graph, Id, Node};
-use crate::order::pending;
+use crate::symbolic::graph::{Graph, Id, Node};
+use crate::symbolic::order::pending;
 
 /// Rebuilds `root`, replacing each leaf for which `f` returns `Some` by that node.
 ///
@@ -54,8 +54,8 @@ pub fn substitute_all(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::diff::{Differ, Wrt};
-    use crate::print::test_parse::parse;
+    use crate::symbolic::diff::{Differ, Wrt};
+    use crate::symbolic::print::test_parse::parse;
 
     #[test]
     fn constants_fold() {
@@ -111,7 +111,7 @@ mod tests {
         let mut g = Graph::new();
         let mut e = g.coord(0);
         for _ in 0..20_000 {
-            let s = g.func(crate::graph::Func::Sin, e);
+            let s = g.func(crate::symbolic::graph::Func::Sin, e);
             e = g.add(s, e);
         }
         let one = |g: &mut Graph, n: Node| matches!(n, Node::Coord(0)).then(|| g.constant(0.0));

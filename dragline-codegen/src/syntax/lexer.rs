@@ -13,8 +13,8 @@
 //! The lexer never fails: what it cannot read becomes a [`TokenKind::Error`] token (already
 //! reported), so the parser can skip that statement without a second message.
 
-use crate::diag::Diagnostic;
-use crate::span::Span;
+use crate::syntax::diag::Diagnostic;
+use crate::syntax::span::Span;
 
 /// Reserved words: they start statements or separate their parts, and cannot be names.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

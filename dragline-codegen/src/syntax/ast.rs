@@ -2,7 +2,7 @@
 //!
 //! Every node carries the span of the source text it came from, so later stages can point at it.
 
-use crate::span::Span;
+use crate::syntax::span::Span;
 
 /// A name as written, with its place.
 #[derive(Clone, Debug, PartialEq)]

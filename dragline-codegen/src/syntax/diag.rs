@@ -1,7 +1,7 @@
 //! Diagnostics: every error and warning carries a span; all are collected, then rendered as
 //! `FILE:LINE:COL: error: message` with the source line and a caret.
 
-use crate::span::{line_col, line_text, Span};
+use crate::syntax::span::{line_col, line_text, Span};
 use std::fmt::Write as _;
 
 /// How bad a diagnostic is.

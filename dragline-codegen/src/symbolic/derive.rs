@@ -11,10 +11,10 @@
 //! Finally every root is *lowered*: a symbolic input's `Input{i, k}` leaf is replaced by the
 //! k-th time derivative of its definition, so back ends only ever see supplied inputs.
 
-use crate::diff::{reverse_gradient, Differ, Wrt, REVERSE_MIN_WIDTH};
-use crate::graph::{Graph, Id, Node};
-use crate::model::{InputKind, Model};
-use crate::subst::substitute;
+use crate::semantics::model::{InputKind, Model};
+use crate::symbolic::diff::{reverse_gradient, Differ, Wrt, REVERSE_MIN_WIDTH};
+use crate::symbolic::graph::{Graph, Id, Node};
+use crate::symbolic::subst::substitute;
 use std::collections::HashMap;
 
 /// Every generated quantity, as (lowered) roots of the model's graph.
@@ -260,7 +260,7 @@ impl Derived {
 
     /// Graph sizes of each quantity.
     pub fn sizes(&self, g: &Graph) -> Sizes {
-        let size = |roots: &[Id]| crate::order::size(g, roots);
+        let size = |roots: &[Id]| crate::symbolic::order::size(g, roots);
         let both: Vec<Id> = self.residual.iter().chain(&self.jacobian).copied().collect();
         Sizes {
             residual: size(&self.residual),

@@ -1,11 +1,11 @@
 //! The checked model: every name resolved, every expression a node of one [`Graph`].
 //!
-//! This is what the front end ([`crate::check`]) produces and what the derivative stage
-//! ([`crate::derive`]) and both back ends consume. Leaves are `Coord(i)`, `Param(i)`,
+//! This is what the front end ([`crate::semantics::check`]) produces and what the derivative stage
+//! ([`crate::symbolic::derive`]) and both back ends consume. Leaves are `Coord(i)`, `Param(i)`,
 //! `Input{i, order}` and `Time`; nothing here refers back to the syntax tree except spans.
 
-use crate::graph::{Graph, Id};
-use crate::span::Span;
+use crate::symbolic::graph::{Graph, Id};
+use crate::syntax::span::Span;
 
 /// A checked `.loop` model.
 #[derive(Clone, Debug, Default)]

@@ -1,0 +1,2 @@
+//! The run-time evaluator: graph roots compiled to a flat tape.
+pub mod tape;

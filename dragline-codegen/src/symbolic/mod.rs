@@ -1,0 +1,9 @@
+//! The symbolic engine: the hash-consed expression graph, differentiation, substitution,
+//! simplification and printing.
+pub mod derive;
+pub mod diff;
+pub mod graph;
+pub mod order;
+pub mod print;
+pub mod subst;
+pub mod trig;
