@@ -157,12 +157,12 @@ fn expansion(src: &str, reps: usize) -> (f64, f64, f64, usize, usize) {
     let (mut chars, mut n) = (0, 0);
     for _ in 0..reps {
         let t0 = Instant::now();
-        let (file, diags) = dragline_codegen::syntax::parser::parse(src);
-        assert!(!dragline_codegen::syntax::diag::has_errors(&diags));
-        let (model, _) = dragline_codegen::semantics::check::check(&file, src);
+        let (file, diags) = dragline_lang::syntax::parser::parse(src);
+        assert!(!dragline_lang::syntax::diag::has_errors(&diags));
+        let (model, _) = dragline_lang::semantics::check::check(&file, src);
         let mut model = model.expect("the family's models check");
         let t1 = Instant::now();
-        let derived = dragline_codegen::symbolic::derive::derive(&mut model);
+        let derived = dragline_lang::symbolic::derive::derive(&mut model);
         let t2 = Instant::now();
         let tokens = emit(&model, &derived, &EmitOptions::default());
         let t3 = Instant::now();
@@ -177,7 +177,7 @@ fn expansion(src: &str, reps: usize) -> (f64, f64, f64, usize, usize) {
 
 /// The expansion, formatted (what `dragline expand` prints), without its test module.
 fn formatted(src: &str) -> String {
-    let c = dragline_codegen::compile(src).expect("compiles");
+    let c = dragline_lang::compile(src).expect("compiles");
     let opts = EmitOptions { test_module: false, ..EmitOptions::default() };
     let tokens = emit(&c.model, &c.derived, &opts);
     let file = syn::parse2::<syn::File>(tokens).expect("the expansion parses as Rust");

@@ -7,12 +7,12 @@
 //! the constant 0 after simplification, row by row. Their values come from tapes that compute
 //! those entries only, so the solvers' sparse LU never sees (nor pays for) the dense J.
 
-use dragline_codegen::evaluator::tape::{Env, Tape};
-use dragline_codegen::semantics::model::InputKind;
-use dragline_codegen::symbolic::graph::Id;
-use dragline_codegen::syntax::diag::{render_all, Diagnostic, Severity};
-use dragline_codegen::Compiled;
 use dragline_core::{BoundInfo, Describe, Dims, Mechanism};
+use dragline_lang::evaluator::tape::{Env, Tape};
+use dragline_lang::semantics::model::InputKind;
+use dragline_lang::symbolic::graph::Id;
+use dragline_lang::syntax::diag::{render_all, Diagnostic, Severity};
+use dragline_lang::Compiled;
 use std::cell::RefCell;
 use std::fmt;
 use std::path::Path;
@@ -170,7 +170,7 @@ impl Model {
             let mut out = vec![0.0; tape.num_outputs()];
             if let Err(e) = tape.eval_checked(&env, &mut regs, &mut out) {
                 let location = self.compiled.model.graph.origin(e.node).map(|span| {
-                    let (line, col) = dragline_codegen::syntax::span::line_col(&self.source, span.start);
+                    let (line, col) = dragline_lang::syntax::span::line_col(&self.source, span.start);
                     let text = self.source.get(span.start..span.end).unwrap_or("").trim().to_string();
                     (format!("{}:{line}:{col}", self.file), text)
                 });
@@ -185,7 +185,7 @@ impl Model {
         let path = path.as_ref();
         let label = path.display().to_string();
         let bytes = std::fs::read(path).map_err(|source| LoadError::Io { path: label.clone(), source })?;
-        match dragline_codegen::syntax::parser::decode(&bytes) {
+        match dragline_lang::syntax::parser::decode(&bytes) {
             Ok(text) => Model::from_source(&label, text),
             Err(d) => {
                 let shown = String::from_utf8_lossy(&bytes).into_owned();
@@ -197,7 +197,7 @@ impl Model {
 
     /// Compiles a model from source text; `file` names it in messages.
     pub fn from_source(file: &str, source: &str) -> Result<Model, LoadError> {
-        let compiled = dragline_codegen::compile(source).map_err(|diagnostics| {
+        let compiled = dragline_lang::compile(source).map_err(|diagnostics| {
             let errors: Vec<Diagnostic> =
                 diagnostics.iter().filter(|d| d.severity == Severity::Error).cloned().collect();
             LoadError::Model { rendered: render_all(&errors, file, source), diagnostics }

@@ -2,7 +2,7 @@
 
 use crate::{args, Failure};
 use dragline::{Describe, Mechanism};
-use dragline_codegen::semantics::model::InputKind;
+use dragline_lang::semantics::model::InputKind;
 use serde_json::json;
 use std::fmt::Write as _;
 use std::path::PathBuf;

@@ -2,7 +2,7 @@
 
 use crate::{args, Failure};
 use dragline_codegen::emit::{emit, EmitOptions};
-use dragline_codegen::symbolic::print::{to_math, Names};
+use dragline_lang::symbolic::print::{to_math, Names};
 use std::fmt::Write as _;
 use std::path::PathBuf;
 
@@ -26,7 +26,7 @@ pub struct ExpandArgs {
 }
 
 /// Names coordinates, inputs and parameters as the file does.
-struct FileNames<'a>(&'a dragline_codegen::semantics::model::Model);
+struct FileNames<'a>(&'a dragline_lang::semantics::model::Model);
 
 impl Names for FileNames<'_> {
     fn coord(&self, i: usize) -> String {
@@ -63,7 +63,7 @@ pub fn run(a: &ExpandArgs) -> Result<(), Failure> {
 }
 
 /// G and its derivatives as equations, inputs by name (`q7'` is dq7/dt), then the inputs.
-fn math(out: &mut String, c: &dragline_codegen::Compiled) {
+fn math(out: &mut String, c: &dragline_lang::Compiled) {
     let names = FileNames(&c.model);
     let g = &c.model.graph;
     let w = &c.derived.with_inputs;
@@ -91,7 +91,7 @@ fn math(out: &mut String, c: &dragline_codegen::Compiled) {
         }
     }
     for (i, input) in c.model.inputs.iter().enumerate() {
-        if let dragline_codegen::semantics::model::InputKind::Symbolic(d) = input.kind {
+        if let dragline_lang::semantics::model::InputKind::Symbolic(d) = input.kind {
             for (k, id) in d.iter().enumerate() {
                 let _ = writeln!(out, "{}{} = {}", input.name, "'".repeat(k), to_math(g, *id, &names));
             }

@@ -9,12 +9,12 @@ fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let src = std::fs::read_to_string(&args[0]).expect("a readable .loop file");
     let t0 = Instant::now();
-    let (file, diags) = dragline_codegen::syntax::parser::parse(&src);
-    assert!(!dragline_codegen::syntax::diag::has_errors(&diags));
-    let (model, _) = dragline_codegen::semantics::check::check(&file, &src);
+    let (file, diags) = dragline_lang::syntax::parser::parse(&src);
+    assert!(!dragline_lang::syntax::diag::has_errors(&diags));
+    let (model, _) = dragline_lang::semantics::check::check(&file, &src);
     let mut model = model.expect("the model checks");
     let t1 = Instant::now();
-    let derived = dragline_codegen::symbolic::derive::derive(&mut model);
+    let derived = dragline_lang::symbolic::derive::derive(&mut model);
     let t2 = Instant::now();
     let tokens = emit(&model, &derived, &EmitOptions::default());
     let t3 = Instant::now();

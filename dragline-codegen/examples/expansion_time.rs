@@ -31,7 +31,7 @@ fn main() {
         let mut size = (0, 0);
         for _ in 0..21 {
             let start = Instant::now();
-            let Ok(c) = dragline_codegen::compile(&src) else {
+            let Ok(c) = dragline_lang::compile(&src) else {
                 eprintln!("{file}: does not compile");
                 break;
             };

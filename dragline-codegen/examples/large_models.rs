@@ -35,7 +35,7 @@ fn chain(loops: usize) -> String {
 
 fn expand(src: &str) -> (String, f64, f64, usize) {
     let start = Instant::now();
-    let c = dragline_codegen::compile(src).unwrap_or_else(|d| panic!("{}", d[0].message));
+    let c = dragline_lang::compile(src).unwrap_or_else(|d| panic!("{}", d[0].message));
     let compiled = start.elapsed().as_secs_f64();
     let start = Instant::now();
     let chunk =
@@ -58,12 +58,12 @@ fn main() {
         // where compile time goes: parse, check, differentiate
         let src = chain(args[1].parse().expect("a number of loops"));
         let start = Instant::now();
-        let (file, _) = dragline_codegen::syntax::parser::parse(&src);
+        let (file, _) = dragline_lang::syntax::parser::parse(&src);
         let parsed = start.elapsed().as_secs_f64();
-        let (model, _) = dragline_codegen::semantics::check::check(&file, &src);
+        let (model, _) = dragline_lang::semantics::check::check(&file, &src);
         let checked = start.elapsed().as_secs_f64();
         let mut model = model.expect("the chain checks");
-        let _ = dragline_codegen::symbolic::derive::derive(&mut model);
+        let _ = dragline_lang::symbolic::derive::derive(&mut model);
         let derived = start.elapsed().as_secs_f64();
         println!(
             "parse {:.1} ms, check {:.1} ms, derive {:.1} ms",

@@ -9,7 +9,7 @@
 //! (default: by size, see [`crate::emit::SPARSE_THRESHOLD`]).
 
 use crate::emit::{emit, EmitOptions, JacobianStorage};
-use crate::syntax::diag::Diagnostic;
+use dragline_lang::syntax::diag::Diagnostic;
 use proc_macro2::{Span, TokenStream};
 use std::path::PathBuf;
 use syn::parse::{Parse, ParseStream};
@@ -86,7 +86,7 @@ fn try_expand(input: TokenStream) -> syn::Result<TokenStream> {
             let path = base.join(&rel);
             let bytes = std::fs::read(&path)
                 .map_err(|e| syn::Error::new(lit.span(), format!("cannot read `{}`: {e}", path.display())))?;
-            let text = match crate::syntax::parser::decode(&bytes) {
+            let text = match dragline_lang::syntax::parser::decode(&bytes) {
                 Ok(t) => t.to_string(),
                 Err(d) => {
                     let shown = String::from_utf8_lossy(&bytes).into_owned();
@@ -99,7 +99,7 @@ fn try_expand(input: TokenStream) -> syn::Result<TokenStream> {
             ("<inline>".to_string(), lit.value(), lit.span(), None, *jacobian)
         }
     };
-    let compiled = crate::compile(&text).map_err(|diags| errors(&file_label, &text, &diags, span))?;
+    let compiled = dragline_lang::compile(&text).map_err(|diags| errors(&file_label, &text, &diags, span))?;
     let opts = EmitOptions {
         source_path: include,
         source: Some((file_label, text)),
@@ -112,7 +112,7 @@ fn try_expand(input: TokenStream) -> syn::Result<TokenStream> {
 /// One `syn::Error` carrying every error diagnostic, rendered as `FILE:LINE:COL: error: ...`.
 fn errors(file: &str, src: &str, diags: &[Diagnostic], span: Span) -> syn::Error {
     let mut combined: Option<syn::Error> = None;
-    for d in diags.iter().filter(|d| d.severity == crate::syntax::diag::Severity::Error) {
+    for d in diags.iter().filter(|d| d.severity == dragline_lang::syntax::diag::Severity::Error) {
         let e = syn::Error::new(span, d.render(file, src));
         match &mut combined {
             Some(c) => c.combine(e),

@@ -1,43 +1,7 @@
-//! dragline-codegen: the `.loop` language and the symbolic engine behind dragline.
-//!
-//! Pipeline: [`syntax`] (lexer, parser, syntax tree) -> [`semantics`] (names resolved,
-//! expressions built in the hash-consed graph of [`symbolic`]) -> [`symbolic`] (G and every
-//! derivative as graph roots) -> back ends: [`emit`] (Rust tokens for the proc macro) and
-//! [`evaluator`] (a run-time evaluator for files loaded by the CLI).
+//! dragline-codegen: the Rust back end of the `.loop` language. [`emit`] turns a model compiled
+//! by `dragline-lang` into the tokens of a generated type; [`expand`] is the `mechanism!` macro's
+//! whole implementation.
 #![warn(missing_docs)]
 
 pub mod emit;
-pub mod evaluator;
 pub mod expand;
-pub mod semantics;
-pub mod symbolic;
-pub mod syntax;
-
-/// A model compiled from source: checked, differentiated, ready for a back end.
-#[derive(Clone, Debug)]
-pub struct Compiled {
-    /// The checked model (its graph holds every derived root too).
-    pub model: semantics::model::Model,
-    /// G and every derivative, lowered.
-    pub derived: symbolic::derive::Derived,
-    /// Warnings (unused names, over-determined systems, ...).
-    pub warnings: Vec<syntax::diag::Diagnostic>,
-}
-
-/// Parses, checks and differentiates a `.loop` source. All errors are returned, in source
-/// order, with their spans.
-pub fn compile(src: &str) -> Result<Compiled, Vec<syntax::diag::Diagnostic>> {
-    let (file, mut diags) = syntax::parser::parse(src);
-    if syntax::diag::has_errors(&diags) {
-        return Err(diags);
-    }
-    let (model, check_diags) = semantics::check::check(&file, src);
-    diags.extend(check_diags);
-    match model {
-        Some(mut model) if !syntax::diag::has_errors(&diags) => {
-            let derived = symbolic::derive::derive(&mut model);
-            Ok(Compiled { model, derived, warnings: diags })
-        }
-        _ => Err(diags),
-    }
-}

@@ -15,8 +15,8 @@
 #![no_main]
 
 use dragline::LoadError;
-use dragline_codegen::symbolic::graph::Id;
-use dragline_codegen::evaluator::tape::{DomainError, Env, Tape};
+use dragline_lang::symbolic::graph::Id;
+use dragline_lang::evaluator::tape::{DomainError, Env, Tape};
 use libfuzzer_sys::fuzz_target;
 
 const SPECIAL: [f64; 16] = [
@@ -66,7 +66,7 @@ fn same(a: f64, b: f64) -> bool {
     a.to_bits() == b.to_bits() || (a.is_nan() && b.is_nan())
 }
 
-fn tape(g: &dragline_codegen::symbolic::graph::Graph, roots: &[Id], what: &str) -> Tape {
+fn tape(g: &dragline_lang::symbolic::graph::Graph, roots: &[Id], what: &str) -> Tape {
     Tape::compile(g, roots).unwrap_or_else(|e| panic!("Tape::compile({what}) failed on a compiled model: {e}"))
 }
 
@@ -104,7 +104,7 @@ fuzz_target!(|data: &[u8]| {
     let mut inputs = vec![[0.0; 3]; m.inputs.len()];
     let mut u = Vec::new();
     for (i, input) in m.inputs.iter().enumerate() {
-        if matches!(input.kind, dragline_codegen::semantics::model::InputKind::Supplied { .. }) {
+        if matches!(input.kind, dragline_lang::semantics::model::InputKind::Supplied { .. }) {
             let v = [numbers.next(0.0), numbers.next(0.0), numbers.next(0.0)];
             inputs[i] = v;
             u.push(v);

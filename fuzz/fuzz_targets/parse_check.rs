@@ -2,7 +2,7 @@
 //! warning) must have a span inside the source, and must render.
 #![no_main]
 
-use dragline_codegen::syntax::diag::Diagnostic;
+use dragline_lang::syntax::diag::Diagnostic;
 use libfuzzer_sys::fuzz_target;
 
 fn check_span(d: &Diagnostic, len: usize, what: &str) {
@@ -15,7 +15,7 @@ fn check_span(d: &Diagnostic, len: usize, what: &str) {
 }
 
 fuzz_target!(|data: &[u8]| {
-    let src = match dragline_codegen::syntax::parser::decode(data) {
+    let src = match dragline_lang::syntax::parser::decode(data) {
         Ok(src) => src,
         Err(d) => {
             check_span(&d, data.len(), "decode error");
@@ -25,7 +25,7 @@ fuzz_target!(|data: &[u8]| {
             return;
         }
     };
-    match dragline_codegen::compile(src) {
+    match dragline_lang::compile(src) {
         Ok(compiled) => {
             for d in &compiled.warnings {
                 check_span(d, src.len(), "warning");
@@ -34,7 +34,7 @@ fuzz_target!(|data: &[u8]| {
         }
         Err(diags) => {
             assert!(
-                dragline_codegen::syntax::diag::has_errors(&diags),
+                dragline_lang::syntax::diag::has_errors(&diags),
                 "compile failed with no error diagnostic: {diags:?}"
             );
             for d in &diags {

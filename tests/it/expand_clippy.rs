@@ -84,8 +84,8 @@ fn models(dir: &Path) -> Vec<PathBuf> {
 fn expand(path: &Path, jacobian: JacobianStorage) -> String {
     let src = fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
     let label = path.display().to_string();
-    let c = dragline_codegen::compile(&src)
-        .unwrap_or_else(|d| panic!("{}", dragline_codegen::syntax::diag::render_all(&d, &label, &src)));
+    let c = dragline_lang::compile(&src)
+        .unwrap_or_else(|d| panic!("{}", dragline_lang::syntax::diag::render_all(&d, &label, &src)));
     let opts = EmitOptions { source_path: Some(label.clone()), jacobian, ..EmitOptions::default() };
     let file: syn::File = syn::parse2(emit(&c.model, &c.derived, &opts))
         .unwrap_or_else(|e| panic!("{label}: the generated code does not parse: {e}"));

@@ -3,7 +3,7 @@
 //! subexpressions read from the parameter cache (`c[k]`) instead of recomputed.
 
 use super::{idx, literal, Emitter};
-use crate::symbolic::graph::{Func, Graph, Id, Node};
+use dragline_lang::symbolic::graph::{Func, Graph, Id, Node};
 use proc_macro2::{Ident, Literal, Span, TokenStream};
 use quote::{format_ident, quote};
 use std::collections::{HashMap, HashSet};
@@ -200,7 +200,7 @@ impl Emitter<'_> {
     fn place(&self, id: Id) -> (String, String) {
         match (&self.opts.source, self.g.origin(id)) {
             (Some((file, src)), Some(span)) => {
-                let (line, col) = crate::syntax::span::line_col(src, span.start);
+                let (line, col) = dragline_lang::syntax::span::line_col(src, span.start);
                 let text = src.get(span.start..span.end).unwrap_or("").trim().to_string();
                 (format!("{file}:{line}:{col}"), text)
             }

@@ -17,7 +17,7 @@
 
 use super::body::{Mode, Uses};
 use super::{idx, Args, Emitter};
-use crate::symbolic::graph::Id;
+use dragline_lang::symbolic::graph::Id;
 use proc_macro2::TokenStream;
 use quote::{format_ident, quote};
 

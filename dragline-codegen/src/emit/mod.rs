@@ -3,7 +3,7 @@
 //! Each generated function is straight-line code: one `let` per distinct graph node, in
 //! topological order, so common subexpressions are computed once (the graph is hash-consed);
 //! `sin` and `cos` of the same argument are fused into one `sin_cos`. Before emission, sines
-//! and cosines of sums are expanded by angle addition ([`crate::symbolic::trig`]), and every
+//! and cosines of sums are expanded by angle addition ([`dragline_lang::symbolic::trig`]), and every
 //! parameter-only subexpression is moved into a cache the generated type recomputes whenever its
 //! parameters change, so no call recomputes it.
 //!
@@ -21,10 +21,10 @@ mod small;
 pub use body::integer_exponent;
 pub use large::CHUNK;
 
-use crate::semantics::model::{InputKind, Model};
-use crate::symbolic::derive::Derived;
-use crate::symbolic::graph::{Graph, Id};
 use body::Mode;
+use dragline_lang::semantics::model::{InputKind, Model};
+use dragline_lang::symbolic::derive::Derived;
+use dragline_lang::symbolic::graph::{Graph, Id};
 use proc_macro2::{Ident, Literal, Span, TokenStream};
 use quote::{format_ident, quote};
 use std::collections::HashMap;
@@ -93,7 +93,7 @@ impl Default for EmitOptions {
 pub fn emit(model: &Model, d: &Derived, opts: &EmitOptions) -> TokenStream {
     // angle addition on a copy: the caller's graph (and the evaluator) are left as they are
     let mut model = model.clone();
-    let d = crate::symbolic::trig::expand_derived(&mut model.graph, d);
+    let d = dragline_lang::symbolic::trig::expand_derived(&mut model.graph, d);
     let e = Emitter::new(&model, &d, opts);
     let model = &model;
     let ty = format_ident!("{}", model.type_name());

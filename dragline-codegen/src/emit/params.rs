@@ -8,7 +8,7 @@
 
 use super::body::{reachable_until, Mode};
 use super::{idx, literal, Emitter};
-use crate::symbolic::graph::{Graph, Id, Node};
+use dragline_lang::symbolic::graph::{Graph, Id, Node};
 use proc_macro2::{Ident, TokenStream};
 use quote::{format_ident, quote};
 

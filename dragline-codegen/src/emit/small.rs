@@ -3,7 +3,7 @@
 
 use super::body::{reachable_until, Body, Mode, Uses};
 use super::{idx, shaped_type, shaped_value, Args, Emitter, Shape, CHECKED};
-use crate::symbolic::graph::{Id, Node};
+use dragline_lang::symbolic::graph::{Id, Node};
 use proc_macro2::TokenStream;
 use quote::{format_ident, quote};
 use std::collections::HashMap;

@@ -7,8 +7,8 @@ use dragline_codegen::emit::{emit, EmitOptions};
 #[test]
 fn fourbar() {
     let src = include_str!(concat!(env!("CARGO_MANIFEST_DIR"), "/../models/fourbar.loop"));
-    let c = dragline_codegen::compile(src).unwrap_or_else(|d| {
-        panic!("{}", dragline_codegen::syntax::diag::render_all(&d, "models/fourbar.loop", src))
+    let c = dragline_lang::compile(src).unwrap_or_else(|d| {
+        panic!("{}", dragline_lang::syntax::diag::render_all(&d, "models/fourbar.loop", src))
     });
     let tokens = emit(&c.model, &c.derived, &EmitOptions::default());
     let file: syn::File = syn::parse2(tokens).expect("the generated tokens parse as a Rust file");

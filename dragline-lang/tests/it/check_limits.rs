@@ -23,7 +23,7 @@ fn chain(n: usize, reversed: bool) -> String {
 #[test]
 fn a_long_chain_in_file_order_compiles() {
     let src = chain(3000, false);
-    let compiled = dragline_codegen::compile(&src).unwrap_or_else(|d| panic!("{:?}", d.first()));
+    let compiled = dragline_lang::compile(&src).unwrap_or_else(|d| panic!("{:?}", d.first()));
     assert_eq!(compiled.model.m(), 1);
 }
 
@@ -34,7 +34,7 @@ fn a_long_chain_used_before_defined_compiles_on_a_small_stack() {
     // dependency order, so the chain does not nest
     let m = std::thread::Builder::new()
         .stack_size(1 << 20)
-        .spawn(move || dragline_codegen::compile(&src).map(|c| c.model.m()).map_err(|d| d[0].message.clone()))
+        .spawn(move || dragline_lang::compile(&src).map(|c| c.model.m()).map_err(|d| d[0].message.clone()))
         .unwrap()
         .join()
         .expect("no stack overflow");
@@ -48,13 +48,13 @@ fn a_cycle_through_a_long_chain_is_reported_once_not_a_crash() {
     src = src.replace("let a2999 = x", "let a2999 = a0 + x");
     let diags = std::thread::Builder::new()
         .stack_size(1 << 20)
-        .spawn(move || dragline_codegen::compile(&src).err())
+        .spawn(move || dragline_lang::compile(&src).err())
         .unwrap()
         .join()
         .expect("no stack overflow")
         .expect("an error");
     let errors: Vec<_> =
-        diags.iter().filter(|d| d.severity == dragline_codegen::syntax::diag::Severity::Error).collect();
+        diags.iter().filter(|d| d.severity == dragline_lang::syntax::diag::Severity::Error).collect();
     assert!(
         errors
             .iter()

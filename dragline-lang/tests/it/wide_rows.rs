@@ -1,8 +1,8 @@
 //! Rows of G that reach many coordinates (a rope's closure: sums down the whole chain) get
 //! their J row by reverse accumulation in `derive`; the values are forward mode's.
 
-use dragline_codegen::evaluator::tape::{Env, Tape};
-use dragline_codegen::symbolic::diff::jacobian;
+use dragline_lang::evaluator::tape::{Env, Tape};
+use dragline_lang::symbolic::diff::jacobian;
 
 /// A hoist rope of `n` segments hanging in equilibrium (the `dragline-family rope` model).
 fn rope(n: usize) -> String {
@@ -25,7 +25,7 @@ fn rope(n: usize) -> String {
 
 #[test]
 fn wide_rows_agree_with_forward_mode() {
-    let c = dragline_codegen::compile(&rope(40)).expect("the rope compiles");
+    let c = dragline_lang::compile(&rope(40)).expect("the rope compiles");
     let mut g = c.model.graph.clone();
     let n = c.model.n();
     let forward: Vec<_> = jacobian(&mut g, &c.derived.residual, n).into_iter().flatten().collect();

@@ -3,12 +3,12 @@
 
 use std::collections::HashMap;
 
-use dragline_codegen::evaluator::tape::{Env, Tape};
-use dragline_codegen::symbolic::diff::{derivative, jacobian, Differ, Wrt};
-use dragline_codegen::symbolic::graph::{Func, Graph, Id, Node};
-use dragline_codegen::symbolic::order::{depth, reachable, size, use_counts};
-use dragline_codegen::symbolic::print::{to_lets, to_math, DefaultNames};
-use dragline_codegen::symbolic::subst::substitute;
+use dragline_lang::evaluator::tape::{Env, Tape};
+use dragline_lang::symbolic::diff::{derivative, jacobian, Differ, Wrt};
+use dragline_lang::symbolic::graph::{Func, Graph, Id, Node};
+use dragline_lang::symbolic::order::{depth, reachable, size, use_counts};
+use dragline_lang::symbolic::print::{to_lets, to_math, DefaultNames};
+use dragline_lang::symbolic::subst::substitute;
 
 /// A dragline-like model, 3 coordinates (swing q0, boom-bucket angles q1, q2), parameters
 /// (lengths, the boom's foot), inputs u0 (drag rope), u1 (hoist rope): sums of products of

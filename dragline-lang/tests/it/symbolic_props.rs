@@ -17,11 +17,11 @@
 use std::collections::{HashMap, HashSet};
 use std::f64::consts::PI;
 
-use dragline_codegen::evaluator::tape::{Env, Tape};
-use dragline_codegen::symbolic::diff::{Differ, Wrt};
-use dragline_codegen::symbolic::graph::{Func, Graph, Id, Node};
-use dragline_codegen::symbolic::print::{to_math, DefaultNames};
-use dragline_codegen::symbolic::subst::substitute;
+use dragline_lang::evaluator::tape::{Env, Tape};
+use dragline_lang::symbolic::diff::{Differ, Wrt};
+use dragline_lang::symbolic::graph::{Func, Graph, Id, Node};
+use dragline_lang::symbolic::print::{to_math, DefaultNames};
+use dragline_lang::symbolic::subst::substitute;
 use proptest::prelude::*;
 use proptest::sample::select;
 use proptest::strategy::ValueTree;

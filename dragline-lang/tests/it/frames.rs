@@ -7,7 +7,7 @@
 //! Self-contained: no shared test helpers, so this file also works as a module of a combined
 //! test binary.
 
-use dragline_codegen::evaluator::tape::{Env, Tape};
+use dragline_lang::evaluator::tape::{Env, Tape};
 
 /// Every row of G, point (world position), output and bounded expression of a model, by name.
 struct Values {
@@ -42,10 +42,10 @@ impl Values {
 /// Compiles `src` and evaluates everything at coordinates `q` (parameters at their defaults,
 /// t = 0).
 fn evaluate(src: &str, q: &[f64]) -> Values {
-    let c = dragline_codegen::compile(src).unwrap_or_else(|d| {
+    let c = dragline_lang::compile(src).unwrap_or_else(|d| {
         let messages: Vec<String> = d
             .iter()
-            .filter(|d| d.severity == dragline_codegen::syntax::diag::Severity::Error)
+            .filter(|d| d.severity == dragline_lang::syntax::diag::Severity::Error)
             .map(|d| format!("{}: {}", &src[d.span.start..d.span.end], d.message))
             .collect();
         panic!("the model does not compile: {messages:?}")
@@ -323,7 +323,7 @@ fn a_position_given_in_another_frame_than_the_points_is_refused() {
     // `in f` says: these are coordinates in f; B's are the world's, P's are g's
     for (line, given) in [("point Z in f = B + (0, 1)", "the world"), ("point Z in f = P", "frame `g`")] {
         let src = format!("{PLANAR}{line}\nloop z: Z == B\n");
-        let err = dragline_codegen::compile(&src).err().unwrap_or_else(|| panic!("`{line}` compiles"));
+        let err = dragline_lang::compile(&src).err().unwrap_or_else(|| panic!("`{line}` compiles"));
         assert!(
             err.iter().any(|d| d.message.contains(&format!("this position is given in {given}"))),
             "{line}: {:?}",

@@ -1,9 +1,9 @@
 //! Property tests of the lexer and parser: no input makes them panic or overflow the stack, and
 //! every error points inside the source.
 
-use dragline_codegen::syntax::ast::{BinOp, Expr, ExprKind};
-use dragline_codegen::syntax::diag::Diagnostic;
-use dragline_codegen::syntax::parser::{decode, parse, parse_expr, MAX_NESTING};
+use dragline_lang::syntax::ast::{BinOp, Expr, ExprKind};
+use dragline_lang::syntax::diag::Diagnostic;
+use dragline_lang::syntax::parser::{decode, parse, parse_expr, MAX_NESTING};
 use proptest::prelude::*;
 
 /// The language's vocabulary, with a few deliberately broken pieces.
