@@ -1,56 +1,7 @@
-//! dragline-codegen: the `.loop` language and the symbolic engine behind dragline.
-//!
-//! Pipeline: [`lexer`] -> [`parser`] (syntax tree, [`ast`]) -> [`check`] (names resolved,
-//! expressions built in the hash-consed [`graph`]) -> [`model`] (G and every derivative as graph
-//! roots, via [`diff`]) -> back ends: [`emit`] (Rust tokens for the proc macro) and [`tape`]
-//! (a run-time evaluator for files loaded by the CLI).
+//! dragline-codegen: the Rust back end of the `.loop` language. [`emit`] turns a model compiled
+//! by `dragline-lang` into the tokens of a generated type; [`expand`] is the `mechanism!` macro's
+//! whole implementation.
 #![warn(missing_docs)]
 
-pub mod ast;
-pub mod check;
-pub mod derive;
-pub mod diag;
-pub mod diff;
 pub mod emit;
-pub mod equilibrium;
 pub mod expand;
-pub mod graph;
-pub mod lexer;
-pub mod model;
-pub mod order;
-pub mod parser;
-pub mod print;
-pub mod span;
-pub mod subst;
-pub mod tape;
-pub mod trig;
-pub mod values;
-
-/// A model compiled from source: checked, differentiated, ready for a back end.
-#[derive(Clone, Debug)]
-pub struct Compiled {
-    /// The checked model (its graph holds every derived root too).
-    pub model: model::Model,
-    /// G and every derivative, lowered.
-    pub derived: derive::Derived,
-    /// Warnings (unused names, over-determined systems, ...).
-    pub warnings: Vec<diag::Diagnostic>,
-}
-
-/// Parses, checks and differentiates a `.loop` source. All errors are returned, in source
-/// order, with their spans.
-pub fn compile(src: &str) -> Result<Compiled, Vec<diag::Diagnostic>> {
-    let (file, mut diags) = parser::parse(src);
-    if diag::has_errors(&diags) {
-        return Err(diags);
-    }
-    let (model, check_diags) = check::check(&file, src);
-    diags.extend(check_diags);
-    match model {
-        Some(mut model) if !diag::has_errors(&diags) => {
-            let derived = derive::derive(&mut model);
-            Ok(Compiled { model, derived, warnings: diags })
-        }
-        _ => Err(diags),
-    }
-}
