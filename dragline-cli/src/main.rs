@@ -16,6 +16,7 @@ mod output;
 mod plot;
 mod report;
 mod run;
+mod shape;
 mod solve;
 mod table;
 mod track;
