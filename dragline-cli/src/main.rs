@@ -20,6 +20,7 @@ mod shape;
 mod solve;
 mod table;
 mod track;
+mod view;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -48,6 +49,8 @@ enum Command {
     Integrate(integrate::IntegrateArgs),
     /// Figures and an HTML page of the model's experiments.
     Report(report::ReportArgs),
+    /// Write the tracked run as one interactive HTML page (the mechanism moving, plots, events).
+    View(view::ViewArgs),
 }
 
 /// A failure with its exit code; the message is printed to stderr.
@@ -85,6 +88,7 @@ fn main() -> ExitCode {
         Command::Track(a) => track::run(a),
         Command::Integrate(a) => integrate::run(a),
         Command::Report(a) => report::run(a),
+        Command::View(a) => view::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
