@@ -9,17 +9,18 @@
 use crate::drawing::{draw, Pose};
 use crate::plot::{Figure, Series};
 use crate::run::{self, ModelArgs};
-use crate::shape;
-use crate::{args, output, Failure};
+use crate::{args, output, shape, track, view, Failure};
 use dragline::baumgarte::{integrate, Method, Start};
 use dragline::{
-    track, BaumgarteOptions, Describe, InputSource, Mechanism, Model, SplineInputs, TimeGrid, TrackOptions,
-    TrackOutcome, Trajectory,
+    BaumgarteOptions, Describe, InputSource, Mechanism, Model, SplineInputs, TimeGrid, TrackOutcome,
+    Trajectory,
 };
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 /// Arguments of `report`.
+// the help texts give units as `[s]`, which rustdoc would read as links
+#[allow(rustdoc::broken_intra_doc_links)]
 #[derive(clap::Args, Debug)]
 pub struct ReportArgs {
     #[command(flatten)]
@@ -98,12 +99,12 @@ pub fn run(a: &ReportArgs) -> Result<(), Failure> {
     let name = model.name().to_string();
 
     // 1. tracking
-    let q0 = run::start_guess(&model, &a.model)?;
-    let opts = TrackOptions { newton: crate::run::newton_options(&model), ..TrackOptions::default() };
-    let outcome = track(&model, &TimeGrid::new(0.0, t_end, dt), &q0, &mut inputs, &opts);
-    let traj = &outcome.trajectory;
+    let q0 = run::start_guess(&model, run::parse_q0(&model, &a.model)?, "--q0")?;
+    let opts = track::options(&model, false, false);
+    let result = track::compute(&model, &mut inputs, &TimeGrid::new(0.0, t_end, dt), &q0, &opts);
+    let (outcome, traj) = (&result.outcome, &result.outcome.trajectory);
     let last_t = if traj.is_empty() { 0.0 } else { traj.time(traj.len() - 1) };
-    summary(&mut page, &outcome, last_t, dt);
+    summary(&mut page, outcome, last_t, dt);
     coordinates(&mut page, &model, &name, traj)?;
     outputs(&mut page, &model, &name, traj, &mut inputs)?;
     inputs_figure(&mut page, &model, &name, traj, &mut inputs)?;
@@ -117,9 +118,10 @@ pub fn run(a: &ReportArgs) -> Result<(), Failure> {
     }
 
     let index = format!(
-        "<!doctype html>\n<html><head><meta charset=\"utf-8\"><title>dragline report: {name}</title>\n<style>body{{font-family:Helvetica,Arial,sans-serif;max-width:780px;margin:2em auto;color:#222}}figure{{margin:1.5em 0}}img{{max-width:100%;border:1px solid #ddd}}figcaption{{font-size:90%;color:#555}}</style></head>\n<body><h1>{name}</h1><p>{}</p><p>Model file: <code>{}</code></p>\n{}</body></html>\n",
+        "<!doctype html>\n<html><head><meta charset=\"utf-8\"><title>dragline report: {name}</title>\n<style>body{{font-family:Helvetica,Arial,sans-serif;max-width:780px;margin:2em auto;color:#222}}figure{{margin:1.5em 0}}img{{max-width:100%;border:1px solid #ddd}}figcaption{{font-size:90%;color:#555}}</style></head>\n<body><h1>{name}</h1><p>{}</p><p>Model file: <code>{}</code></p>\n{}{}</body></html>\n",
         html(&shape::description(&model)),
         html(model.file()),
+        view::page::block(&view::data_of(&model, &result, (0.0, t_end, dt))),
         page.body
     );
     output::write_atomic(&a.out.join("index.html"), &index, Path::new(model.file()))?;

@@ -188,3 +188,93 @@ fn trails(run: &RunView, keep: &[usize]) -> Value {
     }
     best.map(|(_, i)| json!([i])).unwrap_or(json!([]))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::track;
+    use dragline::TimeGrid;
+
+    fn fourbar_run() -> (Model, track::TrackRun) {
+        let file = std::path::Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../models/fourbar.loop"));
+        let model = crate::args::load(file).unwrap();
+        let mut inputs = dragline::SplineInputs { splines: Vec::new() };
+        let mut q0 = vec![0.0; 2];
+        dragline::Describe::initial_guess(&model, &mut q0);
+        let opts = track::options(&model, false, false);
+        let result = track::compute(&model, &mut inputs, &TimeGrid::new(0.0, 0.5, 0.1), &q0, &opts);
+        (model, result)
+    }
+
+    fn view(model: &Model, table: &Table) -> Value {
+        let events = json!([]);
+        build(&RunView {
+            model,
+            table,
+            events: &events,
+            stopped: None,
+            warnings: Vec::new(),
+            grid: (0.0, 0.5, 0.1),
+            max_residual: 0.0,
+        })
+    }
+
+    fn titles(data: &Value) -> Vec<(String, Vec<String>)> {
+        data["groups"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|g| {
+                let names =
+                    g["series"].as_array().unwrap().iter().map(|s| s["name"].as_str().unwrap().to_string());
+                (g["title"].as_str().unwrap().to_string(), names.collect())
+            })
+            .collect()
+    }
+
+    #[test]
+    fn any_named_column_is_a_series() {
+        let (model, mut result) = fourbar_run();
+        let rows = result.table.len();
+        result.table.add_column("hoist_tension", vec![1.0; rows]);
+        result.table.add_column("drag_power", vec![2.0; rows]);
+        result.table.add_column("slack", vec![3.0; rows]);
+        let groups = titles(&view(&model, &result.table));
+        let find = |t: &str| groups.iter().find(|g| g.0 == t).map(|g| g.1.clone());
+        assert_eq!(find("Coordinates").unwrap(), ["theta3", "theta4"]);
+        assert_eq!(find("Velocities").unwrap(), ["theta3_dot", "theta4_dot"]);
+        assert_eq!(find("Inputs (drivers)").unwrap(), ["theta2"]);
+        assert_eq!(find("Angles").unwrap(), ["transmission_deg"]);
+        assert_eq!(find("Tensions").unwrap(), ["hoist_tension"]);
+        assert_eq!(find("Powers").unwrap(), ["drag_power"]);
+        assert_eq!(find("Other columns").unwrap(), ["slack"]);
+        // point columns are the drawing's, accelerations and iterations are left out
+        let all: Vec<String> = groups.iter().flat_map(|g| g.1.clone()).collect();
+        assert!(!all
+            .iter()
+            .any(|n| n.ends_with("_ddot") || n.starts_with("A_") || n == "iterations" || n == "t"));
+    }
+
+    #[test]
+    fn points_are_the_table_columns_at_six_digits() {
+        let (model, result) = fourbar_run();
+        let data = view(&model, &result.table);
+        let b = &data["points"][3];
+        assert_eq!(b["name"], "B");
+        assert!(b["z"].is_null(), "a planar point has no z");
+        let x = result.table.column("B_x").unwrap();
+        for (i, v) in b["x"].as_array().unwrap().iter().enumerate() {
+            assert!((v.as_f64().unwrap() - x[i]).abs() <= 5e-6 * x[i].abs(), "{v} vs {}", x[i]);
+        }
+        // the trail on at first is that of the point that travels farthest
+        let length = |p: &str| {
+            let (x, y) = (
+                result.table.column(&format!("{p}_x")).unwrap(),
+                result.table.column(&format!("{p}_y")).unwrap(),
+            );
+            (1..x.len()).map(|i| (x[i] - x[i - 1]).hypot(y[i] - y[i - 1])).sum::<f64>()
+        };
+        let farthest = if length("A") > length("B") { 2 } else { 3 };
+        assert_eq!(data["trails"], json!([farthest]));
+    }
+}

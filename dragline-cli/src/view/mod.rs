@@ -7,10 +7,9 @@ pub mod data;
 pub mod page;
 
 use crate::run;
-mod shim;
+use crate::track::{self, TrackArgs};
 use crate::{args, output, Failure};
 use dragline::{Describe, Model, TimeGrid};
-use shim::{self as track, TrackArgs};
 use std::path::{Path, PathBuf};
 
 /// Arguments of `view`: every argument of `track`, and the page.
@@ -29,7 +28,7 @@ pub fn run(a: &ViewArgs) -> Result<(), Failure> {
     let (model, mut inputs) = run::load(&a.track.model)?;
     let (t0, t_end, dt) = a.track.grid.parse()?;
     run::check_coverage(&model, &inputs, t0, t_end)?;
-    let q0 = run::start_guess(&model, &a.track.model)?;
+    let q0 = run::start_guess(&model, run::parse_q0(&model, &a.track.model)?, "--q0")?;
     let opts = track::options(&model, a.track.stop_on_bound, a.track.exact_cond);
     let result = track::compute(&model, &mut inputs, &TimeGrid::new(t0, t_end, dt), &q0, &opts);
     run::write_outputs(&model, &result.table, &a.track.output, result.extra(&model), "tracked coordinates")?;
