@@ -168,25 +168,27 @@ fn groups(run: &RunView, keep: &[usize], point_columns: &[String]) -> Value {
         .collect()
 }
 
-/// The points whose trails are on at first: the one that travels farthest (the bucket of a
-/// dragline), if any moves.
+/// The points whose trails are on at first: the one that travels farthest, and the last one
+/// declared that moves (a model ends with its end effector: the bucket of a dragline).
 fn trails(run: &RunView, keep: &[usize]) -> Value {
     let model = run.model;
-    let mut best: Option<(f64, usize)> = None;
-    for i in 0..model.dims().points {
-        let name = model.point_name(i);
-        let c: Vec<&[f64]> =
-            ["x", "y", "z"].iter().filter_map(|a| run.table.column(&format!("{name}_{a}"))).collect();
-        let length: f64 = keep
-            .windows(2)
-            .map(|w| c.iter().map(|v| (v[w[1]] - v[w[0]]).powi(2)).sum::<f64>().sqrt())
-            .filter(|l| l.is_finite())
-            .sum();
-        if length > 1e-9 && best.is_none_or(|(l, _)| length > l) {
-            best = Some((length, i));
-        }
-    }
-    best.map(|(_, i)| json!([i])).unwrap_or(json!([]))
+    let lengths: Vec<f64> = (0..model.dims().points)
+        .map(|i| {
+            let name = model.point_name(i);
+            let c: Vec<&[f64]> =
+                ["x", "y", "z"].iter().filter_map(|a| run.table.column(&format!("{name}_{a}"))).collect();
+            keep.windows(2)
+                .map(|w| c.iter().map(|v| (v[w[1]] - v[w[0]]).powi(2)).sum::<f64>().sqrt())
+                .filter(|l| l.is_finite())
+                .sum()
+        })
+        .collect();
+    let moving = |i: &usize| lengths[*i] > 1e-9;
+    let farthest = (0..lengths.len()).filter(moving).max_by(|&a, &b| lengths[a].total_cmp(&lengths[b]));
+    let last = (0..lengths.len()).rev().find(moving);
+    let mut list: Vec<usize> = farthest.into_iter().chain(last).collect();
+    list.dedup();
+    json!(list)
 }
 
 #[cfg(test)]
@@ -266,7 +268,7 @@ mod tests {
         for (i, v) in b["x"].as_array().unwrap().iter().enumerate() {
             assert!((v.as_f64().unwrap() - x[i]).abs() <= 5e-6 * x[i].abs(), "{v} vs {}", x[i]);
         }
-        // the trail on at first is that of the point that travels farthest
+        // the trails on at first: the point that travels farthest, and the last that moves (B)
         let length = |p: &str| {
             let (x, y) = (
                 result.table.column(&format!("{p}_x")).unwrap(),
@@ -274,7 +276,7 @@ mod tests {
             );
             (1..x.len()).map(|i| (x[i] - x[i - 1]).hypot(y[i] - y[i - 1])).sum::<f64>()
         };
-        let farthest = if length("A") > length("B") { 2 } else { 3 };
-        assert_eq!(data["trails"], json!([farthest]));
+        let expected = if length("A") > length("B") { json!([2, 3]) } else { json!([3]) };
+        assert_eq!(data["trails"], expected);
     }
 }
