@@ -78,10 +78,18 @@ pub fn build(run: &RunView) -> Value {
         "name": model.name(),
         "description": shape::description(model),
         "file": model.file(),
-        "summary": format!(
-            "tracked from t = {} to {} s at dt = {} s: {} steps, max|G| = {:.3e}",
-            crate::args::show(t0), crate::args::show(last), crate::args::show(dt), run.table.len(), run.max_residual
-        ),
+        "summary": if run.table.len() == 0 {
+            format!("no step tracked from t = {} s", crate::args::show(t0))
+        } else {
+            format!(
+                "tracked from t = {} to {} s at dt = {} s: {} steps, max|G| = {:.3e}",
+                crate::args::show(t0),
+                crate::args::show(last),
+                crate::args::show(dt),
+                run.table.len(),
+                run.max_residual
+            )
+        },
         "t0": t0,
         "t_end_requested": t_end,
         "dt": dt,

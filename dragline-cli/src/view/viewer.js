@@ -49,6 +49,7 @@
   [0.1, 0.25, 0.5, 1, 2, 4, 10].forEach(function (s) { var o = el("option", { value: String(s) }, speedSel, s + "\u00d7"); if (s === 1) o.selected = true; });
   var labelBox = checkbox(ctl, "dv-labels", "labels (L)", true);
   var trailBox = checkbox(ctl, "dv-trails", "trails (T)", true);
+  if (N <= 1) ctl.style.display = "none";
   var resetBtn = D.spatial ? el("button", { id: "dv-reset", type: "button", title: "Reset the 3D view (R)" }, ctl, "reset view") : null;
   function checkbox(parent, id, text, on) {
     var l = el("label", { class: "dv-check" }, parent);
