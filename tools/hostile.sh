@@ -90,6 +90,8 @@ case_ 2 "integrate --method dopri --t-end 1e300 --dt 1" -- integrate $M --alpha 
 case_ 2 "integrate --t-end 1e19 --dt 1" -- integrate $D --alpha 6 --beta 9 --t-end 1e19 --dt 1
 case_ 2 "report --dt 1e-9" -- report $M --t-end 10 --dt 1e-9 --out "$W/rep"
 case_ 2 "report --t-end 1e300" -- report $M --t-end 1e300 --dt 1 --out "$W/rep"
+case_ 2 "view --dt 1e-9" -- view $M --t-end 10 --dt 1e-9 --out "$W/v.html"
+case_ 2 "view --t-end 1e300" -- view $M --t-end 1e300 --dt 1 --out "$W/v.html"
 case_ 2 "--t0 -1e308 --t-end 1e308" -- track $M --t0 -1e308 --t-end 1e308 --dt 1e307
 case_ 2 "--dt 0" -- track $M --t-end 1 --dt 0
 case_ 2 "--dt -1" -- track $M --t-end 1 --dt -1

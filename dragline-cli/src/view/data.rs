@@ -78,7 +78,7 @@ pub fn build(run: &RunView) -> Value {
         "name": model.name(),
         "description": shape::description(model),
         "file": model.file(),
-        "summary": if run.table.len() == 0 {
+        "summary": if run.table.is_empty() {
             format!("no step tracked from t = {} s", crate::args::show(t0))
         } else {
             format!(
