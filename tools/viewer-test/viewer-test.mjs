@@ -35,15 +35,17 @@ export async function launch() {
   return { context, close: async () => { await context.close(); rmSync(profile, { recursive: true, force: true }); } };
 }
 
-// Opens `file` in a new tab, failing on any error or request but the file's own.
-export async function open(context, file) {
+// Opens `file` in a new tab, failing on any error or request but the file's own (and, with
+// `allowDir`, files in that directory: a report's figures).
+export async function open(context, file, allowDir = null) {
   const url = pathToFileURL(file).href, problems = [];
+  const allowed = (u) => u === url || (allowDir !== null && u.startsWith(pathToFileURL(allowDir).href + "/"));
   const page = await context.newPage();
   page.on("pageerror", (e) => problems.push(`JavaScript error: ${e.message}`));
   page.on("console", (m) => { if (m.type() === "error") problems.push(`console error: ${m.text()}`); });
   page.on("requestfailed", (r) => problems.push(`failed request: ${r.url()} (${r.failure()?.errorText})`));
   await page.route("**/*", (route) => {
-    if (route.request().url() === url) return route.continue();
+    if (allowed(route.request().url())) return route.continue();
     problems.push(`request outside the page: ${route.request().url()}`);
     return route.abort();
   });
@@ -193,13 +195,28 @@ async function main() {
         console.log(`${name}: FAILED (${kb} kB) [${ms} ms]\n  ${r.problems.join("\n  ")}`);
       } else console.log(`${name}: ${r.out.join(", ")} (${kb} kB) [${ms} ms]`);
     }
+    // the same viewer inside a report's index.html, beside its figures
+    const rep = join(dir, "report"), t = performance.now();
+    execFileSync(dragline, ["report", "models/fourbar.loop", "--t-end", "2", "--dt", "0.02", "--out", rep], { cwd: repo, stdio: "pipe" });
+    const { page, problems } = await open(context, join(rep, "index.html"), rep);
+    try {
+      const N = await page.evaluate(() => window.draglineViewer.data.t.length);
+      await slide(page, Math.round(0.37 * (N - 1)));
+      await pointDrawn(page, "dv-main", 3, Math.round(0.37 * (N - 1)), "the report's viewer");
+      const broken = await page.evaluate(() => [...document.images].filter((i) => !i.complete || i.naturalWidth === 0).map((i) => i.src));
+      check(broken.length === 0, `figures not shown: ${broken.join(", ")}`);
+    } catch (e) { if (e instanceof Failed) problems.push(e.message); else throw e; }
+    const figures = await page.evaluate(() => document.images.length);
+    await page.close();
+    if (problems.length) { failed++; console.log(`report (fourbar): FAILED\n  ${problems.join("\n  ")}`); }
+    else console.log(`report (fourbar): the viewer draws point 3 at its place, ${figures} figures shown [${(performance.now() - t).toFixed(0)} ms]`);
   } finally {
     await close();
     if (!keep) rmSync(dir, { recursive: true, force: true });
   }
   const s = ((performance.now() - start) / 1000).toFixed(1);
-  if (failed) { console.log(`${failed} of ${models.length} pages failed (${s} s)`); process.exit(1); }
-  console.log(`all ${models.length} pages passed in ${s} s`);
+  if (failed) { console.log(`${failed} of ${models.length + 1} pages failed (${s} s)`); process.exit(1); }
+  console.log(`all ${models.length} view pages and the report passed in ${s} s`);
 }
 
 if (process.argv[1] && resolve(process.argv[1]) === fileURLToPath(import.meta.url)) {
