@@ -189,3 +189,44 @@ fn track_flags_reach_view_and_bad_arguments_are_usage_errors() {
         assert_eq!(o.status.code(), Some(2), "{bad:?}: {}", stderr(&o));
     }
 }
+
+#[test]
+fn every_shipped_model_gives_consistent_page_data() {
+    let dir = scratch("view-all");
+    let mut models: Vec<_> = std::fs::read_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/../models"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|x| x == "loop"))
+        .collect();
+    models.sort();
+    assert!(models.len() >= 10);
+    for path in &models {
+        let file = format!("models/{}", path.file_name().unwrap().to_str().unwrap());
+        let args = [file.as_str(), "--t-end", "2", "--dt", "0.1"];
+        let (data, _) = view(&dir, "all", &args);
+        let check: Value = serde_json::from_slice(&dragline(&["check", "--json", &file]).stdout).unwrap();
+        let names: Vec<&Value> = data["points"].as_array().unwrap().iter().map(|p| &p["name"]).collect();
+        assert_eq!(names, check["points"].as_array().unwrap().iter().collect::<Vec<_>>(), "{file}");
+        let frames = data["t"].as_array().unwrap().len();
+        for p in data["points"].as_array().unwrap() {
+            for c in ["x", "y", "z"] {
+                assert!(
+                    p[c].is_null() || p[c].as_array().unwrap().len() == frames,
+                    "{file}: {}_{c}",
+                    p["name"]
+                );
+            }
+        }
+        for pair in data["segments"].as_array().unwrap().iter().chain(data["loops"].as_array().unwrap()) {
+            assert!(
+                pair.as_array().unwrap().iter().all(|i| (i.as_u64().unwrap() as usize) < names.len()),
+                "{file}"
+            );
+        }
+        let mut track = vec!["track", "--json"];
+        track.extend_from_slice(&args);
+        let summary: Value = serde_json::from_slice(&dragline(&track).stdout).unwrap();
+        assert_eq!(data["events"], summary["events"], "{file}");
+        assert_eq!(data["steps"], summary["points"], "{file}");
+    }
+}
