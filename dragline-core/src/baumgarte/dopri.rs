@@ -1,10 +1,8 @@
 //! Adaptive Dormand-Prince 5(4) with error control, steps clipped to hit every grid point.
 
-use super::rhs::Rhs;
-use super::{BaumgarteError, BaumgarteRun, DopriOptions};
-use crate::track::InputSource;
+use super::system::{StepStop, System};
+use super::DopriOptions;
 use crate::trajectory::TimeGrid;
-use crate::Mechanism;
 
 // Dormand-Prince 5(4) tableau.
 const C2: f64 = 1.0 / 5.0;
@@ -41,14 +39,13 @@ const E6: f64 = 22.0 / 525.0;
 const E7: f64 = -1.0 / 40.0;
 
 /// Adaptive Dormand-Prince 5(4) from the state `y` at the first point of `grid` (valid,
-/// already recorded), steps clipped to hit every grid point, recording the others into `run`.
-pub(super) fn dopri<M: Mechanism + ?Sized, I: InputSource + ?Sized>(
-    rhs: &mut Rhs<'_, M, I>,
+/// already recorded), steps clipped to hit every grid point, recording the others.
+pub(crate) fn dopri<S: System>(
+    rhs: &mut S,
     y: &mut [f64],
     grid: &TimeGrid,
     d: &DopriOptions,
-    run: &mut BaumgarteRun,
-) -> Result<(), BaumgarteError> {
+) -> Result<(), S::Error> {
     let len = y.len();
     let mut ks = [(); 7].map(|_| vec![0.0; len]);
     let [k1, k2, k3, k4, k5, k6, k7] = &mut ks;
@@ -64,7 +61,7 @@ pub(super) fn dopri<M: Mechanism + ?Sized, I: InputSource + ?Sized>(
         let t_next = grid.time(kk);
         loop {
             if tries >= d.max_steps {
-                return Err(BaumgarteError::TooManySteps { t, steps: tries });
+                return Err(rhs.stopped(StepStop::TooManySteps { t, steps: tries }));
             }
             let remaining = t_next - t;
             let clipped = h_prop >= remaining - 1e-10 * grid.dt;
@@ -113,7 +110,7 @@ pub(super) fn dopri<M: Mechanism + ?Sized, I: InputSource + ?Sized>(
                 t = if clipped { t_next } else { t + h };
                 y.copy_from_slice(&y_new);
                 k1.copy_from_slice(k7);
-                run.stats.steps += 1;
+                rhs.stats().steps += 1;
                 just_rejected = false;
                 if clipped {
                     break;
@@ -121,14 +118,14 @@ pub(super) fn dopri<M: Mechanism + ?Sized, I: InputSource + ?Sized>(
             } else {
                 let fac = (d.safety * err.powf(-0.2)).clamp(d.fac_min, 1.0);
                 h_prop = h * fac;
-                run.stats.rejected += 1;
+                rhs.stats().rejected += 1;
                 just_rejected = true;
                 if h_prop < d.h_min {
-                    return Err(BaumgarteError::StepTooSmall { t, h: h_prop });
+                    return Err(rhs.stopped(StepStop::StepTooSmall { t, h: h_prop }));
                 }
             }
         }
-        rhs.record(t, y, run)?;
+        rhs.record(t, y)?;
     }
     Ok(())
 }

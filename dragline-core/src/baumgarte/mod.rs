@@ -67,6 +67,11 @@ mod rhs;
 mod rk4;
 mod run;
 mod start;
+mod system;
+
+pub(crate) use dopri::dopri;
+pub(crate) use rk4::rk4;
+pub(crate) use system::{StepStop, System};
 
 pub use error::BaumgarteError;
 pub use gains::{check_gains, error_dynamics_rate, Warning, RK4_RHO_DT_LIMIT};
@@ -77,7 +82,7 @@ pub use run::{BaumgarteRun, Stats};
 use crate::track::InputSource;
 use crate::trajectory::TimeGrid;
 use crate::Mechanism;
-use rhs::Rhs;
+use rhs::{Recording, Rhs};
 
 /// Integrates the Baumgarte-stabilized motion of `mech` over `grid` from `start` (see the
 /// [module docs](self)), with the gains, integrator and solver settings of `opts`.
@@ -146,11 +151,12 @@ where
         warnings: check_gains(opts.alpha, opts.beta, grid.dt, &opts.method),
         stats: Stats::default(),
     };
+    let mut sys = Recording { rhs: &mut rhs, run: &mut run };
     match &opts.method {
-        Method::Rk4 => rk4::rk4(&mut rhs, &mut y, grid, &mut run)?,
+        Method::Rk4 => rk4(&mut sys, &mut y, grid)?,
         Method::DormandPrince(d) => {
-            rhs.record(grid.t0, &y, &mut run)?;
-            dopri::dopri(&mut rhs, &mut y, grid, d, &mut run)?
+            sys.record(grid.t0, &y)?;
+            dopri(&mut sys, &mut y, grid, d)?
         }
     }
     run.stats.evaluations = rhs.evaluations;

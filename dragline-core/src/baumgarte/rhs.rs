@@ -1,7 +1,8 @@
 //! The stabilized right-hand side `y' = f(t, y)`, `y = (q, qd)`, with its buffers and the
 //! grid records, and [`acceleration`] at one state.
 
-use super::{BaumgarteError, BaumgarteOptions, BaumgarteRun};
+use super::system::{StepStop, System};
+use super::{BaumgarteError, BaumgarteOptions, BaumgarteRun, Stats};
 use crate::error::SolveError;
 use crate::linalg::{by_size, size};
 use crate::solver::LinearSolver;
@@ -216,6 +217,47 @@ impl<'a, M: Mechanism + ?Sized, I: InputSource + ?Sized> Rhs<'a, M, I> {
             name: self.mech.coord_name(0).to_string(),
         });
         e.into()
+    }
+}
+
+/// The stabilized right-hand side recording into a run: what the steppers integrate.
+pub(super) struct Recording<'r, 'a, M: ?Sized, I: ?Sized> {
+    pub(super) rhs: &'r mut Rhs<'a, M, I>,
+    pub(super) run: &'r mut BaumgarteRun,
+}
+
+impl<M: Mechanism + ?Sized, I: InputSource + ?Sized> System for Recording<'_, '_, M, I> {
+    type Error = BaumgarteError;
+
+    fn n(&self) -> usize {
+        self.rhs.n
+    }
+
+    fn eval(&mut self, t: f64, y: &[f64], ydot: &mut [f64]) -> Result<(), BaumgarteError> {
+        self.rhs.eval(t, y, ydot)
+    }
+
+    fn record(&mut self, t: f64, y: &[f64]) -> Result<(), BaumgarteError> {
+        self.rhs.record(t, y, self.run)
+    }
+
+    fn record_evaluated(&mut self, t: f64, y: &[f64]) -> Result<(), BaumgarteError> {
+        self.rhs.record_evaluated(t, y, self.run)
+    }
+
+    fn non_finite_error(&self, t: f64, y_new: &[f64], scaled: impl Fn(usize) -> f64) -> BaumgarteError {
+        self.rhs.non_finite_error(t, y_new, scaled)
+    }
+
+    fn stopped(&self, stop: StepStop) -> BaumgarteError {
+        match stop {
+            StepStop::TooManySteps { t, steps } => BaumgarteError::TooManySteps { t, steps },
+            StepStop::StepTooSmall { t, h } => BaumgarteError::StepTooSmall { t, h },
+        }
+    }
+
+    fn stats(&mut self) -> &mut Stats {
+        &mut self.run.stats
     }
 }
 

@@ -1,22 +1,14 @@
 //! Classic fixed-step Runge-Kutta 4, one step per grid interval.
 
-use super::rhs::Rhs;
-use super::{BaumgarteError, BaumgarteRun};
+use super::system::System;
 use crate::linalg::{by_size, size};
-use crate::track::InputSource;
 use crate::trajectory::TimeGrid;
-use crate::Mechanism;
 
 /// Classic RK4 from the state `y` at the first point of `grid` (valid), one step per grid
-/// interval, recording every grid point into `run`.
-pub(super) fn rk4<M: Mechanism + ?Sized, I: InputSource + ?Sized>(
-    rhs: &mut Rhs<'_, M, I>,
-    y: &mut [f64],
-    grid: &TimeGrid,
-    run: &mut BaumgarteRun,
-) -> Result<(), BaumgarteError> {
+/// interval, recording every grid point.
+pub(crate) fn rk4<S: System>(rhs: &mut S, y: &mut [f64], grid: &TimeGrid) -> Result<(), S::Error> {
     let len = y.len();
-    let n = rhs.n;
+    let n = rhs.n();
     let mut k1 = vec![0.0; len];
     let mut k2 = vec![0.0; len];
     let mut k3 = vec![0.0; len];
@@ -32,7 +24,7 @@ pub(super) fn rk4<M: Mechanism + ?Sized, I: InputSource + ?Sized>(
         t1 = grid.time(k);
         let h = t1 - t;
         rhs.eval(t, y, &mut k1)?;
-        rhs.record_evaluated(t, y, run)?;
+        rhs.record_evaluated(t, y)?;
         by_size!(n, stage_point(n, &mut tmp, y, 0.5 * h, &k1));
         rhs.eval(t + 0.5 * h, &tmp, &mut k2)?;
         by_size!(n, stage_point(n, &mut tmp, y, 0.5 * h, &k2));
@@ -40,9 +32,9 @@ pub(super) fn rk4<M: Mechanism + ?Sized, I: InputSource + ?Sized>(
         by_size!(n, stage_point(n, &mut tmp, y, h, &k3));
         rhs.eval(t1, &tmp, &mut k4)?;
         by_size!(n, rk4_update(n, y, h, [&k1, &k2, &k3, &k4]));
-        run.stats.steps += 1;
+        rhs.stats().steps += 1;
     }
-    rhs.record(grid.time(steps), y, run)
+    rhs.record(grid.time(steps), y)
 }
 
 /// `out = y + a k` over the state (length 2 n).
