@@ -123,8 +123,8 @@ impl<'a, M: Dynamics + ?Sized, I: InputSource + ?Sized> Augmented<'a, M, I> {
                 Some(p) => &self.rope_grad[p * n..(p + 1) * n],
                 None => jr,
             };
-            for i in 0..n {
-                self.a[i * k + n + r] = -c * dr[i];
+            for (i, d) in dr.iter().enumerate() {
+                self.a[i * k + n + r] = -c * d;
             }
             let row = &mut self.a[(n + r) * k..(n + r + 1) * k];
             for (a, j) in row[..n].iter_mut().zip(jr) {
@@ -166,7 +166,8 @@ impl<'a, M: Dynamics + ?Sized, I: InputSource + ?Sized> Augmented<'a, M, I> {
         let row = |i: usize| mech.constraint_name(i).to_string();
         let cell = |i: usize, w: usize| format!("{}/{}", i / w.max(1), mech.coord_name(i % w.max(1)));
         let inputs: Vec<f64> = self.u.iter().flatten().copied().collect();
-        let checks: [(&'static str, &[f64], &dyn Fn(usize) -> String); 11] = [
+        type Named<'a> = &'a dyn Fn(usize) -> String;
+        let checks: [(&'static str, &[f64], Named<'_>); 11] = [
             ("q", &y[..n], &coord),
             ("qd", &y[n..], &coord),
             ("input", &inputs, &|i| mech.input_name(mech.supplied_input(i / 3)).to_string()),

@@ -67,9 +67,9 @@ impl<M: Dynamics + ?Sized, I: InputSource + ?Sized> Point<'_, M, I> {
         self.drift = (max_abs(&self.g), max_gdot);
         // the force the constraints must supply: M qdd + h - Q (into `scratch`, n long)
         let mut r = std::mem::take(&mut self.scratch);
-        for i in 0..n {
+        for (i, ri) in r[..n].iter_mut().enumerate() {
             let mq: f64 = self.mass[i * n..(i + 1) * n].iter().zip(qdd).map(|(a, b)| a * b).sum();
-            r[i] = mq + self.h[i] - self.f[i];
+            *ri = mq + self.h[i] - self.f[i];
         }
         let checks: [(&'static str, &[f64]); 6] = [
             ("Jacobian", &self.jac),

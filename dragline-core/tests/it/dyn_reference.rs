@@ -22,16 +22,11 @@ fn hand_written_released_bucket_matches_simulate() {
     let k = 2500;
     let (q, qd) = (run.q(k).try_into().unwrap(), run.qd(k).try_into().unwrap());
     let (qdd, mu) = release_bucket::accel(q, qd, 10.0, 25.0);
-    for i in 0..5 {
-        assert!((qdd[i] - run.qdd(k)[i]).abs() < 1e-9 * (1.0 + qdd[i].abs()), "qdd[{i}]");
+    for (i, (a, b)) in qdd.iter().zip(run.qdd(k)).enumerate() {
+        assert!((a - b).abs() < 1e-9 * (1.0 + a.abs()), "qdd[{i}]: {a} vs {b}");
     }
-    for i in 0..4 {
-        assert!(
-            (mu[i] - run.mu(k)[i]).abs() < 1e-9 * mu[i].abs().max(1.0),
-            "mu[{i}]: {} vs {}",
-            mu[i],
-            run.mu(k)[i]
-        );
+    for (i, (a, b)) in mu.iter().zip(run.mu(k)).enumerate() {
+        assert!((a - b).abs() < 1e-9 * a.abs().max(1.0), "mu[{i}]: {a} vs {b}");
     }
     let (qf, qdf) = release_bucket::rk4(10_000, 1e-3, 10.0, 25.0);
     let last = run.len() - 1;
