@@ -156,6 +156,15 @@ fn face_contact_interval_is_located_by_bisection_on_solved_points() {
     let (ta, tb) = (a.t_end.unwrap(), b.t_end.unwrap());
     eprintln!("face_contact: violated from 0 to {ta:.10} s (dt 0.01), {tb:.10} s (dt 0.001)");
     assert!((ta - tb).abs() < 1e-8, "{ta} vs {tb}");
+    // linear interpolation of N between the coarse grid points is off by O(dt^2)
+    let k = (1..coarse.len()).find(|&k| coarse.mu(k - 1)[2] < 0.0 && coarse.mu(k)[2] >= 0.0).unwrap();
+    let (n0, n1) = (coarse.mu(k - 1)[2], coarse.mu(k)[2]);
+    let linear = coarse.t[k - 1] - n0 / (n1 - n0) * (coarse.t[k] - coarse.t[k - 1]);
+    eprintln!(
+        "face_contact by linear interpolation (dt 0.01): {linear:.10} s, off by {:.1e} s",
+        (linear - tb).abs()
+    );
+    assert!((linear - tb).abs() > 1e-8, "the grid alone would not locate it to 1e-8");
     // the face force changes sign there: just before and just after, on tracked points
     let before = dig(false, 1e-3, ta - 2e-7, ta - 1e-7);
     let after = dig(false, 1e-3, ta + 1e-7, ta + 2e-7);
