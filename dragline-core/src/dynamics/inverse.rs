@@ -82,7 +82,13 @@ impl<M: Dynamics + ?Sized, I: InputSource + ?Sized> Point<'_, M, I> {
         for (what, v) in checks {
             if let Some(index) = v.iter().position(|x| !x.is_finite()) {
                 self.scratch = r;
-                let name = format!("entry {index}");
+                let coord = mech.coord_name(index % n.max(1));
+                let name = match what {
+                    "Jacobian" => format!("{}/{coord}", mech.constraint_name(index / n.max(1))),
+                    "mass matrix" => format!("{}/{coord}", mech.coord_name(index / n.max(1))),
+                    "rope gradient" => format!("{}/{coord}", mech.rope(index / n.max(1)).name),
+                    _ => coord.to_string(),
+                };
                 return Err(DynamicsError::NonFinite { t, what, index, name });
             }
         }

@@ -140,8 +140,8 @@ pub trait Dynamics: Mechanism {
         self.applied_forces(q, qd, t, u, f);
     }
 
-    /// Rope `k`: its name and the row that holds its length (default: `rope{k}`, row 0;
-    /// models with ropes override it).
+    /// Rope `k`: its name and the row that holds its length (default: `rope`, row 0; models
+    /// with ropes override it).
     fn rope(&self, k: usize) -> RopeInfo<'_> {
         let _ = k;
         RopeInfo { name: "rope", row: 0 }

@@ -5,7 +5,7 @@ use dragline_core::baumgarte::{DopriOptions, Method};
 use dragline_core::dynamics::{
     inverse_dynamics, simulate, DynamicsRun, InverseOptions, SimStart, SimulateOptions,
 };
-use dragline_core::{track, Describe, NoInputs, TimeGrid, TrackOptions};
+use dragline_core::{track, Describe, Mechanism, NoInputs, TimeGrid, TrackOptions};
 use dragline_testkit::dyn_models::classic::{free_fourbar, slider_crank, SLIDER_CRANK};
 
 /// The slider-crank's closed-form centres of mass (crank, rod, piston), rod angle and
@@ -165,4 +165,34 @@ fn rk4_converges_at_fourth_order_on_the_free_fourbar() {
     for r in ratios {
         assert!((10.0..24.0).contains(&r), "ratio {r}");
     }
+}
+
+#[test]
+fn inverse_dynamics_of_a_forward_run_returns_its_multipliers_by_least_squares() {
+    use dragline_core::{StepRecord, Trajectory};
+    let m = free_fourbar();
+    let run = fourbar_run(Method::Rk4, 1e-3, 1.0);
+    let mut traj = Trajectory::with_capacity(m.dims(), run.len());
+    for k in 0..run.len() {
+        let rec = StepRecord {
+            t: run.t[k],
+            q: run.q(k),
+            qd: run.qd(k),
+            qdd: run.qdd(k),
+            residual: 0.0,
+            iterations: 0,
+            cond: 1.0,
+        };
+        traj.push(&rec);
+    }
+    let inv = inverse_dynamics(&m, &traj, &mut NoInputs, &InverseOptions::default()).unwrap();
+    let ls = inv.least_squares;
+    let dmu = (0..run.len())
+        .flat_map(|k| run.mu(k).iter().zip(inv.mu(k)).map(|(a, b)| (a - b).abs()).collect::<Vec<_>>())
+        .fold(0.0, f64::max);
+    let scale = run.mu_flat.iter().fold(0.0f64, |a, x| a.max(x.abs()));
+    eprintln!("free four-bar inverse of forward: {} least-squares points, rank {:?}, force residual {:.1e}, |dmu| {dmu:.1e} of {scale:.3}", ls.points, ls.min_rank, ls.max_force_residual);
+    assert_eq!((ls.points, ls.min_rank), (run.len(), Some(2)), "3 equations, 2 multipliers");
+    assert!(ls.max_force_residual < 1e-9 * scale.max(1.0));
+    assert!(dmu < 1e-9 * scale.max(1.0));
 }
