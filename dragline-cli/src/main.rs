@@ -5,7 +5,7 @@
 //! run stopped at a bound (`--stop-on-bound`).
 
 use clap::{Parser, Subcommand};
-use dragline_cli::{check, eval, expand, integrate, output, report, solve, track};
+use dragline_cli::{check, eval, expand, integrate, output, report, solve, track, view};
 use std::process::ExitCode;
 
 /// Closed-loop rope mechanism kinematics from `.loop` files.
@@ -32,6 +32,8 @@ enum Command {
     Integrate(integrate::IntegrateArgs),
     /// Figures and an HTML page of the model's experiments.
     Report(report::ReportArgs),
+    /// Write the tracked run as one interactive HTML page (the mechanism moving, plots, events).
+    View(view::ViewArgs),
 }
 
 fn main() -> ExitCode {
@@ -48,6 +50,7 @@ fn main() -> ExitCode {
         Command::Track(a) => track::run(a),
         Command::Integrate(a) => integrate::run(a),
         Command::Report(a) => report::run(a),
+        Command::View(a) => view::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
