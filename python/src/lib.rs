@@ -99,8 +99,11 @@ fn vector(a: Option<PyReadonlyArray1<'_, f64>>) -> PyResult<Option<Vec<f64>>> {
     a.map(|a| a.to_vec().map_err(PyErr::from)).transpose()
 }
 
-/// The columns of a run as `(name, numpy array)` pairs; each column moves into its array.
-fn columns(py: Python<'_>, table: Table) -> Vec<(String, Bound<'_, PyArray1<f64>>)> {
+/// A run's columns as `(name, numpy array)` pairs.
+type Columns<'py> = Vec<(String, Bound<'py, PyArray1<f64>>)>;
+
+/// The columns of a run; each column moves into its array (no copy).
+fn columns(py: Python<'_>, table: Table) -> Columns<'_> {
     table.columns.into_iter().map(|(name, values)| (name, PyArray1::from_vec(py, values))).collect()
 }
 
@@ -284,7 +287,7 @@ impl PyModel {
         inputs: Vec<(String, PyReadonlyArray1<'py, f64>, PyReadonlyArray1<'py, f64>)>,
         stop_on_bound: bool,
         exact_cond: bool,
-    ) -> PyResult<(Vec<(String, Bound<'py, PyArray1<f64>>)>, String)> {
+    ) -> PyResult<(Columns<'py>, String)> {
         let (q0, samples) = (vector(q0)?, owned(inputs)?);
         let (table, meta) = self.detached(py, |model| {
             run::require_square(model)?;
@@ -315,7 +318,7 @@ impl PyModel {
         q0: Option<PyReadonlyArray1<'py, f64>>,
         qd0: Option<PyReadonlyArray1<'py, f64>>,
         inputs: Vec<(String, PyReadonlyArray1<'py, f64>, PyReadonlyArray1<'py, f64>)>,
-    ) -> PyResult<(Vec<(String, Bound<'py, PyArray1<f64>>)>, String)> {
+    ) -> PyResult<(Columns<'py>, String)> {
         let (q0, qd0, samples) = (vector(q0)?, vector(qd0)?, owned(inputs)?);
         let method = method.to_string();
         let (table, meta) = self.detached(py, |model| {
