@@ -133,6 +133,55 @@ pub enum ItemKind {
         /// The potential.
         potential: Expr,
     },
+    /// `gravity VECTOR`: the acceleration of gravity, world components.
+    Gravity {
+        /// The vector.
+        value: Expr,
+    },
+    /// `body NAME: mass = E, centre = P, inertia = E, angle = E` (planar) or
+    /// `body NAME: mass = E, centre = P, inertia = (Ixx, Iyy, Izz, Ixy, Ixz, Iyz), frame = F`.
+    Body {
+        /// The body's name.
+        name: Ident,
+        /// `key = value` pairs as written.
+        fields: Vec<(Ident, Expr)>,
+    },
+    /// `force NAME: at POINT = VECTOR`
+    Force {
+        /// Its name (the column `<name>_power`).
+        name: Ident,
+        /// The point it acts at.
+        at: Ident,
+        /// The force, world components.
+        value: Expr,
+    },
+    /// `torque NAME: on BODY = EXPR`
+    Torque {
+        /// Its name.
+        name: Ident,
+        /// The body it acts on.
+        body: Ident,
+        /// The torque (planar: a scalar about the normal; spatial: a world vector).
+        value: Expr,
+    },
+    /// `rope NAME: P, sheave(C, R, cw|ccw), ..., P (driven by INPUT | locked)`
+    Rope {
+        /// Its name (the columns `<name>_tension`, `<name>_power`).
+        name: Ident,
+        /// End points and sheaves, in order.
+        path: Vec<Expr>,
+        /// How its length is held.
+        hold: RopeHold,
+    },
+}
+
+/// How a rope's length is held.
+#[derive(Clone, Debug, PartialEq)]
+pub enum RopeHold {
+    /// `driven by INPUT`: the input's drive holds it (the input is its length, or its free length).
+    Driven(Ident),
+    /// `locked`: held at its length at the start guesses.
+    Locked(Span),
 }
 
 /// How an input's value is known.
@@ -142,6 +191,9 @@ pub enum InputDef {
     Expr(Expr),
     /// `supplied`: value and first two derivatives are passed at run time.
     Supplied,
+    /// `force = EXPR`: a force-driven input; its generalized force is given and its motion is
+    /// computed (dynamics only).
+    Force(Expr),
 }
 
 /// A comparison operator in a `bound`.

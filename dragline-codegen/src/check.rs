@@ -12,6 +12,8 @@ use crate::span::Span;
 use crate::values::{Frame, Place, Value, Vector, Weight};
 use std::collections::{HashMap, HashSet};
 
+mod dynamics;
+
 /// Names with a fixed meaning, which declarations may not reuse.
 const BUILTIN_NAMES: [&str; 4] = ["t", "pi", "deg", "origin"];
 /// Coordinate-accessor functions whose names may also be declared (`coord x`): a call
@@ -127,6 +129,7 @@ impl<'a> Checker<'a> {
             self.build_definition(slot);
         }
         self.build_statements();
+        self.build_dynamics();
         self.build_points();
         self.warn_unused();
     }
@@ -169,7 +172,12 @@ impl<'a> Checker<'a> {
                 | ItemKind::Constraint { .. }
                 | ItemKind::Bound { .. }
                 | ItemKind::Output { .. }
-                | ItemKind::Equilibrium { .. } => continue,
+                | ItemKind::Equilibrium { .. }
+                | ItemKind::Gravity { .. }
+                | ItemKind::Body { .. }
+                | ItemKind::Force { .. }
+                | ItemKind::Torque { .. }
+                | ItemKind::Rope { .. } => continue,
             };
             self.declare(name, decl);
         }
@@ -247,6 +255,8 @@ impl<'a> Checker<'a> {
                             }
                             model::InputKind::Symbolic([value; 3])
                         }
+                        // its motion is computed: no kinematic definition (dynamics only)
+                        ast::InputDef::Force(_) => model::InputKind::Symbolic([self.g().constant(0.0); 3]),
                     };
                     let span = item.span;
                     self.model.inputs.push(model::Input { name: name.name.clone(), kind, span });
@@ -306,6 +316,7 @@ impl<'a> Checker<'a> {
                         self.model.loop_links.push((a, b));
                     }
                 }
+                ItemKind::Bound { operands, .. } if dynamics::is_reaction_bound(operands) => {}
                 ItemKind::Bound { name, operands, ops } => {
                     self.build_bound(item, name.as_ref(), operands, ops)
                 }

@@ -187,13 +187,13 @@ fn coords_reached(g: &Graph, root: Id, seen: &mut [bool]) -> Vec<usize> {
 }
 
 /// Replaces symbolic inputs' leaves by their definitions (memoized across all roots).
-struct Lowering {
+pub(crate) struct Lowering {
     symbolic: Vec<Option<[Id; 3]>>,
     memo: HashMap<Id, Id>,
 }
 
 impl Lowering {
-    fn new(model: &Model) -> Self {
+    pub(crate) fn new(model: &Model) -> Self {
         let symbolic = model
             .inputs
             .iter()
@@ -205,7 +205,7 @@ impl Lowering {
         Lowering { symbolic, memo: HashMap::new() }
     }
 
-    fn all(&mut self, g: &mut Graph, roots: &[Id]) -> Vec<Id> {
+    pub(crate) fn all(&mut self, g: &mut Graph, roots: &[Id]) -> Vec<Id> {
         let symbolic = &self.symbolic;
         roots
             .iter()

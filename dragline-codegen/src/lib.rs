@@ -11,6 +11,7 @@ pub mod check;
 pub mod derive;
 pub mod diag;
 pub mod diff;
+pub mod dynamics;
 pub mod emit;
 pub mod equilibrium;
 pub mod expand;
@@ -33,6 +34,8 @@ pub struct Compiled {
     pub model: model::Model,
     /// G and every derivative, lowered.
     pub derived: derive::Derived,
+    /// M, h, Q, the energies and the ropes' terms, for a model with bodies.
+    pub dynamics: Option<dynamics::Derived>,
     /// Warnings (unused names, over-determined systems, ...).
     pub warnings: Vec<diag::Diagnostic>,
 }
@@ -48,8 +51,14 @@ pub fn compile(src: &str) -> Result<Compiled, Vec<diag::Diagnostic>> {
     diags.extend(check_diags);
     match model {
         Some(mut model) if !diag::has_errors(&diags) => {
+            let mut spec = model.dynamics.take();
+            if let Some(spec) = &mut spec {
+                dynamics::promote_inputs(&mut model, spec);
+            }
             let derived = derive::derive(&mut model);
-            Ok(Compiled { model, derived, warnings: diags })
+            let dynamics = spec.as_ref().map(|spec| dynamics::derive(&mut model, spec));
+            model.dynamics = spec;
+            Ok(Compiled { model, derived, dynamics, warnings: diags })
         }
         _ => Err(diags),
     }

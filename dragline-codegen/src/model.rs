@@ -35,6 +35,9 @@ pub struct Model {
     pub loop_links: Vec<(usize, usize)>,
     /// The quasi-static closure, if the file has an `equilibrium` statement.
     pub equilibrium: Option<Equilibrium>,
+    /// Bodies, forces and ropes, if the file has a `body`: the model is then in its dynamic
+    /// view (inputs are coordinates, see [`crate::dynamics::promote_inputs`]).
+    pub dynamics: Option<crate::dynamics::Spec>,
 }
 
 /// How an equilibrium closure was written into G.

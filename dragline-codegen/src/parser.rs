@@ -17,6 +17,8 @@ use crate::diag::Diagnostic;
 use crate::lexer::{lex, Keyword, Token, TokenKind};
 use crate::span::Span;
 
+mod dynamics;
+
 /// How deeply expressions may nest: parentheses, unary minus, `^` exponents and call arguments
 /// each count one level.
 pub const MAX_NESTING: usize = 200;
@@ -163,6 +165,9 @@ impl<'a> Parser<'a> {
     fn statement(&mut self) -> PResult<Item> {
         const EXPECTED: &str = "a statement (`param`, `coord`, `input`, `point`, `loop`, `constraint`, ...)";
         let start = self.peek().span.start;
+        if let Some(body) = self.dynamic_statement() {
+            return self.finish_dynamic(start, body);
+        }
         let TokenKind::Keyword(keyword) = self.peek().kind else {
             return Err(self.fail(EXPECTED));
         };
@@ -278,8 +283,12 @@ impl<'a> Parser<'a> {
             InputDef::Expr(self.expr()?)
         } else if self.eat_keyword(Keyword::Supplied).is_some() {
             InputDef::Supplied
+        } else if self.at_word("force") {
+            self.bump();
+            self.expect(&TokenKind::Eq, "`=` after `force`")?;
+            InputDef::Force(self.expr()?)
         } else {
-            return Err(self.fail("`=` or `supplied` after the input name"));
+            return Err(self.fail("`=`, `supplied` or `force` after the input name"));
         };
         Ok(ItemKind::Input { name, time_var, def })
     }
