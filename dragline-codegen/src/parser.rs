@@ -1229,7 +1229,7 @@ equilibrium minimize y(H1)
         );
         assert_eq!(
             error("input q(t)"),
-            at(1, 11, "expected `=` or `supplied` after the input name, found end of file")
+            at(1, 11, "expected `=`, `supplied` or `force` after the input name, found end of file")
         );
         assert_eq!(error("input q(t u) = t"), at(1, 11, "expected `)` after the time variable, found `u`"));
         assert_eq!(error("point P in = (0, 0)"), at(1, 12, "expected a frame name after `in`, found `=`"));

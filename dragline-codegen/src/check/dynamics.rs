@@ -89,8 +89,9 @@ impl<'a> Checker<'a> {
             }
             self.model.graph.mark_origin(first, item.span);
         }
+        let any_body = items.iter().any(|i| matches!(i.kind, ItemKind::Body { .. }));
         if spec.bodies.is_empty() {
-            if let Some(span) = first_dynamic {
+            if let (Some(span), false) = (first_dynamic, any_body) {
                 self.error(span, "forces, ropes and reaction bounds act on bodies: the model has no `body`");
             }
             return;
@@ -471,5 +472,90 @@ impl<'a> Checker<'a> {
             |l| l.name.clone(),
         );
         Some(ReactionBound { name, reaction, lower, upper, span })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::diag::Severity;
+
+    const PENDULUM: &str = "mechanism pendulum
+param L = 2
+param m = 3
+coord th = 0.3
+point O = origin
+point P = O + polar(L, th - pi/2)
+gravity (0, -9.81)
+";
+
+    /// The errors of the pendulum with `extra` appended, as (line, col, message).
+    fn errors(extra: &str) -> Vec<(usize, usize, String)> {
+        let src = format!("{PENDULUM}{extra}\n");
+        match crate::compile(&src) {
+            Ok(_) => Vec::new(),
+            Err(d) => d
+                .iter()
+                .filter(|d| d.severity == Severity::Error)
+                .map(|d| {
+                    let (l, c) = d.line_col(&src);
+                    (l, c, d.message.clone())
+                })
+                .collect(),
+        }
+    }
+
+    fn first(extra: &str) -> (usize, usize, String) {
+        errors(extra).into_iter().next().expect("an error")
+    }
+
+    const BOB: &str = "body bob: mass = m, centre = P, inertia = 0.01, angle = th";
+
+    #[test]
+    fn a_planar_pendulum_checks() {
+        assert!(errors(BOB).is_empty(), "{:?}", errors(BOB));
+        let c = crate::compile(&format!("{PENDULUM}{BOB}\n")).unwrap();
+        let spec = c.model.dynamics.as_ref().unwrap();
+        assert_eq!(spec.bodies.len(), 1);
+        assert!(c.dynamics.is_some());
+    }
+
+    #[test]
+    fn misuses_are_located_errors() {
+        let cases: [(&str, (usize, usize, &str)); 12] = [
+            ("body bob: centre = P, inertia = 1, angle = th", (8, 1, "body `bob` has no `mass`")),
+            ("body bob: mass = -m, centre = P, inertia = 1, angle = th", (8, 18, "the mass of body `bob` must be positive; it is -3")),
+            ("body bob: mass = m*th, centre = P, inertia = 1, angle = th", (8, 18, "the mass of body `bob` must be a constant (numbers and parameters)")),
+            ("body bob: mass = m, centre = P, inertia = 0, angle = th", (8, 43, "the moment of inertia of body `bob` must be positive; it is 0")),
+            ("body bob: mass = m, centre = P, inertia = 1", (8, 1, "body `bob` needs its orientation: `angle = ...` (planar) or `frame = F` (spatial)")),
+            ("frame f = rotate(z, th)\nbody bob: mass = m, centre = P, inertia = (1, 1, 1, 2, 0, 0), frame = f", (9, 43, "the inertia tensor of body `bob` is not positive definite")),
+            (&format!("{BOB}\nforce push: at Q = (1, 0)"), (9, 16, "a force at an undefined point `Q`")),
+            (&format!("{BOB}\nforce push: at L = (1, 0)"), (9, 16, "a force acts at a point; `L` is not a point")),
+            (&format!("{BOB}\ntorque twist: on bob = (1, 0, 0)"), (9, 24, "body `bob` is planar: it turns about the plane's normal z only, so its torque is a scalar (or `(0, 0, tau)`), not a torque about another axis")),
+            (&format!("{BOB}\nrope r: O, sheave(P, 5, cw), (10, 0) locked"), (9, 12, "rope `r` cannot reach this sheave at the start guesses: the segment between `O` and `sheave(P, 5, cw)` would start inside a sheave")),
+            ("force push: at P = (1, 0)", (7, 1, "forces, ropes and reaction bounds act on bodies: the model has no `body`")),
+            (&format!("{BOB}\nbound taut: tension(r) >= 0"), (9, 21, "`tension` takes a rope; `r` is not a rope")),
+        ];
+        for (extra, (line, col, message)) in cases {
+            assert_eq!(first(extra), (line, col, message.to_string()), "{extra}");
+        }
+    }
+
+    #[test]
+    fn rope_syntax_errors() {
+        let (l, c, m) = first(&format!("{BOB}\nrope r: O, P"));
+        assert_eq!(
+            (l, c, m.as_str()),
+            (9, 13, "expected `driven by INPUT` or `locked` after the rope's path, found end of line")
+        );
+        let (l, c, m) = first(&format!("{BOB}\nrope r: O, sheave(P, 1, up), (3, 3) locked"));
+        assert_eq!((l, c, m.as_str()), (9, 25, "the rope's side of a sheave is `cw` (clockwise) or `ccw`"));
+        let (l, c, m) = first(&format!("{BOB}\nrope r: O, (3, 3) driven by th"));
+        assert_eq!((l, c, m.as_str()), (9, 29, "a rope is driven by an input; `th` is not an input"));
+    }
+
+    #[test]
+    fn dynamic_words_stay_usable_as_names() {
+        let src = "mechanism m\nparam force = 2\ncoord body = 1\nconstraint rope: body = force\n";
+        assert!(crate::compile(src).is_ok());
     }
 }

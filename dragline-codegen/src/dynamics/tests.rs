@@ -387,3 +387,47 @@ fn newton_euler(e: &Eval, q: &[f64], qd: &[f64], qdd: &[f64], t: f64, [th, td, n
     );
     assert!((moment - i * qdd[1]).abs() < 1e-3 * scale * 10.0, "{moment} vs {}", i * qdd[1]);
 }
+
+/// A spatial body turned by two angles and driven along a third coordinate: M, h and Q of the
+/// rotation (angular velocity from the frame, the gyroscopic term) against the same finite
+/// differences.
+#[test]
+fn spatial_body_quantities_agree_with_finite_differences() {
+    let e = Eval::new(
+        "mechanism top
+param L = 1.5
+coord a = 0.2
+coord b = 0.4
+coord s = 0.1
+frame f = shift(s, 0, 0) * rotate(y, a) * rotate(x, b)
+point P in f = (0.3, -L, 0.2)
+point Q in f = (0, 0, 1)
+gravity (0, -9.81, 0)
+body top: mass = 2, centre = P, inertia = (1, 2, 3, 0.1, 0.2, 0.3), frame = f
+force push: at Q = (0.5, 1, -2)
+torque twist: on top = (0, 0.7, 0.1)
+",
+    );
+    mass_is_hessian_of_kinetic_energy(&e);
+    velocity_terms_are_lagrangian(&e);
+    // Q's gravity and force parts, on the same body without the torque
+    let free = Eval::new(&e_source_without_torque());
+    applied_forces_are_virtual_work(&free, &[("Q", [0.5, 1.0])]);
+}
+
+fn e_source_without_torque() -> String {
+    // the same body with a planar force (the check reads x and y of the point), no torque
+    "mechanism top
+param L = 1.5
+coord a = 0.2
+coord b = 0.4
+coord s = 0.1
+frame f = shift(s, 0, 0) * rotate(y, a) * rotate(x, b)
+point P in f = (0.3, -L, 0.2)
+point Q in f = (0, 0, 1)
+gravity (0, -9.81, 0)
+body top: mass = 2, centre = P, inertia = (1, 2, 3, 0.1, 0.2, 0.3), frame = f
+force push: at Q = (0.5, 1, 0)
+"
+    .to_string()
+}

@@ -6,7 +6,7 @@
 use super::{PResult, Parser};
 use crate::ast::{Ident, Item};
 use crate::ast::{ItemKind, RopeHold};
-use crate::lexer::TokenKind;
+use crate::lexer::{Keyword, TokenKind};
 use crate::span::Span;
 
 type Body<'a> = fn(&mut Parser<'a>) -> PResult<ItemKind>;
@@ -54,7 +54,11 @@ impl<'a> Parser<'a> {
         self.expect(&TokenKind::Colon, "`:` after the body name")?;
         let mut fields = Vec::new();
         loop {
-            let key = self.name("`mass`, `centre`, `inertia`, `angle` or `frame`")?;
+            // `frame` is a keyword elsewhere; here it is a field
+            let key = match self.peek().kind {
+                TokenKind::Keyword(Keyword::Frame) => Ident { name: "frame".into(), span: self.bump() },
+                _ => self.name("`mass`, `centre`, `inertia`, `angle` or `frame`")?,
+            };
             self.expect(&TokenKind::Eq, &format!("`=` after `{}`", key.name))?;
             fields.push((key, self.expr()?));
             if self.eat(&TokenKind::Comma).is_none() {
