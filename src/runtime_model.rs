@@ -17,6 +17,8 @@ use std::cell::RefCell;
 use std::fmt;
 use std::path::Path;
 
+mod dynamics;
+
 /// Why a model could not be loaded.
 #[derive(Debug)]
 pub enum LoadError {
@@ -100,6 +102,8 @@ pub struct Model {
     /// Supplied slot -> input index.
     supplied: Vec<usize>,
     bound_names: Vec<String>,
+    /// M, h, Q, the energies and the ropes' terms, for a model with a body.
+    dyn_tapes: Option<dynamics::DynTapes>,
     scratch: RefCell<Scratch>,
 }
 
@@ -255,6 +259,7 @@ impl Model {
             .collect();
         let params = m.params.iter().map(|p| p.default).collect();
         let bound_names = m.bounds.iter().map(|b| b.name.clone()).collect();
+        let dyn_tapes = dynamics::DynTapes::compile(&compiled)?;
         Ok(Model {
             compiled,
             file: file.to_string(),
@@ -264,6 +269,7 @@ impl Model {
             sparse,
             supplied,
             bound_names,
+            dyn_tapes,
             scratch: RefCell::new(Scratch::default()),
         })
     }

@@ -19,6 +19,7 @@ mod dragline_ik;
 mod dragline_singularity;
 mod dragline_support;
 mod dragline_swing;
+mod dynamics_model;
 mod equilibrium;
 mod expand_clippy;
 mod frames_generated;
