@@ -1,15 +1,15 @@
 //! [`Dynamics`] for a loaded model: M, h, Q, the energies, the ropes' lengths, gradients and
-//! rates, and the loads' powers, each a tape of the roots `dragline_codegen::dynamics` derives.
+//! rates, and the loads' powers, each a tape of the roots `dragline_lang::symbolic::dynamics` derives.
 //! A model without a `body` has none of these: its M, h and Q are zero (the CLI's `dynamics`
 //! and `simulate` refuse it first).
 
 use super::{LoadError, Model};
-use dragline_codegen::dynamics::{self as dy, Reaction as SpecReaction};
-use dragline_codegen::graph::Id;
-use dragline_codegen::tape::Tape;
-use dragline_codegen::Compiled;
 use dragline_core::dynamics::{DriveRow, Reaction, ReactionBoundInfo, RopeInfo};
 use dragline_core::{DynDims, Dynamics};
+use dragline_lang::evaluator::tape::Tape;
+use dragline_lang::symbolic::dynamics::{self as dy, Reaction as SpecReaction};
+use dragline_lang::symbolic::graph::Id;
+use dragline_lang::Compiled;
 
 /// The compiled programs of the dynamic quantities.
 pub(super) struct DynTapes {
@@ -35,7 +35,8 @@ impl DynTapes {
         let tape = |roots: &[Id]| Tape::compile(g, roots).map_err(LoadError::Internal);
         let terms: Vec<Id> =
             d.mass_matrix.iter().chain(&d.velocity_terms).chain(&d.applied_forces).copied().collect();
-        let limits: Vec<Id> = spec.reaction_bounds.iter().flat_map(|b| b.lower.into_iter().chain(b.upper)).collect();
+        let limits: Vec<Id> =
+            spec.reaction_bounds.iter().flat_map(|b| b.lower.into_iter().chain(b.upper)).collect();
         Ok(Some(DynTapes {
             mass: tape(&d.mass_matrix)?,
             velocity_terms: tape(&d.velocity_terms)?,
@@ -68,14 +69,29 @@ impl Model {
         self.compiled.model.dynamics.as_ref()
     }
 
-    fn run_dyn(&self, pick: impl Fn(&DynTapes) -> &Tape, q: &[f64], qd: &[f64], t: f64, u: &[[f64; 3]], out: &mut [f64]) {
+    fn run_dyn(
+        &self,
+        pick: impl Fn(&DynTapes) -> &Tape,
+        q: &[f64],
+        qd: &[f64],
+        t: f64,
+        u: &[[f64; 3]],
+        out: &mut [f64],
+    ) {
         match &self.dyn_tapes {
             Some(d) => self.run(pick(d), q, qd, t, u, out),
             None => out.fill(0.0),
         }
     }
 
-    fn scalar_dyn(&self, pick: impl Fn(&DynTapes) -> &Tape, q: &[f64], qd: &[f64], t: f64, u: &[[f64; 3]]) -> f64 {
+    fn scalar_dyn(
+        &self,
+        pick: impl Fn(&DynTapes) -> &Tape,
+        q: &[f64],
+        qd: &[f64],
+        t: f64,
+        u: &[[f64; 3]],
+    ) -> f64 {
         let mut out = [0.0];
         self.run_dyn(pick, q, qd, t, u, &mut out);
         out[0]
@@ -170,12 +186,15 @@ impl Dynamics for Model {
     }
 
     fn reaction_bound(&self, k: usize) -> ReactionBoundInfo<'_> {
-        let fallback = ReactionBoundInfo { name: "reaction", reaction: Reaction::Row(k), lower: None, upper: None };
+        let fallback =
+            ReactionBoundInfo { name: "reaction", reaction: Reaction::Row(k), lower: None, upper: None };
         let (Some(spec), Some(d)) = (self.spec(), &self.dyn_tapes) else { return fallback };
         let Some(b) = spec.reaction_bounds.get(k) else { return fallback };
         // this bound's limits' place among the given ones
-        let slot: usize =
-            spec.reaction_bounds[..k].iter().map(|b| b.lower.is_some() as usize + b.upper.is_some() as usize).sum();
+        let slot: usize = spec.reaction_bounds[..k]
+            .iter()
+            .map(|b| b.lower.is_some() as usize + b.upper.is_some() as usize)
+            .sum();
         let (lower, upper) = self.run_with(&d.limits, &[], &[], 0.0, &[], |v| {
             let lower = b.lower.map(|_| v[slot]);
             let upper = b.upper.map(|_| v[slot + b.lower.is_some() as usize]);

@@ -72,7 +72,8 @@ fn check(m: &Model, t: f64) {
     let fs = max_abs(&f);
     let mut powers = vec![0.0; dims.forces];
     for j in 0..n {
-        let dv = (m.potential_energy(&perturbed(&q, j, eps), t, u) - m.potential_energy(&perturbed(&q, j, -eps), t, u))
+        let dv = (m.potential_energy(&perturbed(&q, j, eps), t, u)
+            - m.potential_energy(&perturbed(&q, j, -eps), t, u))
             / (2.0 * eps);
         let mut unit = vec![0.0; n];
         unit[j] = 1.0;
