@@ -15,6 +15,7 @@
 pub mod args;
 pub mod check;
 pub mod drawing;
+pub mod dynamics;
 pub mod eval;
 pub mod events;
 pub mod expand;

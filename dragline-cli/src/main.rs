@@ -5,7 +5,7 @@
 //! run stopped at a bound (`--stop-on-bound`).
 
 use clap::{Parser, Subcommand};
-use dragline_cli::{check, eval, expand, integrate, output, report, solve, track};
+use dragline_cli::{check, dynamics, eval, expand, integrate, output, report, solve, track};
 use std::process::ExitCode;
 
 /// Closed-loop rope mechanism kinematics from `.loop` files.
@@ -30,6 +30,10 @@ enum Command {
     Track(track::TrackArgs),
     /// Integrate with Baumgarte stabilization.
     Integrate(integrate::IntegrateArgs),
+    /// Inverse dynamics along a tracked run: rope tensions, drive and row forces, powers, energies.
+    Dynamics(dynamics::DynamicsArgs),
+    /// Forward dynamics of a model with free degrees of freedom (Baumgarte-stabilized).
+    Simulate(dynamics::SimulateArgs),
     /// Figures and an HTML page of the model's experiments.
     Report(report::ReportArgs),
 }
@@ -47,6 +51,8 @@ fn main() -> ExitCode {
         Command::Solve(a) => solve::run(a),
         Command::Track(a) => track::run(a),
         Command::Integrate(a) => integrate::run(a),
+        Command::Dynamics(a) => dynamics::run_dynamics(a),
+        Command::Simulate(a) => dynamics::run_simulate(a),
         Command::Report(a) => report::run(a),
     };
     match result {

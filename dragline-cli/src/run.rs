@@ -136,8 +136,16 @@ pub fn check_grid(t0: f64, t_end: f64, dt: f64) -> Result<usize, Failure> {
     Ok(points as usize)
 }
 
-/// Loads the model, applies `--set`, reads `--input` data, and checks it can be run.
+/// Loads the model, applies `--set`, reads `--input` data, and checks it can be run (as many
+/// constraints as coordinates).
 pub fn load(a: &ModelArgs) -> Result<(Model, SplineInputs), Failure> {
+    let (model, inputs) = load_any(a)?;
+    require_square(&model)?;
+    Ok((model, inputs))
+}
+
+/// [`load`] without the square check, for `simulate` (free degrees of freedom).
+pub fn load_any(a: &ModelArgs) -> Result<(Model, SplineInputs), Failure> {
     let mut model = args::load(&a.file)?;
     args::apply_sets(&mut model, &a.sets)?;
     let flags = a
@@ -151,7 +159,6 @@ pub fn load(a: &ModelArgs) -> Result<(Model, SplineInputs), Failure> {
         })
         .collect::<Result<Vec<_>, Failure>>()?;
     let inputs = assign_inputs(&model, flags, "--input", "--input NAME=FILE.csv")?;
-    require_square(&model)?;
     Ok((model, inputs))
 }
 

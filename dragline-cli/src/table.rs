@@ -21,6 +21,12 @@ pub struct Row<'a> {
     pub cond: f64,
 }
 
+/// The inputs that get a column of their own: those that are not also a coordinate.
+fn shown_inputs(model: &Model) -> impl Iterator<Item = usize> + '_ {
+    let d = model.dims();
+    (0..d.inputs).filter(move |&i| !(0..d.n).any(|k| model.coord_name(k) == model.input_name(i)))
+}
+
 /// Named columns of equal length.
 #[derive(Default)]
 pub struct Table {
@@ -34,7 +40,8 @@ impl Table {
         let d = model.dims();
         let mut names = vec!["t".to_string()];
         names.extend((0..d.n).map(|i| model.coord_name(i).to_string()));
-        names.extend((0..d.inputs).map(|i| model.input_name(i).to_string()));
+        // a dynamic model's inputs are coordinates too: their columns are written once
+        names.extend(shown_inputs(model).map(|i| model.input_name(i).to_string()));
         names.extend((0..d.n).map(|i| format!("{}_dot", model.coord_name(i))));
         names.extend((0..d.n).map(|i| format!("{}_ddot", model.coord_name(i))));
         names.extend((0..d.outputs).map(|i| model.output_name(i).to_string()));
@@ -60,7 +67,7 @@ impl Table {
         model.point_velocities(row.q, row.qd, row.t, u, &mut vel);
         let mut values = vec![row.t];
         values.extend_from_slice(row.q);
-        values.extend(inputs.iter().map(|i| i[0]));
+        values.extend(shown_inputs(model).map(|i| inputs[i][0]));
         values.extend_from_slice(row.qd);
         values.extend_from_slice(row.qdd);
         values.extend_from_slice(&outputs);
