@@ -3,6 +3,7 @@
 
 mod cli_all_models;
 mod cli_basic;
+mod cli_dynamics;
 mod cli_field_data;
 mod cli_runs;
 mod common;
