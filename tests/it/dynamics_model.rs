@@ -3,6 +3,8 @@
 //! read any implementation).
 
 use dragline::{Describe, Dynamics, Mechanism, Model};
+use dragline_testkit::dyn_check::dyn_check;
+use dragline_testkit::dyn_models::dragline::{digging, released};
 
 fn load(name: &str) -> Model {
     Model::load(format!("models/{name}.loop")).unwrap_or_else(|e| panic!("{e}"))
@@ -22,85 +24,80 @@ fn max_abs(v: &[f64]) -> f64 {
     v.iter().fold(0.0, |m, x| m.max(x.abs()))
 }
 
-fn perturbed(q: &[f64], j: usize, s: f64) -> Vec<f64> {
-    let mut a = q.to_vec();
-    a[j] += s;
-    a
+/// Every quantity of `m` against differences (`dyn_check`: M as the Hessian of T in qd, h as
+/// `(dM/dt) qd - dT/dq`, Q as `-dV/dq` plus the loads' virtual work, the ropes' gradients and
+/// rates), and the fused terms against the separate ones.
+fn check(m: &Model, t: f64) {
+    let (q, qd) = state(m);
+    let e = dyn_check(m, &q, &qd, t, &[], 1e-5);
+    assert!(e.max() < 1e-6, "{e:?}");
+    let n = m.dims().n;
+    let (mut m1, mut h1, mut f1) = (vec![0.0; n * n], vec![0.0; n], vec![0.0; n]);
+    m.mass_matrix(&q, t, &[], &mut m1);
+    m.velocity_terms(&q, &qd, t, &[], &mut h1);
+    m.applied_forces(&q, &qd, t, &[], &mut f1);
+    let (mut m2, mut h2, mut f2) = (vec![0.0; n * n], vec![0.0; n], vec![0.0; n]);
+    m.dynamic_terms(&q, &qd, t, &[], &mut m2, &mut h2, &mut f2);
+    assert_eq!((m2, h2, f2), (m1, h1, f1));
 }
 
-/// Every quantity of `m` against differences: M as the Hessian of T in qd, h as
-/// `(dM/dt) qd - dT/dq`, Q as `-dV/dq` plus the virtual work of the loads (their power at a
-/// unit velocity), rope gradients and rates, and the fused terms against the separate ones.
-fn check(m: &Model, t: f64) {
+/// The symbolic derivation against the testkit's hand-written model of the same section 7
+/// data (closed-form M, h, Q, rope lengths and gradients): equal to rounding at a state off the
+/// constraints.
+fn agrees_with_hand_model(m: &Model, hand: &dyn Dynamics, t: f64) {
     let n = m.dims().n;
-    let u: &[[f64; 3]] = &[];
     let (q, qd) = state(m);
-    let mut mm = vec![0.0; n * n];
-    m.mass_matrix(&q, t, u, &mut mm);
-    let scale = max_abs(&mm);
-    let s = 1e-2;
-    for j in 0..n {
-        for k in 0..n {
-            let tk = |dj: f64, dk: f64| {
-                let mut v = qd.clone();
-                v[j] += dj;
-                v[k] += dk;
-                m.kinetic_energy(&q, &v, t, u)
-            };
-            let fd = (tk(s, s) - tk(s, -s) - tk(-s, s) + tk(-s, -s)) / (4.0 * s * s);
-            assert!((fd - mm[j * n + k]).abs() <= 1e-7 * scale, "M[{j}][{k}] = {} vs {fd}", mm[j * n + k]);
+    let pairs: [(&str, Box<dyn Fn(&dyn Dynamics) -> Vec<f64>>); 5] = [
+        (
+            "M",
+            Box::new(|d: &dyn Dynamics| {
+                let mut v = vec![0.0; n * n];
+                d.mass_matrix(&q, t, &[], &mut v);
+                v
+            }),
+        ),
+        (
+            "h",
+            Box::new(|d: &dyn Dynamics| {
+                let mut v = vec![0.0; n];
+                d.velocity_terms(&q, &qd, t, &[], &mut v);
+                v
+            }),
+        ),
+        (
+            "Q",
+            Box::new(|d: &dyn Dynamics| {
+                let mut v = vec![0.0; n];
+                d.applied_forces(&q, &qd, t, &[], &mut v);
+                v
+            }),
+        ),
+        (
+            "T, V",
+            Box::new(|d: &dyn Dynamics| {
+                vec![d.kinetic_energy(&q, &qd, t, &[]), d.potential_energy(&q, t, &[])]
+            }),
+        ),
+        (
+            "dl/dq, by rope name",
+            Box::new(|d: &dyn Dynamics| {
+                let r = d.dynamic_dims().ropes;
+                let mut v = vec![0.0; r * n];
+                d.rope_gradients(&q, t, &[], &mut v);
+                let mut by_name: Vec<(&str, &[f64])> =
+                    (0..r).map(|k| (d.rope(k).name, &v[k * n..(k + 1) * n])).collect();
+                by_name.sort_by(|a, b| a.0.cmp(b.0));
+                by_name.iter().flat_map(|(_, g)| g.iter().copied()).collect()
+            }),
+        ),
+    ];
+    for (what, f) in &pairs {
+        let (a, b) = (f(m), f(hand));
+        let scale = max_abs(&b).max(1.0);
+        for (x, y) in a.iter().zip(&b) {
+            assert!((x - y).abs() <= 1e-10 * scale, "{what}: {a:?} vs {b:?}");
         }
     }
-    let eps = 1e-6;
-    let mut h = vec![0.0; n];
-    m.velocity_terms(&q, &qd, t, u, &mut h);
-    let along = |s: f64| -> Vec<f64> { q.iter().zip(&qd).map(|(a, v)| a + s * v).collect() };
-    let (mut mp, mut mn) = (vec![0.0; n * n], vec![0.0; n * n]);
-    m.mass_matrix(&along(eps), t + eps, u, &mut mp);
-    m.mass_matrix(&along(-eps), t - eps, u, &mut mn);
-    let hs = max_abs(&h).max(1.0);
-    for j in 0..n {
-        let mdot: f64 = (0..n).map(|k| (mp[j * n + k] - mn[j * n + k]) / (2.0 * eps) * qd[k]).sum();
-        let dtdq = (m.kinetic_energy(&perturbed(&q, j, eps), &qd, t, u)
-            - m.kinetic_energy(&perturbed(&q, j, -eps), &qd, t, u))
-            / (2.0 * eps);
-        assert!((mdot - dtdq - h[j]).abs() <= 1e-6 * hs, "h[{j}] = {} vs {}", h[j], mdot - dtdq);
-    }
-    let dims = m.dynamic_dims();
-    let mut f = vec![0.0; n];
-    m.applied_forces(&q, &qd, t, u, &mut f);
-    let fs = max_abs(&f);
-    let mut powers = vec![0.0; dims.forces];
-    for j in 0..n {
-        let dv = (m.potential_energy(&perturbed(&q, j, eps), t, u)
-            - m.potential_energy(&perturbed(&q, j, -eps), t, u))
-            / (2.0 * eps);
-        let mut unit = vec![0.0; n];
-        unit[j] = 1.0;
-        m.force_powers(&q, &unit, t, u, &mut powers);
-        let work = -dv + powers.iter().sum::<f64>();
-        assert!((work - f[j]).abs() <= 1e-7 * fs, "Q[{j}] = {} vs {work}", f[j]);
-    }
-    let r = dims.ropes;
-    let (mut l, mut grad, mut rate) = (vec![0.0; r], vec![0.0; r * n], vec![0.0; r]);
-    m.rope_gradients(&q, t, u, &mut grad);
-    m.rope_rates(&q, &qd, t, u, &mut rate);
-    for j in 0..n {
-        let mut lp = vec![0.0; r];
-        m.rope_lengths(&perturbed(&q, j, eps), t, u, &mut lp);
-        m.rope_lengths(&perturbed(&q, j, -eps), t, u, &mut l);
-        for k in 0..r {
-            let fd = (lp[k] - l[k]) / (2.0 * eps);
-            assert!((fd - grad[k * n + j]).abs() <= 1e-7, "rope {k}: dl/dq{j} = {} vs {fd}", grad[k * n + j]);
-        }
-    }
-    for k in 0..r {
-        let dot: f64 = (0..n).map(|j| grad[k * n + j] * qd[j]).sum();
-        assert!((dot - rate[k]).abs() <= 1e-12 * dot.abs().max(1.0));
-    }
-    let (mut m2, mut h2, mut f2) = (vec![0.0; n * n], vec![0.0; n], vec![0.0; n]);
-    m.dynamic_terms(&q, &qd, t, u, &mut m2, &mut h2, &mut f2);
-    assert_eq!((m2, h2, f2), (mm, h, f));
 }
 
 #[test]
@@ -117,6 +114,7 @@ fn the_digging_model_is_dynamic_with_its_inputs_as_coordinates() {
     let b = m.reaction_bound(2);
     assert_eq!((b.name, b.lower, b.upper), ("face_contact", Some(0.0), None));
     check(&m, 0.4);
+    agrees_with_hand_model(&m, &digging(false), 0.4);
 }
 
 #[test]
@@ -131,6 +129,7 @@ fn the_released_bucket_has_locked_ropes() {
     m.residual(&q, 0.0, &[], &mut g);
     assert!(g[2].abs() < 1e-12 && g[3].abs() < 1e-12, "{g:?}");
     check(&m, 0.0);
+    agrees_with_hand_model(&m, &released(), 0.0);
 }
 
 #[test]
