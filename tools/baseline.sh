@@ -3,7 +3,8 @@
 #
 #   1. for every model in models/*.loop, the SHA-256 of the CSV of
 #      `dragline track FILE --t-end 5 --dt 0.01` (a model that does not track to the end is
-#      recorded by the exit code, with the hash of what it wrote, if anything);
+#      recorded by the exit code, with the hash of what it wrote, if anything); a model with free
+#      degrees of freedom (`dof` > 0 in `check --json`) is run by `simulate` instead;
 #   2. the instruction counts (callgrind) of the three workloads of benches/profile.rs.
 #
 # Usage: tools/baseline.sh [tracks|counts]   (default: both)
@@ -43,7 +44,10 @@ if [[ $what != counts ]]; then
         csv=$out/${name%.loop}.csv
         rm -f "$csv"
         status=0
-        "$cli" track "$model" --t-end 5 --dt 0.01 --csv "$csv" >"$out/${name%.loop}.log" 2>&1 || status=$?
+        # track fits models with as many constraints as coordinates; simulate the others
+        sub=track
+        "$cli" check "$model" --json 2>/dev/null | grep -q '"dof": 0,' || sub=simulate
+        "$cli" $sub "$model" --t-end 5 --dt 0.01 --csv "$csv" >"$out/${name%.loop}.log" 2>&1 || status=$?
         hash=-
         [[ -f $csv ]] && hash=$(sha256sum <"$csv" | cut -d' ' -f1)
         if ((status == 0)); then
