@@ -399,7 +399,7 @@ impl<'a> Checker<'a> {
         let env = Env { q: &q, qd: &[], t: 0.0, params: &params, inputs: &inputs };
         let reach = eval(&geo.reach, &env, &mut regs)?;
         for (k, r) in reach.iter().enumerate() {
-            if !(*r > 0.0) {
+            if r.is_nan() || *r <= 0.0 {
                 let (a, b) = (&path[k], &path[k + 1]);
                 let span = if matches!(&b.kind, ExprKind::Call(..)) { b.span } else { a.span };
                 self.error(span, format!("rope `{rope}` cannot reach this sheave at the start guesses: the segment between `{}` and `{}` would start inside a sheave", self.text(a.span), self.text(b.span)));

@@ -331,6 +331,9 @@ pub fn promote_inputs(model: &mut Model, spec: &mut Spec) {
     }
 }
 
+/// `v -> I v` for a body's inertia (a scalar planar moment, or the tensor turned to the world).
+type InertiaTimes = Box<dyn Fn(&mut Graph, [Id; 3]) -> [Id; 3]>;
+
 fn dot(g: &mut Graph, a: &[Id], b: &[Id]) -> Id {
     let terms: Vec<Id> = a.iter().zip(b).map(|(&x, &y)| g.mul(x, y)).collect();
     g.sum(terms)
@@ -418,7 +421,7 @@ pub fn derive(model: &mut Model, spec: &Spec) -> Derived {
     let mut q_terms: Vec<Vec<Id>> = vec![Vec::new(); n];
     let mut t_terms = Vec::new();
     let mut v_terms = Vec::new();
-    let mut angles: Vec<Option<Kin>> = Vec::new();
+    let mut angles: Vec<Kin> = Vec::new();
     let half = g.constant(0.5);
     for body in &spec.bodies {
         let c = kin(g, body.centre, n, &mut by_coord, &mut total);
@@ -446,7 +449,7 @@ pub fn derive(model: &mut Model, spec: &Spec) -> Derived {
         let mgc = g.mul(m, gc);
         v_terms.push(g.neg(mgc));
         // rotation
-        let (w, inertia_times): (Kin, Box<dyn Fn(&mut Graph, [Id; 3]) -> [Id; 3]>) = match &body.orientation {
+        let (w, inertia_times): (Kin, InertiaTimes) = match &body.orientation {
             Orientation::Planar { angle, inertia } => {
                 let z = kin(g, [zero, zero, *angle], n, &mut by_coord, &mut total);
                 let i = *inertia;
@@ -477,27 +480,28 @@ pub fn derive(model: &mut Model, spec: &Spec) -> Derived {
         }
         let wiw = dot(g, &w.d1, &iw);
         t_terms.push(g.mul(half, wiw));
-        angles.push(Some(w));
+        angles.push(w);
     }
     let mut powers = Vec::new();
     for load in &spec.loads {
         match &load.kind {
             LoadKind::Force { at, force } => {
                 let p = kin(g, *at, n, &mut by_coord, &mut total);
-                for j in 0..n {
-                    let qp = dot(g, &p.jac[j], force);
+                for (terms, jac) in q_terms.iter_mut().zip(&p.jac) {
+                    let qp = dot(g, jac, force);
                     if !g.is_const(qp, 0.0) {
-                        q_terms[j].push(qp);
+                        terms.push(qp);
                     }
                 }
                 powers.push(dot(g, force, &p.d1));
             }
             LoadKind::Torque { body, torque } => {
-                let w = angles[*body].as_ref().expect("torque on a body");
-                for j in 0..n {
-                    let qp = dot(g, &w.jac[j], torque);
+                // the checker resolved `body` to one of the bodies
+                let w = &angles[*body];
+                for (terms, jac) in q_terms.iter_mut().zip(&w.jac) {
+                    let qp = dot(g, jac, torque);
                     if !g.is_const(qp, 0.0) {
-                        q_terms[j].push(qp);
+                        terms.push(qp);
                     }
                 }
                 powers.push(dot(g, torque, &w.d1));
