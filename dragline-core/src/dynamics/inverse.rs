@@ -67,9 +67,9 @@ impl<M: Dynamics + ?Sized, I: InputSource + ?Sized> Point<'_, M, I> {
         self.drift = (max_abs(&self.g), max_gdot);
         // the force the constraints must supply: M qdd + h - Q (into `scratch`, n long)
         let mut r = std::mem::take(&mut self.scratch);
-        for i in 0..n {
+        for (i, ri) in r[..n].iter_mut().enumerate() {
             let mq: f64 = self.mass[i * n..(i + 1) * n].iter().zip(qdd).map(|(a, b)| a * b).sum();
-            r[i] = mq + self.h[i] - self.f[i];
+            *ri = mq + self.h[i] - self.f[i];
         }
         let checks: [(&'static str, &[f64]); 6] = [
             ("Jacobian", &self.jac),
@@ -82,7 +82,13 @@ impl<M: Dynamics + ?Sized, I: InputSource + ?Sized> Point<'_, M, I> {
         for (what, v) in checks {
             if let Some(index) = v.iter().position(|x| !x.is_finite()) {
                 self.scratch = r;
-                let name = format!("entry {index}");
+                let coord = mech.coord_name(index % n.max(1));
+                let name = match what {
+                    "Jacobian" => format!("{}/{coord}", mech.constraint_name(index / n.max(1))),
+                    "mass matrix" => format!("{}/{coord}", mech.coord_name(index / n.max(1))),
+                    "rope gradient" => format!("{}/{coord}", mech.rope(index / n.max(1)).name),
+                    _ => coord.to_string(),
+                };
                 return Err(DynamicsError::NonFinite { t, what, index, name });
             }
         }
