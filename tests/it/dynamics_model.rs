@@ -41,13 +41,16 @@ fn check(m: &Model, t: f64) {
     assert_eq!((m2, h2, f2), (m1, h1, f1));
 }
 
+/// One quantity read through the trait.
+type Read<'a> = Box<dyn Fn(&dyn Dynamics) -> Vec<f64> + 'a>;
+
 /// The symbolic derivation against the testkit's hand-written model of the same section 7
 /// data (closed-form M, h, Q, rope lengths and gradients): equal to rounding at a state off the
 /// constraints.
 fn agrees_with_hand_model(m: &Model, hand: &dyn Dynamics, t: f64) {
     let n = m.dims().n;
     let (q, qd) = state(m);
-    let pairs: [(&str, Box<dyn Fn(&dyn Dynamics) -> Vec<f64>>); 5] = [
+    let pairs: [(&str, Read<'_>); 5] = [
         (
             "M",
             Box::new(|d: &dyn Dynamics| {
