@@ -4,7 +4,7 @@
 //! A model with a `body` is solved in its *dynamic view* ([`promote_inputs`]): every input
 //! becomes a coordinate after the model's own (file order), held by a drive row
 //! `q_input - u(t) = 0` named after it, so the generalized coordinates x are all the
-//! positions the motion has. On x ([`derive`]):
+//! positions the motion has. On x ([`derive()`]):
 //!
 //! ```text
 //! M  = sum m J_C^T J_C + I J_th^T J_th                  (planar; spatial: J_w^T I_w J_w)
