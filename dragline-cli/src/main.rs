@@ -5,7 +5,7 @@
 //! run stopped at a bound (`--stop-on-bound`).
 
 use clap::{Parser, Subcommand};
-use dragline_cli::{check, dynamics, eval, expand, integrate, output, report, solve, track};
+use dragline_cli::{check, dynamics, eval, expand, integrate, output, report, solve, track, view};
 use std::process::ExitCode;
 
 /// Closed-loop rope mechanism kinematics from `.loop` files.
@@ -36,6 +36,8 @@ enum Command {
     Simulate(dynamics::SimulateArgs),
     /// Figures and an HTML page of the model's experiments.
     Report(report::ReportArgs),
+    /// Write the tracked run as one interactive HTML page (the mechanism moving, plots, events).
+    View(view::ViewArgs),
 }
 
 fn main() -> ExitCode {
@@ -54,6 +56,7 @@ fn main() -> ExitCode {
         Command::Dynamics(a) => dynamics::run_dynamics(a),
         Command::Simulate(a) => dynamics::run_simulate(a),
         Command::Report(a) => report::run(a),
+        Command::View(a) => view::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

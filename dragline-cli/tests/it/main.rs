@@ -9,3 +9,4 @@ mod cli_runs;
 mod common;
 mod events;
 mod hostile;
+mod view;
