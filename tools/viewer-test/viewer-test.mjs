@@ -181,7 +181,9 @@ async function main() {
   const start = performance.now();
   const dir = keep ? resolve(keep) : mkdtempSync(join(tmpdir(), "dragline-view-"));
   mkdirSync(dir, { recursive: true });
-  const models = readdirSync(join(repo, "models")).filter((f) => f.endsWith(".loop")).sort();
+  // `view` tracks, so only models with as many constraints as coordinates (`dof` 0)
+  const tracks = (f) => JSON.parse(execFileSync(dragline, ["check", "--json", join("models", f)], { cwd: repo }).toString()).dof === 0;
+  const models = readdirSync(join(repo, "models")).filter((f) => f.endsWith(".loop") && tracks(f)).sort();
   const { context, close } = await launch();
   let failed = 0;
   try {

@@ -202,9 +202,12 @@ fn every_shipped_model_gives_consistent_page_data() {
     assert!(models.len() >= 10);
     for path in &models {
         let file = format!("models/{}", path.file_name().unwrap().to_str().unwrap());
+        let check: Value = serde_json::from_slice(&dragline(&["check", "--json", &file]).stdout).unwrap();
+        if check["dof"].as_i64() != Some(0) {
+            continue; // `view` tracks: free degrees of freedom are `simulate`'s
+        }
         let args = [file.as_str(), "--t-end", "2", "--dt", "0.1"];
         let (data, _) = view(&dir, "all", &args);
-        let check: Value = serde_json::from_slice(&dragline(&["check", "--json", &file]).stdout).unwrap();
         let names: Vec<&Value> = data["points"].as_array().unwrap().iter().map(|p| &p["name"]).collect();
         assert_eq!(names, check["points"].as_array().unwrap().iter().collect::<Vec<_>>(), "{file}");
         let frames = data["t"].as_array().unwrap().len();
