@@ -19,6 +19,14 @@
 //! - `paper-baumgarte`: `models/dragline_paper.loop`, `baumgarte::integrate` with RK4 at
 //!   dt = 1 ms over [0, 3] s, alpha = 10, beta = 25, from the root and its velocity
 //!   (`benches/kinematics.rs`, baumgarte group).
+//!
+//! and those of the paper workload (`benches/paper_workload.rs`, `models/dragline_paper.loop`
+//! from q0 = (-3.07361839, -0.68363142, 0.18910048) rad, `max |G_i| <= 1e-12`):
+//!
+//! - `paper-track`: `Tracker::run` over [0, 10] s at dt = 1 ms;
+//! - `paper-newton`: 1,000 `Newton::solve` from q0 + (0.05, -0.05, 0.05) at t = 0;
+//! - `paper-rk4`: `baumgarte::integrate` with RK4 at dt = 1 ms over [0, 10] s, alpha = 2,
+//!   beta = 0.25, from the consistent start.
 
 #[allow(dead_code)] // only the generated models and the starts are used here
 mod references;
@@ -29,16 +37,20 @@ use dragline::{
     Tracker, Trajectory,
 };
 use references::gen;
+use references::paper_workload as workload;
 use std::hint::black_box;
 use std::process::ExitCode;
 
 dragline::mechanism!("models/dragline.loop");
 
 /// The workloads, by name.
-const WORKLOADS: [(&str, fn()); 3] = [
+const WORKLOADS: [(&str, fn()); 6] = [
     ("dragline-track", dragline_track),
     ("fourbar-newton", fourbar_newton),
     ("paper-baumgarte", paper_baumgarte),
+    ("paper-track", paper_track),
+    ("paper-newton", paper_newton),
+    ("paper-rk4", paper_rk4),
 ];
 
 /// Runs `work`: the only code callgrind counts (`--toggle-collect='profile::measured*'`).
@@ -83,6 +95,43 @@ fn paper_baumgarte() {
     let (grid, opts) = (TimeGrid::new(0.0, 3.0, 1e-3), BaumgarteOptions::default().with_gains(10.0, 25.0));
     let run = measured(|| baumgarte::integrate(&m, &grid, black_box(start), &mut NoInputs, &opts));
     assert_eq!(run.unwrap().stats.steps, 3000);
+}
+
+fn paper_track() {
+    let m = gen::DraglinePaper::default();
+    let grid = TimeGrid::new(0.0, 10.0, 1e-3);
+    let mut tracker = Tracker::new(&m, &workload::dragline_track()).unwrap();
+    let storage = Trajectory::with_capacity(m.dims(), grid.len());
+    let out = measured(|| tracker.run(&m, black_box(&grid), &workload::Q0, &mut NoInputs, storage));
+    assert!(out.is_complete() && out.trajectory.len() == 10_001);
+}
+
+fn paper_newton() {
+    let m = gen::DraglinePaper::default();
+    let start: [f64; 3] = std::array::from_fn(|i| workload::Q0[i] + workload::NEWTON_OFFSET[i]);
+    let opts = workload::dragline_newton();
+    let mut newton = Newton::new(&m).unwrap();
+    let converged = measured(|| {
+        let mut converged = 0;
+        for _ in 0..1000 {
+            let mut q = start;
+            converged += newton.solve(&m, black_box(&mut q), black_box(0.0), &[], &opts).is_ok() as usize;
+        }
+        converged
+    });
+    assert_eq!(converged, 1000);
+}
+
+fn paper_rk4() {
+    let m = gen::DraglinePaper::default();
+    let mut q0 = workload::Q0;
+    Newton::new(&m).unwrap().solve(&m, &mut q0, 0.0, &[], &workload::dragline_newton()).unwrap();
+    let mut qd0 = [0.0; 3];
+    Kinematics::new(&m).unwrap().velocity(&m, &q0, 0.0, &[], &mut qd0).unwrap();
+    let start = Start::AsGiven { q0: &q0, qd0: &qd0 };
+    let (grid, opts) = (TimeGrid::new(0.0, 10.0, 1e-3), workload::dragline_baumgarte());
+    let run = measured(|| baumgarte::integrate(&m, &grid, black_box(start), &mut NoInputs, &opts));
+    assert_eq!(run.unwrap().stats.steps, 10_000);
 }
 
 fn main() -> ExitCode {

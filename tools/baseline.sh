@@ -4,7 +4,7 @@
 #   1. for every model in models/*.loop, the SHA-256 of the CSV of
 #      `dragline track FILE --t-end 5 --dt 0.01` (a model that does not track to the end is
 #      recorded by the exit code, with the hash of what it wrote, if anything);
-#   2. the instruction counts (callgrind) of the three workloads of benches/profile.rs.
+#   2. the instruction counts (callgrind) of the workloads of benches/profile.rs.
 #
 # Usage: tools/baseline.sh [tracks|counts]   (default: both)
 # Results go to stdout, sorted, one line each: compare two runs with `diff`. Build output goes
@@ -57,7 +57,7 @@ fi
 if [[ $what != tracks ]]; then
     bench=$(executable profile bench --bench profile --no-run)
     [[ -x $bench ]] || { echo "baseline.sh: no profile bench executable" >&2; exit 1; }
-    for workload in dragline-track fourbar-newton paper-baumgarte; do
+    for workload in dragline-track fourbar-newton paper-baumgarte paper-track paper-newton paper-rk4; do
         file=$out/$workload.callgrind
         valgrind --tool=callgrind --collect-atstart=no --toggle-collect='profile::measured*' \
             --callgrind-out-file="$file" "$bench" "$workload" 2>"$out/$workload.log" ||

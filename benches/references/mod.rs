@@ -11,7 +11,9 @@
 //!   J by forward-mode dual numbers (`num_dual::jacobian` with `DualSVec64`);
 //! - the run-time evaluator `dragline::Model` needs no code here;
 //! - [`solvers`]: hand-written Newton (nalgebra's LU) and Baumgarte RK4 on hand-written G, J,
-//!   G_t and gamma, the baselines of the solver benchmarks.
+//!   G_t and gamma, the baselines of the solver benchmarks;
+//! - [`paper_workload`]: the hand-written reference of the paper workload
+//!   (`benches/paper_workload.rs`): plain Newton, tracking and Baumgarte RK4 from a fixed start.
 //!
 //! [`Swapped`] turns any of these into a full [`Mechanism`] (G and J from the alternative,
 //! G_t, gamma and the rest from the generated model), so the same solvers run on each.
@@ -21,6 +23,9 @@ use dragline::{BoundInfo, Describe, Dims, Mechanism, Newton, NewtonOptions};
 use nalgebra::SVector;
 use num_dual::{DualNum, DualSVec64};
 
+// (used by benches/paper_workload.rs, benches/profile.rs and the tests, not the other benches)
+#[allow(dead_code)]
+pub mod paper_workload;
 pub mod solvers;
 
 /// The generated models.

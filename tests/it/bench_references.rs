@@ -215,3 +215,62 @@ fn hand_written_baumgarte_integrates_the_same_motion() {
         assert_close("Baumgarte q", q, run.q(k));
     }
 }
+
+/// The paper workload's hand-written reference (`references::paper_workload`) reaches dragline's
+/// states on every kernel: the Newton root from the perturbed start, q and qd at every point of
+/// the tracked motion over [0, 10] s (at 1 ms and 10 ms) and of the Baumgarte RK4 run. q0 is a
+/// root of the printed equations to its 8 digits, on a branch that does not fold in 10 s.
+#[test]
+fn paper_workload_reference_reaches_dragline_states() {
+    use dragline::baumgarte::{integrate, Start};
+    use dragline::{Kinematics, NoInputs, TimeGrid, Tracker, Trajectory};
+    use references::paper_workload::{self as reference, Motion, NEWTON_OFFSET, Q0};
+    const AGREE: f64 = 1e-10;
+    let paper = gen::DraglinePaper::default();
+    let opts = reference::dragline_newton();
+
+    let mut root = Q0;
+    Newton::new(&paper).unwrap().solve(&paper, &mut root, 0.0, &[], &opts).unwrap();
+    assert!(reference::max_difference(&root, &Q0) < 1e-7, "{root:?}");
+    let (q_ref, qd_ref) = reference::consistent_start(Q0, 0.0).expect("the reference's start");
+    let mut qd0 = [0.0; 3];
+    Kinematics::new(&paper).unwrap().velocity(&paper, &root, 0.0, &[], &mut qd0).unwrap();
+    assert!(
+        reference::max_difference(&root, &q_ref) <= AGREE
+            && reference::max_difference(&qd0, &qd_ref) <= AGREE
+    );
+
+    let start: [f64; 3] = std::array::from_fn(|i| Q0[i] + NEWTON_OFFSET[i]);
+    let (mut q, mut q_hand) = (start, start);
+    Newton::new(&paper).unwrap().solve(&paper, &mut q, 0.0, &[], &opts).unwrap();
+    reference::newton(&mut q_hand, 0.0).expect("the reference's Newton converges");
+    assert!(reference::max_difference(&q, &q_hand) <= AGREE, "{q:?} vs {q_hand:?}");
+    assert!(reference::max_difference(&q, &root) <= AGREE, "the perturbed start leads back to q0's root");
+
+    for dt in [1e-3, 1e-2] {
+        let grid = TimeGrid::new(0.0, 10.0, dt);
+        let mut tracker = Tracker::new(&paper, &reference::dragline_track()).unwrap();
+        let out = tracker.run(
+            &paper,
+            &grid,
+            &Q0,
+            &mut NoInputs,
+            Trajectory::with_capacity(paper.dims(), grid.len()),
+        );
+        assert!(out.is_complete(), "dt {dt}: {:?}", out.error);
+        let mut motion = Motion::default();
+        reference::track(Q0, 0.0, dt, grid.len() - 1, &mut motion).expect("the reference tracks 10 s");
+        let (dq, dqd) = reference::track_difference(&out.trajectory, &motion);
+        assert!(dq <= AGREE && dqd <= AGREE, "dt {dt}: q differs by {dq:e}, qd by {dqd:e}");
+        // the motion is not trivial: q moves by more than 0.1 rad over the run
+        assert!(reference::max_difference(&motion.q[0], motion.q.last().unwrap()) > 0.1);
+    }
+
+    let grid = TimeGrid::new(0.0, 10.0, 1e-3);
+    let start = Start::AsGiven { q0: &root, qd0: &qd0 };
+    let run = integrate(&paper, &grid, start, &mut NoInputs, &reference::dragline_baumgarte()).unwrap();
+    let mut motion = Motion::default();
+    reference::baumgarte_rk4(root, qd0, 0.0, 1e-3, grid.len() - 1, &mut motion).expect("regular J");
+    let (dq, dqd) = reference::baumgarte_difference(&run, &motion);
+    assert!(dq <= AGREE && dqd <= AGREE, "Baumgarte: q differs by {dq:e}, qd by {dqd:e}");
+}
