@@ -274,3 +274,32 @@ fn paper_workload_reference_reaches_dragline_states() {
     let (dq, dqd) = reference::baumgarte_difference(&run, &motion);
     assert!(dq <= AGREE && dqd <= AGREE, "Baumgarte: q differs by {dq:e}, qd by {dqd:e}");
 }
+
+/// At a tolerance below what the paper model's third row can reach (1e-12 on terms of 1.6e4),
+/// tracking's fast path converges on the step test at the rounding floor, as `Newton::solve`
+/// does, instead of stepping on and handing the point to the full solve: under one Newton
+/// iteration per point at 1 ms, every point within its tolerance or at the floor.
+#[test]
+fn tracking_below_the_rounding_floor_stays_on_the_fast_path() {
+    use dragline::{NoInputs, TimeGrid, Tracker, Trajectory};
+    use references::paper_workload::{self as reference, Q0};
+    let paper = gen::DraglinePaper::default();
+    let grid = TimeGrid::new(0.0, 10.0, 1e-3);
+    let opts = reference::dragline_track();
+    let mut tracker = Tracker::new(&paper, &opts).unwrap();
+    let out =
+        tracker.run(&paper, &grid, &Q0, &mut NoInputs, Trajectory::with_capacity(paper.dims(), grid.len()));
+    assert!(out.is_complete(), "{:?}", out.error);
+    let traj = &out.trajectory;
+    let iterations: usize = (0..traj.len()).map(|k| traj.iterations(k)).sum();
+    let per_point = iterations as f64 / traj.len() as f64;
+    assert!(per_point < 1.0, "{per_point:.3} Newton iterations per point");
+    for k in 0..traj.len() {
+        // the floor, 16 eps ||J||_inf (1 + max |q_i|)
+        let (q, mut j) = (traj.q(k), [0.0; 9]);
+        Mechanism::jacobian(&paper, q, traj.time(k), &[], &mut j);
+        let j_inf = j.chunks(3).map(|r| r.iter().map(|x| x.abs()).sum::<f64>()).fold(0.0, f64::max);
+        let floor = 16.0 * f64::EPSILON * j_inf * (1.0 + q.iter().fold(0.0f64, |m, x| m.max(x.abs())));
+        assert!(traj.residual(k) <= opts.newton.tol_residual.max(floor), "point {k}: {}", traj.residual(k));
+    }
+}

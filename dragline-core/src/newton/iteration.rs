@@ -16,9 +16,11 @@
 //!   huge q a negligible step can be large; a correction that is not finite is noise near a
 //!   singular J). A correction that is not negligible is a polishing step, whose |G|^2 must
 //!   decrease sufficiently.
-//! - above the tolerance, after a step below the step tolerance ([`Memory::Solve`]): converged
-//!   when the residual is at the rounding floor of G at q ([`Iteration::rounding_floor`]), else
-//!   stalled (the step is below tolerance only relative to a huge q).
+//! - above the tolerance, after a step below the step tolerance: converged when the residual is
+//!   at the rounding floor of G at q ([`Iteration::rounding_floor`]), else stalled (the step is
+//!   below tolerance only relative to a huge q). Both drivers apply this rule, so at a
+//!   tolerance below the floor the fast path stops where [`Newton::solve`] would, instead of
+//!   stepping on at the floor and handing the point over.
 //! - otherwise the Newton step `dq = -J^-1 G`, unless J is singular or the step is not finite.
 
 use super::{NewtonOptions, NewtonStop, ARMIJO_C};
@@ -96,15 +98,14 @@ impl Step {
 }
 
 /// How much of its path a driver remembers. The two drivers differed here before they shared
-/// this core; the difference is kept, so that sharing the core changed no result.
+/// this core; the difference in polishing is kept. (A step below the step tolerance ends both:
+/// converged, or stalled above the rounding floor.)
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub(super) enum Memory {
-    /// [`Newton::solve`]: the whole solve. It polishes once, and a step below the step tolerance
-    /// ends it (converged, or stalled above the rounding floor).
+    /// [`Newton::solve`]: the whole solve. It polishes once.
     Solve,
     /// The tracker's fast path: the last step only. It forgets a polishing step once a Newton
-    /// step follows (and may polish again), and after a step below the step tolerance that
-    /// leaves the residual above its tolerance it steps on (no floor rule).
+    /// step follows (and may polish again).
     LastStep,
 }
 
@@ -219,7 +220,7 @@ impl Iteration {
                 StepSize { finite: false, .. } => Verdict::Converged { stop, regular, correct: false },
             };
         }
-        if path.last == Step::Small && path.memory == Memory::Solve {
+        if path.last == Step::Small {
             return if residual > self.rounding_floor(q, j) {
                 Verdict::Stalled
             } else {

@@ -384,8 +384,8 @@ mod tests {
     }
 
     /// Every way a solve stops, from starts chosen to reach it: `Newton::solve` reports it, and
-    /// the fast path stops the same way at the same q, except where its shorter memory
-    /// ([`Memory::LastStep`]) makes it step on past the rounding floor.
+    /// the fast path stops the same way at the same q (at a tolerance below the rounding floor
+    /// too: one floor rule for both).
     #[test]
     fn each_stop_is_reported_by_both_drivers() {
         let square = Scalar { g: |x| x * x - 4.0, dg: |x| 2.0 * x };
@@ -418,14 +418,6 @@ mod tests {
             let mut fast = Newton::new(m).unwrap();
             let (mut q_fast, mut qd, mut qdd) = ([start], [0.0], [0.0]);
             let point = fast.track_point(m, &mut q_fast, 0.0, &[], opts, 1e12, &mut qd, &mut qdd);
-            if stop == NewtonStop::StepAtFloor {
-                // the floor rule is `Newton::solve`'s: the fast path steps on, and leaves the
-                // point to it after its last step
-                assert_eq!(point, TrackPoint::Declined { iterations: MAX_FAST_STEPS }, "from {start}");
-                let rest = fast.solve(m, &mut q_fast, 0.0, &[], opts).unwrap();
-                assert_eq!(rest.stop, NewtonStop::StepAtFloor);
-                continue;
-            }
             let TrackPoint::Solved(fast_report) = point else { panic!("from {start}: {point:?}") };
             assert_eq!(fast_report, report, "from {start}");
             assert_eq!(q_fast, q, "from {start}");
