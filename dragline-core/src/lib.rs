@@ -76,7 +76,7 @@ pub use error::{SampleError, SingularityKind, SolveError, TrackError};
 pub use kinematics::{Kinematics, KinematicsReport};
 pub use lsq::{solve_lsq, LsqError, LsqOptions, LsqReport};
 pub use mechanism::{__private, BoundInfo, Describe, Dims, Mechanism, PointSolver};
-pub use newton::{full_turn_wraps, Newton, NewtonOptions, NewtonReport};
+pub use newton::{full_turn_wraps, FloorWarning, Newton, NewtonOptions, NewtonReport};
 pub use solver::{choose_backend, Backend, BackendChoice, LinearSolver};
 pub use sparse::{scatter_dense, PatternError};
 pub use spline::{CubicSpline, SplineError, SplineInputs};

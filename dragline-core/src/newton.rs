@@ -24,7 +24,8 @@
 //! and absolute) is added without evaluating there (its effect on G is of rounding size); the
 //! reported residual is the one measured just before it. The factorization of J at the final
 //! point is kept ([`Newton::lu`]) for the velocity and acceleration solves of
-//! [`crate::Kinematics`], and its condition estimate goes into the report.
+//! [`crate::Kinematics`], and its condition estimate goes into the report (unless
+//! [`NewtonOptions::condition`] is off: then [`Newton::condition_estimate`] gives it on demand).
 //!
 //! Angles listed in [`NewtonOptions::wrap`] are wrapped into `[lo, hi)` after every step.
 //!
@@ -93,6 +94,12 @@ pub struct NewtonOptions {
     pub wrap: Vec<(usize, f64, f64)>,
     /// A pivot below `singular_tol * ||J||_inf` counts as singular.
     pub singular_tol: f64,
+    /// Compute J's condition estimate at the solution for [`NewtonReport::cond_estimate`]
+    /// (default true). Off, the report's estimate is NaN and [`Newton::condition_estimate`]
+    /// computes it when asked: a solve whose caller does not look at it saves the estimate's
+    /// triangular solves. (Tracking computes it either way: it tests every point against
+    /// [`TrackOptions::cond_limit`](crate::TrackOptions::cond_limit).)
+    pub condition: bool,
 }
 
 impl Default for NewtonOptions {
@@ -104,11 +111,19 @@ impl Default for NewtonOptions {
             line_search: true,
             wrap: Vec::new(),
             singular_tol: 1e-13,
+            condition: true,
         }
     }
 }
 
 impl NewtonOptions {
+    /// These options with the condition estimate at the solution computed (`true`, the
+    /// default) or left to [`Newton::condition_estimate`] (`false`).
+    pub fn with_condition(mut self, condition: bool) -> Self {
+        self.condition = condition;
+        self
+    }
+
     /// These options with [`NewtonOptions::wrap`] set to [`full_turn_wraps`] of `mech`: the
     /// coordinates whose declared range is one full turn are wrapped into it.
     pub fn with_full_turn_wraps<M: Mechanism + ?Sized>(mut self, mech: &M) -> Self {
@@ -143,7 +158,9 @@ pub struct NewtonReport {
     pub residual: f64,
     /// Cheap 1-norm condition estimate of J at the solution
     /// ([`LinearSolver::condition_estimate_1norm`]);
-    /// infinite when J is singular there (a root was found but [`Newton::lu`] is `None`).
+    /// infinite when J is singular there (a root was found but [`Newton::lu`] is `None`); NaN
+    /// when [`NewtonOptions::condition`] is off and J is regular ([`Newton::condition_estimate`]
+    /// then gives it).
     pub cond_estimate: f64,
     /// Which convergence test the solve stopped on.
     pub stop: NewtonStop,
@@ -256,7 +273,7 @@ impl Newton {
                         }
                         wrap_coordinates(q, &opts.wrap);
                     }
-                    return Ok(self.report(iterations, res, regular, stop));
+                    return Ok(self.report(iterations, res, regular, stop, opts.condition));
                 }
                 Verdict::Stalled => return Err(SolveError::NoConvergence { t, iterations, residual: res }),
                 Verdict::Polish => {
@@ -265,7 +282,13 @@ impl Newton {
                     // noise; else q is the solution as it is.
                     let (f_trial, res_trial) = self.trial_point(mech, q, 1.0, t, u, opts);
                     if f_trial > decrease_limit(f, 1.0) {
-                        return Ok(self.report(iterations, res, true, NewtonStop::PolishRejected));
+                        return Ok(self.report(
+                            iterations,
+                            res,
+                            true,
+                            NewtonStop::PolishRejected,
+                            opts.condition,
+                        ));
                     }
                     self.accept(q);
                     iterations += 1;
@@ -355,12 +378,30 @@ impl Newton {
         by_size!(self.n, copy(self.n, q, &self.q_trial));
     }
 
-    /// The report of a converged solve; `regular`: `lu` holds J at the solution.
-    fn report(&mut self, iterations: usize, residual: f64, regular: bool, stop: NewtonStop) -> NewtonReport {
+    /// The report of a converged solve; `regular`: `lu` holds J at the solution; `condition`:
+    /// the condition estimate is computed ([`NewtonOptions::condition`]).
+    fn report(
+        &mut self,
+        iterations: usize,
+        residual: f64,
+        regular: bool,
+        stop: NewtonStop,
+        condition: bool,
+    ) -> NewtonReport {
         self.at_solution = regular;
-        let cond_estimate =
-            if regular { self.iteration.lu.condition_estimate_1norm() } else { f64::INFINITY };
+        let cond_estimate = match (regular, condition) {
+            (false, _) => f64::INFINITY,
+            (true, true) => self.iteration.lu.condition_estimate_1norm(),
+            (true, false) => f64::NAN,
+        };
         NewtonReport { iterations, residual, cond_estimate, stop }
+    }
+
+    /// J's 1-norm condition estimate at the last solution ([`NewtonReport::cond_estimate`]),
+    /// computed now from the kept factorization: `None` unless the last solve succeeded with a
+    /// regular J there.
+    pub fn condition_estimate(&mut self) -> Option<f64> {
+        self.at_solution.then(|| self.iteration.lu.condition_estimate_1norm())
     }
 
     /// The LU factorization of J at the last solution, when that solve succeeded and J was
@@ -409,6 +450,63 @@ impl Newton {
     /// G at the last evaluated iterate.
     pub fn residual(&self) -> &[f64] {
         &self.g
+    }
+
+    /// The rounding level of G at `q`: `eps ||J||_inf (1 + max |q_i|)`, about one rounding
+    /// error of G's largest terms (J evaluated at q into this workspace's trial buffers; the
+    /// last solution's G, J and factorization are kept). A `tol_residual` below it cannot be met
+    /// in floating point: points then converge only on the step test at the rounding floor, 16
+    /// times this ([`NewtonStop::StepAtFloor`]).
+    pub fn rounding_level<M: Mechanism + ?Sized>(
+        &mut self,
+        mech: &M,
+        q: &[f64],
+        t: f64,
+        u: &[[f64; 3]],
+    ) -> f64 {
+        assert_eq!(q.len(), self.n, "Newton::rounding_level: q has the wrong length");
+        mech.residual_jacobian_values(q, t, u, &mut self.g_trial, &mut self.j_trial);
+        self.iteration.rounding_floor(q, &self.j_trial) / iteration::FLOOR_ULPS
+    }
+
+    /// The warning that `opts.tol_residual` is below the rounding level of G at (q, t)
+    /// ([`Newton::rounding_level`]), if it is.
+    pub fn floor_warning<M: Mechanism + ?Sized>(
+        &mut self,
+        mech: &M,
+        q: &[f64],
+        t: f64,
+        u: &[[f64; 3]],
+        opts: &NewtonOptions,
+    ) -> Option<FloorWarning> {
+        let rounding_level = self.rounding_level(mech, q, t, u);
+        let tol_residual = opts.tol_residual;
+        (tol_residual < rounding_level).then_some(FloorWarning { tol_residual, rounding_level, t })
+    }
+}
+
+/// [`NewtonOptions::tol_residual`] is below the rounding level of G where it was checked
+/// ([`Newton::floor_warning`]): the residual test cannot be met there, and points converge on
+/// the step test at the rounding floor instead ([`NewtonStop::StepAtFloor`]), or not at all.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[non_exhaustive]
+pub struct FloorWarning {
+    /// The tolerance.
+    pub tol_residual: f64,
+    /// The rounding level of G at the point checked ([`Newton::rounding_level`]).
+    pub rounding_level: f64,
+    /// The time of the point checked.
+    pub t: f64,
+}
+
+impl std::fmt::Display for FloorWarning {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "tol_residual = {:e} is below the rounding level {:.1e} of G at t = {}: the residual \
+             test cannot be met there, points converge at the rounding floor instead",
+            self.tol_residual, self.rounding_level, self.t
+        )
     }
 }
 

@@ -285,7 +285,7 @@ impl Corrector {
         t: f64,
     ) -> Result<NewtonReport, SolveError> {
         let newton_opts = &self.opts.newton;
-        let report = match self.newton.solve(mech, &mut out.q, t, &self.u, newton_opts) {
+        let mut report = match self.newton.solve(mech, &mut out.q, t, &self.u, newton_opts) {
             Ok(r) => r,
             Err(first) if t != base.t => {
                 out.q.copy_from_slice(&base.q);
@@ -293,6 +293,10 @@ impl Corrector {
             }
             Err(first) => return Err(first),
         };
+        if !newton_opts.condition {
+            // every point's condition is tested against cond_limit, asked for or not
+            report.cond_estimate = self.newton.condition_estimate().unwrap_or(f64::INFINITY);
+        }
         let Some(lu) = self.newton.lu() else {
             return Err(self.newton.singular_error(mech, t, None, None));
         };

@@ -248,7 +248,7 @@ impl Iteration {
 
     /// The residual below which G cannot be resolved at `q` in floating point: a few ulps of
     /// the terms, whose size is about ||J||_inf (1 + max |q_i|), with J's values `j`.
-    fn rounding_floor(&mut self, q: &[f64], j: &[f64]) -> f64 {
+    pub(super) fn rounding_floor(&mut self, q: &[f64], j: &[f64]) -> f64 {
         let n = q.len().max(1);
         let j_inf = match self.lu.pattern() {
             None => j.chunks(n).map(|row| row.iter().map(|x| x.abs()).sum::<f64>()).fold(0.0, f64::max),
@@ -262,9 +262,12 @@ impl Iteration {
             }
         };
         let q_inf = max_abs(q);
-        16.0 * f64::EPSILON * j_inf * (1.0 + q_inf)
+        FLOOR_ULPS * f64::EPSILON * j_inf * (1.0 + q_inf)
     }
 }
+
+/// The rounding floor in rounding errors of G's terms ([`Iteration::rounding_floor`]).
+pub(super) const FLOOR_ULPS: f64 = 16.0;
 
 /// How large a step is: below `tol_step (1 + |q_i|)` in every entry (`relative`), below
 /// `tol_step` (`absolute`), finite.
