@@ -41,7 +41,8 @@ const E6: f64 = 22.0 / 525.0;
 const E7: f64 = -1.0 / 40.0;
 
 /// Adaptive Dormand-Prince 5(4) from the state `y` at the first point of `grid` (valid,
-/// already recorded), steps clipped to hit every grid point, recording the others into `run`.
+/// already recorded if asked for), steps clipped to hit every grid point, recording the others
+/// the options ask for into `run`.
 pub(super) fn dopri<M: Mechanism + ?Sized, I: InputSource + ?Sized>(
     rhs: &mut Rhs<'_, M, I>,
     y: &mut [f64],
@@ -128,7 +129,7 @@ pub(super) fn dopri<M: Mechanism + ?Sized, I: InputSource + ?Sized>(
                 }
             }
         }
-        rhs.record(t, y, run)?;
+        rhs.record_point(kk, t, y, run)?;
     }
     Ok(())
 }

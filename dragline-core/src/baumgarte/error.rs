@@ -47,6 +47,12 @@ pub enum BaumgarteError {
         /// Absolute tolerance.
         atol: f64,
     },
+    /// [`Record::Every`](super::Record::Every) needs a positive stride.
+    #[error("record every k-th grid point needs k >= 1, not {every}")]
+    Record {
+        /// The stride given.
+        every: usize,
+    },
     /// The Dormand-Prince step control needs `safety > 0` and `0 < fac_min <= 1 <= fac_max`.
     #[error(
         "the step control needs safety > 0 and 0 < fac_min <= 1 <= fac_max: safety = {safety}, \
@@ -88,6 +94,7 @@ impl BaumgarteError {
             | BaumgarteError::Grid { .. }
             | BaumgarteError::Gains { .. }
             | BaumgarteError::Tolerances { .. }
+            | BaumgarteError::Record { .. }
             | BaumgarteError::StepControl { .. } => None,
         }
     }

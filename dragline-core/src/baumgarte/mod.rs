@@ -34,10 +34,12 @@
 //!
 //! Both report on the points of the [`TimeGrid`] (as tracking does: t_k = t0 + k dt, the last
 //! within 1e-9 dt of t_end counting as t_end): the state, max|G| and the velocity-level drift
-//! max|J qd + G_t|.
+//! max|J qd + G_t|. By default every grid point is recorded; [`BaumgarteOptions::record`]
+//! records every k-th point and the last, or the final state only ([`Record`]).
 //!
-//! Every buffer is allocated once per run; the steps themselves do not allocate (with the small
-//! dense backend; see [`crate::solver`]). Large patterned models evaluate J's pattern values
+//! Every buffer is allocated once per run, the records' storage too: [`integrate_into`] reuses
+//! it from a previous run. The steps themselves do not allocate (with the small dense backend;
+//! see [`crate::solver`]). Large patterned models evaluate J's pattern values
 //! and factor them with faer's sparse LU ([`BaumgarteOptions::backend`]).
 //!
 //! # Warnings (returned, never printed)
@@ -70,7 +72,7 @@ mod start;
 
 pub use error::BaumgarteError;
 pub use gains::{check_gains, error_dynamics_rate, Warning, RK4_RHO_DT_LIMIT};
-pub use options::{BaumgarteOptions, DopriOptions, Method, Start};
+pub use options::{BaumgarteOptions, DopriOptions, Method, Record, Start};
 pub use rhs::acceleration;
 pub use run::{BaumgarteRun, Stats};
 
@@ -88,7 +90,8 @@ use rhs::Rhs;
 /// # Errors
 ///
 /// - [`BaumgarteError::Grid`], [`BaumgarteError::Gains`], [`BaumgarteError::Tolerances`],
-///   [`BaumgarteError::StepControl`]: invalid settings, before any work;
+///   [`BaumgarteError::StepControl`], [`BaumgarteError::Record`]: invalid settings, before any
+///   work;
 /// - [`BaumgarteError::Solve`]: [`SolveError::NotSquare`](crate::SolveError::NotSquare) or
 ///   [`SolveError::Pattern`](crate::SolveError::Pattern) for a mechanism Baumgarte's form
 ///   cannot take; [`SolveError::Singular`](crate::SolveError::Singular) for a singular J at the
@@ -114,6 +117,34 @@ where
     M: Mechanism + ?Sized,
     I: InputSource + ?Sized,
 {
+    let mut run = BaumgarteRun::default();
+    integrate_into(mech, grid, start, inputs, opts, &mut run)?;
+    Ok(run)
+}
+
+/// As [`integrate`], into `run`, whose buffers are reused (its previous records are cleared
+/// first): repeated runs allocate no storage once `run` has held as many records. On error
+/// `run` holds the records made before it.
+///
+/// # Errors
+///
+/// Those of [`integrate`].
+///
+/// # Panics
+///
+/// If a slice of `start` does not have one entry per coordinate.
+pub fn integrate_into<M, I>(
+    mech: &M,
+    grid: &TimeGrid,
+    start: Start<'_>,
+    inputs: &mut I,
+    opts: &BaumgarteOptions,
+    run: &mut BaumgarteRun,
+) -> Result<(), BaumgarteError>
+where
+    M: Mechanism + ?Sized,
+    I: InputSource + ?Sized,
+{
     let n = rhs::square(mech)?;
     if grid.validate().is_err() {
         return Err(BaumgarteError::Grid { t0: grid.t0, t_end: grid.t_end, dt: grid.dt });
@@ -130,29 +161,24 @@ where
             return Err(BaumgarteError::StepControl { safety, fac_min, fac_max });
         }
     }
+    if let Record::Every(0) = opts.record {
+        return Err(BaumgarteError::Record { every: 0 });
+    }
     let points = grid.len();
 
     let mut rhs = Rhs::new(mech, inputs, opts)?;
+    rhs.points = points;
     let mut y = vec![0.0; 2 * n];
+    run.reset(n, opts.record.count(points));
     start::initial_state(&mut rhs, start, grid.t0, opts, &mut y)?;
 
-    let mut run = BaumgarteRun {
-        n,
-        t: Vec::with_capacity(points),
-        q_flat: Vec::with_capacity(points * n),
-        qd_flat: Vec::with_capacity(points * n),
-        max_g: Vec::with_capacity(points),
-        max_gdot: Vec::with_capacity(points),
-        warnings: check_gains(opts.alpha, opts.beta, grid.dt, &opts.method),
-        stats: Stats::default(),
-    };
-    match &opts.method {
-        Method::Rk4 => rk4::rk4(&mut rhs, &mut y, grid, &mut run)?,
+    run.warnings = check_gains(opts.alpha, opts.beta, grid.dt, &opts.method);
+    let result = match &opts.method {
+        Method::Rk4 => rk4::rk4(&mut rhs, &mut y, grid, run),
         Method::DormandPrince(d) => {
-            rhs.record(grid.t0, &y, &mut run)?;
-            dopri::dopri(&mut rhs, &mut y, grid, d, &mut run)?
+            rhs.record_point(0, grid.t0, &y, run).and_then(|()| dopri::dopri(&mut rhs, &mut y, grid, d, run))
         }
-    }
+    };
     run.stats.evaluations = rhs.evaluations;
-    Ok(run)
+    result
 }

@@ -155,6 +155,50 @@ pub struct BaumgarteOptions {
     pub singular_tol: f64,
     /// The linear solver of J (default [`BackendChoice::Auto`]).
     pub backend: BackendChoice,
+    /// Which grid points the run records (default [`Record::Every`]`(1)`: all of them).
+    pub record: Record,
+}
+
+/// Which grid points [`integrate`](super::integrate) records into the
+/// [`BaumgarteRun`](super::BaumgarteRun) ([`BaumgarteOptions::record`]). The integration itself
+/// is the same whatever is recorded.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum Record {
+    /// Grid points 0, k, 2k, ... and the last one (k >= 1; `Every(1)` records every point).
+    Every(usize),
+    /// The last grid point only: the final state.
+    Last,
+}
+
+impl Default for Record {
+    fn default() -> Self {
+        Record::Every(1)
+    }
+}
+
+impl Record {
+    /// Whether grid point `k` of `points` is recorded.
+    #[inline]
+    pub(super) fn wants(self, k: usize, points: usize) -> bool {
+        match self {
+            // (the default: no division per point)
+            Record::Every(1) => true,
+            Record::Every(every) => k % every == 0 || k + 1 == points,
+            Record::Last => k + 1 == points,
+        }
+    }
+
+    /// How many of `points` grid points are recorded.
+    pub(super) fn count(self, points: usize) -> usize {
+        match self {
+            Record::Every(every) if points > 0 => {
+                (points - 1) / every + 1 + usize::from((points - 1) % every != 0)
+            }
+            Record::Every(_) => 0,
+            Record::Last => points.min(1),
+        }
+    }
 }
 
 impl Default for BaumgarteOptions {
@@ -167,6 +211,7 @@ impl Default for BaumgarteOptions {
             start_lsq: LsqOptions::default(),
             singular_tol: 1e-12,
             backend: BackendChoice::Auto,
+            record: Record::default(),
         }
     }
 }
@@ -206,6 +251,12 @@ impl BaumgarteOptions {
     /// These options with the linear solver of J.
     pub fn with_backend(mut self, backend: BackendChoice) -> Self {
         self.backend = backend;
+        self
+    }
+
+    /// These options with the grid points to record.
+    pub fn with_record(mut self, record: Record) -> Self {
+        self.record = record;
         self
     }
 }

@@ -1,7 +1,7 @@
 //! The stabilized right-hand side `y' = f(t, y)`, `y = (q, qd)`, with its buffers and the
 //! grid records, and [`acceleration`] at one state.
 
-use super::{BaumgarteError, BaumgarteOptions, BaumgarteRun};
+use super::{BaumgarteError, BaumgarteOptions, BaumgarteRun, Record};
 use crate::error::SolveError;
 use crate::linalg::{by_size, size};
 use crate::solver::LinearSolver;
@@ -25,6 +25,9 @@ pub(super) struct Rhs<'a, M: ?Sized, I: ?Sized> {
     pub(super) scratch: Vec<f64>,
     pub(super) lu: LinearSolver,
     pub(super) evaluations: usize,
+    /// Which grid points are recorded, of how many.
+    record: Record,
+    pub(super) points: usize,
 }
 
 impl<'a, M: Mechanism + ?Sized, I: InputSource + ?Sized> Rhs<'a, M, I> {
@@ -53,6 +56,8 @@ impl<'a, M: Mechanism + ?Sized, I: InputSource + ?Sized> Rhs<'a, M, I> {
             scratch: vec![0.0; n],
             lu,
             evaluations: 0,
+            record: opts.record,
+            points: 0,
         })
     }
 
@@ -112,6 +117,49 @@ impl<'a, M: Mechanism + ?Sized, I: InputSource + ?Sized> Rhs<'a, M, I> {
         Ok(())
     }
 
+    /// Grid point `k`, state y at time t: recorded ([`Rhs::record`]) when the options ask for it,
+    /// else only checked to be finite.
+    #[inline]
+    pub(super) fn record_point(
+        &mut self,
+        k: usize,
+        t: f64,
+        y: &[f64],
+        run: &mut BaumgarteRun,
+    ) -> Result<(), BaumgarteError> {
+        if self.record.wants(k, self.points) {
+            self.record(t, y, run)
+        } else {
+            self.check_state(t, y)
+        }
+    }
+
+    /// As [`Rhs::record_point`], from G, J and G_t already evaluated there
+    /// ([`Rhs::record_evaluated`]).
+    #[inline]
+    pub(super) fn record_point_evaluated(
+        &mut self,
+        k: usize,
+        t: f64,
+        y: &[f64],
+        run: &mut BaumgarteRun,
+    ) -> Result<(), BaumgarteError> {
+        if self.record.wants(k, self.points) {
+            self.record_evaluated(t, y, run)
+        } else {
+            self.check_state(t, y)
+        }
+    }
+
+    /// The error of a state that is not finite.
+    #[inline]
+    fn check_state(&self, t: f64, y: &[f64]) -> Result<(), BaumgarteError> {
+        if y.iter().any(|x| !x.is_finite()) {
+            return Err(self.non_finite_state(t, y));
+        }
+        Ok(())
+    }
+
     /// Appends the grid record for state y at time t.
     pub(super) fn record(&mut self, t: f64, y: &[f64], run: &mut BaumgarteRun) -> Result<(), BaumgarteError> {
         let q = &y[..self.n];
@@ -131,9 +179,7 @@ impl<'a, M: Mechanism + ?Sized, I: InputSource + ?Sized> Rhs<'a, M, I> {
     ) -> Result<(), BaumgarteError> {
         let n = self.n;
         let (q, qd) = y.split_at(n);
-        if y.iter().any(|x| !x.is_finite()) {
-            return Err(self.non_finite_state(t, y));
-        }
+        self.check_state(t, y)?;
         let max_g = self.g.iter().fold(0.0, |a: f64, x| a.max(x.abs()));
         let max_gdot = if self.lu.pattern().is_none() {
             by_size!(n, max_velocity_error(n, &self.jac, qd, &self.gt))

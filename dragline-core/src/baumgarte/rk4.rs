@@ -8,7 +8,7 @@ use crate::trajectory::TimeGrid;
 use crate::Mechanism;
 
 /// Classic RK4 from the state `y` at the first point of `grid` (valid), one step per grid
-/// interval, recording every grid point into `run`.
+/// interval, recording the grid points the options ask for into `run`.
 pub(super) fn rk4<M: Mechanism + ?Sized, I: InputSource + ?Sized>(
     rhs: &mut Rhs<'_, M, I>,
     y: &mut [f64],
@@ -32,7 +32,7 @@ pub(super) fn rk4<M: Mechanism + ?Sized, I: InputSource + ?Sized>(
         t1 = grid.time(k);
         let h = t1 - t;
         rhs.eval(t, y, &mut k1)?;
-        rhs.record_evaluated(t, y, run)?;
+        rhs.record_point_evaluated(k - 1, t, y, run)?;
         by_size!(n, stage_point(n, &mut tmp, y, 0.5 * h, &k1));
         rhs.eval(t + 0.5 * h, &tmp, &mut k2)?;
         by_size!(n, stage_point(n, &mut tmp, y, 0.5 * h, &k2));
@@ -42,7 +42,7 @@ pub(super) fn rk4<M: Mechanism + ?Sized, I: InputSource + ?Sized>(
         by_size!(n, rk4_update(n, y, h, [&k1, &k2, &k3, &k4]));
         run.stats.steps += 1;
     }
-    rhs.record(grid.time(steps), y, run)
+    rhs.record_point(steps, grid.time(steps), y, run)
 }
 
 /// `out = y + a k` over the state (length 2 n).

@@ -1,4 +1,4 @@
-//! The result of [`integrate`](super::integrate): one record per grid point.
+//! The result of [`integrate`](super::integrate): one record per recorded grid point.
 
 use super::Warning;
 
@@ -13,12 +13,14 @@ pub struct Stats {
     pub evaluations: usize,
 }
 
-/// The result of [`integrate`](super::integrate): one record per grid point.
-#[derive(Clone, Debug, PartialEq)]
+/// The result of [`integrate`](super::integrate): one record per recorded grid point (every
+/// one by default, see [`BaumgarteOptions::record`](super::BaumgarteOptions::record)).
+/// [`integrate_into`](super::integrate_into) reuses a run's buffers.
+#[derive(Clone, Debug, Default, PartialEq)]
 pub struct BaumgarteRun {
     /// Number of coordinates.
     pub n: usize,
-    /// The grid's times ([`crate::TimeGrid::time`]).
+    /// The recorded grid points' times ([`crate::TimeGrid::time`]).
     pub t: Vec<f64>,
     /// Coordinates, n per grid point (use [`BaumgarteRun::q`]).
     pub q_flat: Vec<f64>,
@@ -35,7 +37,22 @@ pub struct BaumgarteRun {
 }
 
 impl BaumgarteRun {
-    /// Number of grid points.
+    /// Empties the run for `n` coordinates, keeping its buffers, with room for `points` records.
+    pub(super) fn reset(&mut self, n: usize, points: usize) {
+        self.n = n;
+        for v in [&mut self.t, &mut self.max_g, &mut self.max_gdot] {
+            v.clear();
+            v.reserve(points);
+        }
+        for v in [&mut self.q_flat, &mut self.qd_flat] {
+            v.clear();
+            v.reserve(points * n);
+        }
+        self.warnings.clear();
+        self.stats = Stats::default();
+    }
+
+    /// Number of recorded grid points.
     pub fn len(&self) -> usize {
         self.t.len()
     }
