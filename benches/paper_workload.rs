@@ -6,12 +6,13 @@
 //!
 //! - `G+J`: one evaluation at q0 = (-3.07361839, -0.68363142, 0.18910048) rad, t = 0;
 //! - `newton`: one solve at t = 0 from q0 + (0.05, -0.05, 0.05), `max |G_i| <= 1e-12`, step guard
-//!   1e-14;
+//!   1e-14 (`dragline, condition off`: `NewtonOptions::condition` off);
 //! - `track 10 s at 1 ms`, `track 10 s at 10 ms`: tracking over [0, 10] s from q0 with the same
 //!   tolerances, with velocities (dragline's `Tracker::run` with its default options otherwise,
 //!   storing its usual columns; the reference stores q and qd); the storage is reused;
 //! - `rk4 10 s at 1 ms`: Baumgarte RK4 over [0, 10] s, alpha = 2, beta = 0.25, from the
-//!   consistent start at q0 (computed once, outside the timing).
+//!   consistent start at q0 (computed once, outside the timing); `dragline, final state`
+//!   records the final state only (`Record::Last`) into a reused run.
 //!
 //! Before anything is timed, both sides' results are compared (the Newton root, q and qd at
 //! every tracked and integrated point) and the run stops if they differ by more than 1e-10; the
@@ -23,7 +24,7 @@
 mod references;
 
 use criterion::{criterion_group, criterion_main, Criterion, SamplingMode};
-use dragline::baumgarte::{self, Start};
+use dragline::baumgarte::{self, BaumgarteRun, Record, Start};
 use dragline::{Kinematics, Mechanism, Newton, NoInputs, TimeGrid, Tracker, Trajectory};
 use references::gen::DraglinePaper;
 use references::paper_workload::{self as reference, Motion, NEWTON_OFFSET, Q0};
@@ -56,6 +57,8 @@ fn verify(m: &DraglinePaper) -> ([f64; 3], [f64; 3]) {
     let steps = reference::newton(&mut q_ref, 0.0).expect("the reference's Newton converges");
     let d = reference::max_difference(&q, &q_ref);
     println!("newton: dragline {} iterations, reference {steps}; root difference {d:.1e}", report.iterations);
+    let level = Newton::new(m).unwrap().rounding_level(m, &Q0, 0.0, &[]);
+    println!("rounding level of G at q0: {level:.2e} (the floor: {:.2e})", 16.0 * level);
     assert!(d <= AGREE);
 
     for dt in [1e-3, 1e-2] {
@@ -123,6 +126,13 @@ fn benches(c: &mut Criterion) {
             black_box(newton.solve(&m, black_box(&mut q), 0.0, &[], &opts).unwrap().iterations)
         })
     });
+    let lazy = reference::dragline_newton().with_condition(false);
+    group.bench_function("dragline, condition off", |b| {
+        b.iter(|| {
+            let mut q = newton_start();
+            black_box(newton.solve(&m, black_box(&mut q), 0.0, &[], &lazy).unwrap().iterations)
+        })
+    });
     group.bench_function("reference", |b| {
         b.iter(|| {
             let mut q = newton_start();
@@ -159,6 +169,15 @@ fn benches(c: &mut Criterion) {
         b.iter(|| {
             let start = Start::AsGiven { q0: &q0, qd0: &qd0 };
             black_box(baumgarte::integrate(&m, black_box(&grid), start, &mut NoInputs, &opts).unwrap().len())
+        })
+    });
+    let last = reference::dragline_baumgarte().with_record(Record::Last);
+    let mut run = BaumgarteRun::default();
+    group.bench_function("dragline, final state", |b| {
+        b.iter(|| {
+            let start = Start::AsGiven { q0: &q0, qd0: &qd0 };
+            baumgarte::integrate_into(&m, black_box(&grid), start, &mut NoInputs, &last, &mut run).unwrap();
+            black_box(run.q(0)[0])
         })
     });
     let mut motion = Motion::with_capacity(grid.len());

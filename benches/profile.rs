@@ -25,13 +25,18 @@
 //!
 //! - `paper-track`: `Tracker::run` over [0, 10] s at dt = 1 ms;
 //! - `paper-newton`: 1,000 `Newton::solve` from q0 + (0.05, -0.05, 0.05) at t = 0;
+//! - `paper-newton-lazy`: the same with `NewtonOptions::condition` off;
 //! - `paper-rk4`: `baumgarte::integrate` with RK4 at dt = 1 ms over [0, 10] s, alpha = 2,
-//!   beta = 0.25, from the consistent start.
+//!   beta = 0.25, from the consistent start;
+//! - `paper-rk4-last`: the same by `baumgarte::integrate_into` into a run that held one
+//!   before, recording the final state only (`Record::Last`);
+//! - `reference-track`, `reference-newton`, `reference-rk4`: the hand-written reference
+//!   (`benches/references/paper_workload.rs`) on the same three kernels.
 
 #[allow(dead_code)] // only the generated models and the starts are used here
 mod references;
 
-use dragline::baumgarte::{self, Start};
+use dragline::baumgarte::{self, Record, Start};
 use dragline::{
     BaumgarteOptions, Kinematics, Mechanism, Newton, NewtonOptions, NoInputs, TimeGrid, TrackOptions,
     Tracker, Trajectory,
@@ -44,13 +49,18 @@ use std::process::ExitCode;
 dragline::mechanism!("models/dragline.loop");
 
 /// The workloads, by name.
-const WORKLOADS: [(&str, fn()); 6] = [
+const WORKLOADS: [(&str, fn()); 11] = [
     ("dragline-track", dragline_track),
     ("fourbar-newton", fourbar_newton),
     ("paper-baumgarte", paper_baumgarte),
     ("paper-track", paper_track),
     ("paper-newton", paper_newton),
+    ("paper-newton-lazy", paper_newton_lazy),
     ("paper-rk4", paper_rk4),
+    ("paper-rk4-last", paper_rk4_last),
+    ("reference-track", reference_track),
+    ("reference-newton", reference_newton),
+    ("reference-rk4", reference_rk4),
 ];
 
 /// Runs `work`: the only code callgrind counts (`--toggle-collect='profile::measured*'`).
@@ -107,15 +117,22 @@ fn paper_track() {
 }
 
 fn paper_newton() {
+    paper_newtons(&workload::dragline_newton());
+}
+
+fn paper_newton_lazy() {
+    paper_newtons(&workload::dragline_newton().with_condition(false));
+}
+
+fn paper_newtons(opts: &NewtonOptions) {
     let m = gen::DraglinePaper::default();
     let start: [f64; 3] = std::array::from_fn(|i| workload::Q0[i] + workload::NEWTON_OFFSET[i]);
-    let opts = workload::dragline_newton();
     let mut newton = Newton::new(&m).unwrap();
     let converged = measured(|| {
         let mut converged = 0;
         for _ in 0..1000 {
             let mut q = start;
-            converged += newton.solve(&m, black_box(&mut q), black_box(0.0), &[], &opts).is_ok() as usize;
+            converged += newton.solve(&m, black_box(&mut q), black_box(0.0), &[], opts).is_ok() as usize;
         }
         converged
     });
@@ -132,6 +149,45 @@ fn paper_rk4() {
     let (grid, opts) = (TimeGrid::new(0.0, 10.0, 1e-3), workload::dragline_baumgarte());
     let run = measured(|| baumgarte::integrate(&m, &grid, black_box(start), &mut NoInputs, &opts));
     assert_eq!(run.unwrap().stats.steps, 10_000);
+}
+
+fn paper_rk4_last() {
+    let m = gen::DraglinePaper::default();
+    let (q0, qd0) = workload::consistent_start(workload::Q0, 0.0).unwrap();
+    let start = Start::AsGiven { q0: &q0, qd0: &qd0 };
+    let grid = TimeGrid::new(0.0, 10.0, 1e-3);
+    let opts = workload::dragline_baumgarte().with_record(Record::Last);
+    let mut run = baumgarte::BaumgarteRun::default();
+    baumgarte::integrate_into(&m, &grid, start, &mut NoInputs, &opts, &mut run).unwrap();
+    measured(|| baumgarte::integrate_into(&m, &grid, black_box(start), &mut NoInputs, &opts, &mut run))
+        .unwrap();
+    assert_eq!((run.stats.steps, run.len()), (10_000, 1));
+}
+
+fn reference_track() {
+    let mut motion = workload::Motion::with_capacity(10_001);
+    let steps = measured(|| workload::track(black_box(workload::Q0), 0.0, 1e-3, 10_000, &mut motion));
+    assert!(steps.is_some() && motion.q.len() == 10_001);
+}
+
+fn reference_newton() {
+    let start: [f64; 3] = std::array::from_fn(|i| workload::Q0[i] + workload::NEWTON_OFFSET[i]);
+    let converged = measured(|| {
+        let mut converged = 0;
+        for _ in 0..1000 {
+            let mut q = start;
+            converged += workload::newton(black_box(&mut q), black_box(0.0)).is_some() as usize;
+        }
+        converged
+    });
+    assert_eq!(converged, 1000);
+}
+
+fn reference_rk4() {
+    let (q0, qd0) = workload::consistent_start(workload::Q0, 0.0).unwrap();
+    let mut motion = workload::Motion::with_capacity(10_001);
+    let done = measured(|| workload::baumgarte_rk4(black_box(q0), qd0, 0.0, 1e-3, 10_000, &mut motion));
+    assert!(done.is_some() && motion.q.len() == 10_001);
 }
 
 fn main() -> ExitCode {

@@ -57,7 +57,8 @@ fi
 if [[ $what != tracks ]]; then
     bench=$(executable profile bench --bench profile --no-run)
     [[ -x $bench ]] || { echo "baseline.sh: no profile bench executable" >&2; exit 1; }
-    for workload in dragline-track fourbar-newton paper-baumgarte paper-track paper-newton paper-rk4; do
+    for workload in dragline-track fourbar-newton paper-baumgarte paper-track paper-newton paper-newton-lazy paper-rk4 paper-rk4-last \
+        reference-track reference-newton reference-rk4; do
         file=$out/$workload.callgrind
         valgrind --tool=callgrind --collect-atstart=no --toggle-collect='profile::measured*' \
             --callgrind-out-file="$file" "$bench" "$workload" 2>"$out/$workload.log" ||

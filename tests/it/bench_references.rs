@@ -303,3 +303,107 @@ fn tracking_below_the_rounding_floor_stays_on_the_fast_path() {
         assert!(traj.residual(k) <= opts.newton.tol_residual.max(floor), "point {k}: {}", traj.residual(k));
     }
 }
+
+/// `Newton::floor_warning` fires for the paper workload's tolerance, 1e-12, below the rounding
+/// level of its third row at q0 (eps ||J||_inf (1 + max |q_i|), computed here by hand), and not
+/// for the default 1e-10.
+#[test]
+fn tolerance_below_the_rounding_level_is_warned_about() {
+    use dragline::NewtonOptions;
+    use references::paper_workload::{self as reference, Q0};
+    let paper = gen::DraglinePaper::default();
+    let mut j = [0.0; 9];
+    Mechanism::jacobian(&paper, &Q0, 0.0, &[], &mut j);
+    let j_inf = j.chunks(3).map(|r| r.iter().map(|x| x.abs()).sum::<f64>()).fold(0.0, f64::max);
+    let level = f64::EPSILON * j_inf * (1.0 + Q0.iter().fold(0.0f64, |m, x| m.max(x.abs())));
+    let mut newton = Newton::new(&paper).unwrap();
+    assert!((newton.rounding_level(&paper, &Q0, 0.0, &[]) / level - 1.0).abs() < 1e-12);
+    assert!(level > 1e-12 && level < 1e-10, "{level:e}");
+    let warning =
+        newton.floor_warning(&paper, &Q0, 0.0, &[], &reference::dragline_newton()).expect("a warning");
+    assert_eq!(
+        (warning.tol_residual, warning.rounding_level, warning.t),
+        (1e-12, newton.rounding_level(&paper, &Q0, 0.0, &[]), 0.0)
+    );
+    assert!(warning.to_string().contains("below the rounding level"), "{warning}");
+    assert_eq!(newton.floor_warning(&paper, &Q0, 0.0, &[], &NewtonOptions::default()), None);
+}
+
+/// With `NewtonOptions::condition` off a solve reaches the same q in as many iterations, its
+/// report's estimate is NaN, and `Newton::condition_estimate` gives the default report's value;
+/// tracking with it off stores the same trajectory, condition column included.
+#[test]
+fn condition_estimate_on_demand_is_the_reported_one() {
+    use dragline::{NoInputs, TimeGrid, TrackOptions, Tracker, Trajectory};
+    use references::paper_workload::{self as reference, NEWTON_OFFSET, Q0};
+    let paper = gen::DraglinePaper::default();
+    let start: [f64; 3] = std::array::from_fn(|i| Q0[i] + NEWTON_OFFSET[i]);
+    let (mut q, mut q_lazy) = (start, start);
+    let mut newton = Newton::new(&paper).unwrap();
+    let eager = newton.solve(&paper, &mut q, 0.0, &[], &reference::dragline_newton()).unwrap();
+    let lazy_opts = reference::dragline_newton().with_condition(false);
+    let lazy = newton.solve(&paper, &mut q_lazy, 0.0, &[], &lazy_opts).unwrap();
+    assert_eq!((q, eager.iterations, eager.stop), (q_lazy, lazy.iterations, lazy.stop));
+    assert!(lazy.cond_estimate.is_nan() && eager.cond_estimate > 1.0);
+    assert_eq!(newton.condition_estimate(), Some(eager.cond_estimate));
+
+    let grid = TimeGrid::new(0.0, 1.0, 1e-3);
+    let run = |opts: &TrackOptions| {
+        let mut tracker = Tracker::new(&paper, opts).unwrap();
+        tracker.run(&paper, &grid, &Q0, &mut NoInputs, Trajectory::with_capacity(paper.dims(), grid.len()))
+    };
+    let eager = run(&reference::dragline_track());
+    let mut opts = reference::dragline_track();
+    opts.newton = lazy_opts;
+    let lazy = run(&opts);
+    assert!(eager.is_complete() && lazy.trajectory == eager.trajectory);
+}
+
+/// Baumgarte's `Record` modes record a subset of the same integration (bit for bit: every 7th
+/// grid point and the last, or the last alone, for RK4 and Dormand-Prince), `integrate_into`
+/// refills a run in its own buffers with the result `integrate` returns, and a stride of 0 is a
+/// typed error.
+#[test]
+fn baumgarte_records_a_subset_into_reused_buffers() {
+    use dragline::baumgarte::{integrate, integrate_into, DopriOptions, Method, Record, Start};
+    use dragline::{BaumgarteError, BaumgarteRun, NoInputs, TimeGrid};
+    use references::paper_workload::{self as reference, Q0};
+    let paper = gen::DraglinePaper::default();
+    let (q0, qd0) = reference::consistent_start(Q0, 0.0).unwrap();
+    let start = Start::AsGiven { q0: &q0, qd0: &qd0 };
+    let grid = TimeGrid::new(0.0, 2.0, 1e-3);
+    let dopri = Method::DormandPrince(DopriOptions::default());
+    for method in [Method::Rk4, dopri] {
+        let opts = reference::dragline_baumgarte().with_method(method);
+        let all = integrate(&paper, &grid, start, &mut NoInputs, &opts).unwrap();
+        assert_eq!(all.len(), grid.len());
+        let every =
+            integrate(&paper, &grid, start, &mut NoInputs, &opts.clone().with_record(Record::Every(7)))
+                .unwrap();
+        let kept: Vec<usize> = (0..grid.len()).filter(|k| k % 7 == 0 || k + 1 == grid.len()).collect();
+        assert_eq!(every.len(), kept.len());
+        for (i, &k) in kept.iter().enumerate() {
+            assert_eq!(
+                (every.t[i], every.q(i), every.qd(i)),
+                (all.t[k], all.q(k), all.qd(k)),
+                "{method:?} point {k}"
+            );
+            assert_eq!((every.max_g[i], every.max_gdot[i]), (all.max_g[k], all.max_gdot[k]));
+        }
+        let last =
+            integrate(&paper, &grid, start, &mut NoInputs, &opts.clone().with_record(Record::Last)).unwrap();
+        let k = grid.len() - 1;
+        assert_eq!((last.len(), last.q(0), last.qd(0), last.t[0]), (1, all.q(k), all.qd(k), all.t[k]));
+        assert_eq!((last.stats, last.warnings.clone()), (all.stats, all.warnings.clone()));
+
+        let mut reused = BaumgarteRun::default();
+        integrate_into(&paper, &grid, start, &mut NoInputs, &opts, &mut reused).unwrap();
+        let buffer = reused.q_flat.as_ptr();
+        integrate_into(&paper, &grid, start, &mut NoInputs, &opts, &mut reused).unwrap();
+        assert_eq!(reused, all);
+        assert_eq!(reused.q_flat.as_ptr(), buffer, "the second run reuses the first's storage");
+    }
+    let zero = reference::dragline_baumgarte().with_record(Record::Every(0));
+    let err = integrate(&paper, &grid, start, &mut NoInputs, &zero).unwrap_err();
+    assert!(matches!(err, BaumgarteError::Record { every: 0 }), "{err}");
+}
