@@ -69,6 +69,11 @@ mod rhs;
 mod rk4;
 mod run;
 mod start;
+mod system;
+
+pub(crate) use dopri::dopri;
+pub(crate) use rk4::rk4;
+pub(crate) use system::{StepStop, System};
 
 pub use error::BaumgarteError;
 pub use gains::{check_gains, error_dynamics_rate, Warning, RK4_RHO_DT_LIMIT};
@@ -79,7 +84,7 @@ pub use run::{BaumgarteRun, Stats};
 use crate::track::InputSource;
 use crate::trajectory::TimeGrid;
 use crate::Mechanism;
-use rhs::Rhs;
+use rhs::{Recording, Rhs};
 
 /// Integrates the Baumgarte-stabilized motion of `mech` over `grid` from `start` (see the
 /// [module docs](self)), with the gains, integrator and solver settings of `opts`.
@@ -167,17 +172,16 @@ where
     let points = grid.len();
 
     let mut rhs = Rhs::new(mech, inputs, opts)?;
-    rhs.points = points;
     let mut y = vec![0.0; 2 * n];
     run.reset(n, opts.record.count(points));
     start::initial_state(&mut rhs, start, grid.t0, opts, &mut y)?;
 
     run.warnings = check_gains(opts.alpha, opts.beta, grid.dt, &opts.method);
+    let record = opts.record;
+    let mut sys = Recording { rhs: &mut rhs, run, record, points, next: 0 };
     let result = match &opts.method {
-        Method::Rk4 => rk4::rk4(&mut rhs, &mut y, grid, run),
-        Method::DormandPrince(d) => {
-            rhs.record_point(0, grid.t0, &y, run).and_then(|()| dopri::dopri(&mut rhs, &mut y, grid, d, run))
-        }
+        Method::Rk4 => rk4(&mut sys, &mut y, grid),
+        Method::DormandPrince(d) => sys.record(grid.t0, &y).and_then(|()| dopri(&mut sys, &mut y, grid, d)),
     };
     run.stats.evaluations = rhs.evaluations;
     result

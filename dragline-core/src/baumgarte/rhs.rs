@@ -1,7 +1,8 @@
 //! The stabilized right-hand side `y' = f(t, y)`, `y = (q, qd)`, with its buffers and the
 //! grid records, and [`acceleration`] at one state.
 
-use super::{BaumgarteError, BaumgarteOptions, BaumgarteRun, Record};
+use super::system::{StepStop, System};
+use super::{BaumgarteError, BaumgarteOptions, BaumgarteRun, Record, Stats};
 use crate::error::SolveError;
 use crate::linalg::{by_size, size};
 use crate::solver::LinearSolver;
@@ -25,9 +26,6 @@ pub(super) struct Rhs<'a, M: ?Sized, I: ?Sized> {
     pub(super) scratch: Vec<f64>,
     pub(super) lu: LinearSolver,
     pub(super) evaluations: usize,
-    /// Which grid points are recorded, of how many.
-    record: Record,
-    pub(super) points: usize,
 }
 
 impl<'a, M: Mechanism + ?Sized, I: InputSource + ?Sized> Rhs<'a, M, I> {
@@ -56,8 +54,6 @@ impl<'a, M: Mechanism + ?Sized, I: InputSource + ?Sized> Rhs<'a, M, I> {
             scratch: vec![0.0; n],
             lu,
             evaluations: 0,
-            record: opts.record,
-            points: 0,
         })
     }
 
@@ -115,40 +111,6 @@ impl<'a, M: Mechanism + ?Sized, I: InputSource + ?Sized> Rhs<'a, M, I> {
         }
         by_size!(n, copy_halves(n, ydot, qd, &self.b));
         Ok(())
-    }
-
-    /// Grid point `k`, state y at time t: recorded ([`Rhs::record`]) when the options ask for it,
-    /// else only checked to be finite.
-    #[inline]
-    pub(super) fn record_point(
-        &mut self,
-        k: usize,
-        t: f64,
-        y: &[f64],
-        run: &mut BaumgarteRun,
-    ) -> Result<(), BaumgarteError> {
-        if self.record.wants(k, self.points) {
-            self.record(t, y, run)
-        } else {
-            self.check_state(t, y)
-        }
-    }
-
-    /// As [`Rhs::record_point`], from G, J and G_t already evaluated there
-    /// ([`Rhs::record_evaluated`]).
-    #[inline]
-    pub(super) fn record_point_evaluated(
-        &mut self,
-        k: usize,
-        t: f64,
-        y: &[f64],
-        run: &mut BaumgarteRun,
-    ) -> Result<(), BaumgarteError> {
-        if self.record.wants(k, self.points) {
-            self.record_evaluated(t, y, run)
-        } else {
-            self.check_state(t, y)
-        }
     }
 
     /// The error of a state that is not finite.
@@ -262,6 +224,72 @@ impl<'a, M: Mechanism + ?Sized, I: InputSource + ?Sized> Rhs<'a, M, I> {
             name: self.mech.coord_name(0).to_string(),
         });
         e.into()
+    }
+}
+
+/// The stabilized right-hand side recording into a run: what the steppers integrate. The
+/// steppers record every grid point once, in order; the points `record` does not ask for are
+/// only checked to be finite.
+pub(super) struct Recording<'r, 'a, M: ?Sized, I: ?Sized> {
+    pub(super) rhs: &'r mut Rhs<'a, M, I>,
+    pub(super) run: &'r mut BaumgarteRun,
+    /// Which of the grid's `points` are recorded.
+    pub(super) record: Record,
+    pub(super) points: usize,
+    /// The index of the grid point the steppers record next.
+    pub(super) next: usize,
+}
+
+impl<M: ?Sized, I: ?Sized> Recording<'_, '_, M, I> {
+    /// Whether the grid point recorded now is asked for (and on to the next).
+    #[inline]
+    fn wanted(&mut self) -> bool {
+        let k = self.next;
+        self.next += 1;
+        self.record.wants(k, self.points)
+    }
+}
+
+impl<M: Mechanism + ?Sized, I: InputSource + ?Sized> System for Recording<'_, '_, M, I> {
+    type Error = BaumgarteError;
+
+    fn n(&self) -> usize {
+        self.rhs.n
+    }
+
+    fn eval(&mut self, t: f64, y: &[f64], ydot: &mut [f64]) -> Result<(), BaumgarteError> {
+        self.rhs.eval(t, y, ydot)
+    }
+
+    fn record(&mut self, t: f64, y: &[f64]) -> Result<(), BaumgarteError> {
+        if self.wanted() {
+            self.rhs.record(t, y, self.run)
+        } else {
+            self.rhs.check_state(t, y)
+        }
+    }
+
+    fn record_evaluated(&mut self, t: f64, y: &[f64]) -> Result<(), BaumgarteError> {
+        if self.wanted() {
+            self.rhs.record_evaluated(t, y, self.run)
+        } else {
+            self.rhs.check_state(t, y)
+        }
+    }
+
+    fn non_finite_error(&self, t: f64, y_new: &[f64], scaled: impl Fn(usize) -> f64) -> BaumgarteError {
+        self.rhs.non_finite_error(t, y_new, scaled)
+    }
+
+    fn stopped(&self, stop: StepStop) -> BaumgarteError {
+        match stop {
+            StepStop::TooManySteps { t, steps } => BaumgarteError::TooManySteps { t, steps },
+            StepStop::StepTooSmall { t, h } => BaumgarteError::StepTooSmall { t, h },
+        }
+    }
+
+    fn stats(&mut self) -> &mut Stats {
+        &mut self.run.stats
     }
 }
 
