@@ -327,6 +327,18 @@ fn tolerance_below_the_rounding_level_is_warned_about() {
     );
     assert!(warning.to_string().contains("below the rounding level"), "{warning}");
     assert_eq!(newton.floor_warning(&paper, &Q0, 0.0, &[], &NewtonOptions::default()), None);
+
+    // the tracker checks at its start
+    use dragline::{NoInputs, TimeGrid, TrackOptions, Tracker, Trajectory};
+    let grid = TimeGrid::new(0.0, 0.01, 1e-3);
+    for (opts, warned) in [(reference::dragline_track(), true), (TrackOptions::default(), false)] {
+        let mut tracker = Tracker::new(&paper, &opts).unwrap();
+        let storage = Trajectory::with_capacity(paper.dims(), grid.len());
+        assert!(tracker.run(&paper, &grid, &Q0, &mut NoInputs, storage).is_complete());
+        let warning = tracker.floor_warning();
+        assert_eq!(warning.is_some(), warned, "{warning:?}");
+        assert!(warning.is_none_or(|w| w.t == 0.0 && w.tol_residual == 1e-12 && w.rounding_level > 1e-12));
+    }
 }
 
 /// With `NewtonOptions::condition` off a solve reaches the same q in as many iterations, its

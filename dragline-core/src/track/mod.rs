@@ -73,7 +73,7 @@ pub use options::TrackOptions;
 use crate::bounds::{BoundInterval, BoundMonitor, BoundViolation};
 use crate::error::{SingularityKind, SolveError, TrackError};
 use crate::kinematics::Kinematics;
-use crate::newton::Newton;
+use crate::newton::{FloorWarning, Newton};
 use crate::trajectory::{StepRecord, TimeGrid, Trajectory};
 use crate::Mechanism;
 use bounds::check_bounds_step;
@@ -138,6 +138,8 @@ pub struct Tracker {
     /// The regular end of a bisection bracket.
     lo: State,
     started: bool,
+    /// The tolerance is below G's rounding level at the start ([`Tracker::floor_warning`]).
+    floor_warning: Option<FloorWarning>,
 }
 
 impl Tracker {
@@ -158,7 +160,15 @@ impl Tracker {
             trial: State::new(d.n),
             lo: State::new(d.n),
             started: false,
+            floor_warning: None,
         })
+    }
+
+    /// Whether [`NewtonOptions::tol_residual`](crate::NewtonOptions::tol_residual) is below the
+    /// rounding level of G at the point the last [`Tracker::start`] solved
+    /// ([`Newton::floor_warning`]): points then converge at the rounding floor.
+    pub fn floor_warning(&self) -> Option<FloorWarning> {
+        self.floor_warning
     }
 
     /// The options in use.
@@ -227,7 +237,10 @@ impl Tracker {
         self.lo.q.copy_from_slice(q0);
         self.lo.qd.fill(0.0);
         self.lo.qdd.fill(0.0);
+        self.floor_warning = None;
         self.corrector.attempt(mech, inputs, &self.lo, None, &mut self.cur, t0).map_err(TrackError::Solve)?;
+        let c = &mut self.corrector;
+        self.floor_warning = c.newton.floor_warning(mech, &self.cur.q, t0, &c.u, &c.opts.newton);
         self.prev.copy_from(&self.cur);
         self.started = true;
         let new_violations = if self.corrector.opts.check_bounds {
