@@ -24,9 +24,11 @@ pub mod output;
 pub mod plot;
 pub mod report;
 pub mod run;
+pub mod shape;
 pub mod solve;
 pub mod table;
 pub mod track;
+pub mod view;
 
 /// A failure with its exit code; the message is printed to stderr.
 #[derive(Debug)]
