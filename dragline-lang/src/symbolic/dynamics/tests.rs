@@ -431,3 +431,34 @@ force push: at Q = (0.5, 1, 0)
 "
     .to_string()
 }
+
+/// A force-driven input is a coordinate with no drive row, its force in Q at its coordinate,
+/// its power the force times its rate; a driven input gets a drive row named after it.
+#[test]
+fn force_driven_inputs_are_free_coordinates_with_their_force() {
+    let e = Eval::new(
+        "mechanism winch
+param m = 3
+input s(t) force = 10 - 2*s
+input u(t) = 0.5*t
+coord y = 0.1
+point P = (s, y)
+point Q = (u, 0)
+body load: mass = m, centre = P, inertia = 1, angle = y
+constraint hang: y - 2*u = 0
+",
+    );
+    let names: Vec<&str> = e.c.model.coords.iter().map(|c| c.name.as_str()).collect();
+    assert_eq!(names, ["y", "s", "u"]);
+    let rows: Vec<&str> = e.c.model.constraints.iter().map(|c| c.name.as_str()).collect();
+    assert_eq!(rows, ["hang", "u"]);
+    let spec = e.c.model.dynamics.as_ref().unwrap();
+    assert_eq!(spec.drive_rows, [None, Some(1)]);
+    let (q, qd) = ([0.2, 1.5, 0.3], [0.4, -0.7, 0.5]);
+    let f = e.q_applied(&q, &qd, 0.0);
+    assert_eq!(f, vec![0.0, 10.0 - 2.0 * 1.5, 0.0]);
+    let powers = e.eval(&e.c.dynamics.as_ref().unwrap().load_powers, &q, &qd, 0.0);
+    assert_eq!(powers, vec![(10.0 - 2.0 * 1.5) * -0.7]);
+    mass_is_hessian_of_kinetic_energy(&e);
+    velocity_terms_are_lagrangian(&e);
+}
