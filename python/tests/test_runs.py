@@ -51,7 +51,14 @@ def test_to_pandas():
 @pytest.mark.parametrize("model", MODELS, ids=lambda p: p.name)
 def test_track_equals_the_cli_csv(model, cli, tmp_path):
     csv = tmp_path / "run.csv"
-    p = cli("track", model, "--t-end", 1, "--dt", 0.01, "--csv", csv, "--json")
+    p = cli("track", model.relative_to(ROOT), "--t-end", 1, "--dt", 0.01, "--csv", csv, "--json")
+    if p.returncode == 2:
+        # a model the CLI refuses to track (not square): the same refusal, the same message
+        with pytest.raises(ValueError) as info:
+            dragline.load(model).track(t_end=1.0, dt=0.01)
+        ours = str(info.value).replace(str(model), str(model.relative_to(ROOT)))
+        assert ours == p.stderr.strip() and not csv.exists()
+        return
     run = dragline.load(model).track(t_end=1.0, dt=0.01)
     names, rows = read_csv(csv)
     assert run.columns == names
