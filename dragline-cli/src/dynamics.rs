@@ -70,7 +70,7 @@ pub struct SimulateArgs {
 }
 
 /// A model that has bodies (exit 2 otherwise).
-fn require_dynamic(model: &Model, sub: &str) -> Result<(), Failure> {
+pub fn require_dynamic(model: &Model, sub: &str) -> Result<(), Failure> {
     if model.is_dynamic() {
         return Ok(());
     }
@@ -132,6 +132,24 @@ pub struct InverseRun {
     pub events: Vec<Event>,
 }
 
+impl InverseRun {
+    /// The JSON fields written beside the columns (`--json-out`).
+    pub fn extra(&self, model: &Model) -> serde_json::Map<String, serde_json::Value> {
+        let mut extra = self.track.extra(model);
+        extra.insert("events".into(), events::to_json(model, &self.events));
+        extra.insert("least_squares_points".into(), json!(self.run.least_squares.points));
+        extra
+    }
+
+    /// The `--json` summary.
+    pub fn summary(&self, model: &Model) -> serde_json::Value {
+        let run = &self.run;
+        json!({"file": model.file(), "points": run.len(), "complete": self.track.stopped.is_none(),
+            "stopped": self.track.stopped, "max_residual": run.max_drift(),
+            "least_squares_points": run.least_squares.points, "events": events::to_json(model, &self.events)})
+    }
+}
+
 /// Tracks `model` over `grid` from `q0`, then solves its inverse dynamics along the run;
 /// prints nothing.
 ///
@@ -176,16 +194,11 @@ pub fn run_dynamics(a: &DynamicsArgs) -> Result<(), Failure> {
     for e in reaction_events(&result.run, decimals) {
         eprintln!("{}: {}", model.file(), e.message);
     }
-    let mut extra = result.track.extra(&model);
-    extra.insert("events".into(), events::to_json(&model, &result.events));
-    extra.insert("least_squares_points".into(), json!(result.run.least_squares.points));
-    run::write_outputs(&model, &result.table, &a.output, extra, "inverse dynamics")?;
+    run::write_outputs(&model, &result.table, &a.output, result.extra(&model), "inverse dynamics")?;
     let run = &result.run;
     let mut out = String::new();
     if a.json {
-        let v = json!({"file": model.file(), "points": run.len(), "complete": result.track.stopped.is_none(),
-            "stopped": result.track.stopped, "max_residual": run.max_drift(),
-            "least_squares_points": run.least_squares.points, "events": events::to_json(&model, &result.events)});
+        let v = result.summary(&model);
         let _ = writeln!(out, "{}", serde_json::to_string_pretty(&v).unwrap_or_default());
     } else {
         let _ = writeln!(
@@ -213,15 +226,35 @@ pub fn run_dynamics(a: &DynamicsArgs) -> Result<(), Failure> {
 fn simulate_options(a: &SimulateArgs) -> Result<SimulateOptions, Failure> {
     let alpha = args::number(&a.alpha, "--alpha")?;
     let beta = args::number(&a.beta, "--beta")?;
-    let method = match a.method {
-        MethodArg::Rk4 => Method::Rk4,
-        MethodArg::Dopri => {
-            let rtol = args::number(&a.rtol, "--rtol")?;
-            let atol = args::number(&a.atol, "--atol")?;
-            Method::DormandPrince(run::dopri_options().with_tolerances(rtol, atol))
-        }
+    let tolerances = match a.method {
+        MethodArg::Rk4 => None,
+        MethodArg::Dopri => Some((args::number(&a.rtol, "--rtol")?, args::number(&a.atol, "--atol")?)),
     };
-    Ok(SimulateOptions::default().with_gains(alpha, beta).with_method(method))
+    Ok(simulate_options_of(alpha, beta, tolerances))
+}
+
+/// The options of `simulate`: the gains, and RK4 (`None`) or Dormand-Prince with `(rtol, atol)`.
+pub fn simulate_options_of(alpha: f64, beta: f64, tolerances: Option<(f64, f64)>) -> SimulateOptions {
+    let method = match tolerances {
+        None => Method::Rk4,
+        Some((rtol, atol)) => Method::DormandPrince(run::dopri_options().with_tolerances(rtol, atol)),
+    };
+    SimulateOptions::default().with_gains(alpha, beta).with_method(method)
+}
+
+/// `simulate` integrates free degrees of freedom: fewer constraint rows than coordinates
+/// (exit 2 otherwise).
+pub fn require_free(model: &Model) -> Result<(), Failure> {
+    let d = model.dims();
+    if d.m >= d.n {
+        return Err(Failure::usage(format!(
+            "{}: `simulate` integrates free degrees of freedom, and the {} constraint rows leave none of the {} coordinates free (use `dynamics`)",
+            model.file(),
+            d.m,
+            d.n
+        )));
+    }
+    Ok(())
 }
 
 /// A forward-dynamics run as the CLI reports it.
@@ -232,6 +265,32 @@ pub struct ForwardRun {
     pub table: Table,
     /// Bound intervals (kinematic and reaction) and range excursions, in order of time.
     pub events: Vec<Event>,
+}
+
+impl ForwardRun {
+    /// The JSON fields written beside the columns (`--json-out`).
+    pub fn extra(&self, model: &Model, opts: &SimulateOptions) -> serde_json::Map<String, serde_json::Value> {
+        let mut extra = serde_json::Map::new();
+        extra.insert("file".into(), json!(model.file()));
+        extra.insert("alpha".into(), json!(opts.alpha));
+        extra.insert("beta".into(), json!(opts.beta));
+        extra.insert("events".into(), events::to_json(model, &self.events));
+        extra
+    }
+
+    /// The largest change of the total energy from its start.
+    pub fn energy_drift(&self) -> f64 {
+        let run = &self.run;
+        let energy: Vec<f64> = (0..run.len()).map(|k| run.energy(k)).collect();
+        energy.iter().fold(0.0f64, |m, e| m.max((e - energy[0]).abs()))
+    }
+
+    /// The `--json` summary.
+    pub fn summary(&self, model: &Model) -> serde_json::Value {
+        let run = &self.run;
+        json!({"file": model.file(), "points": run.len(), "max_residual": run.max_drift(),
+            "energy_drift": self.energy_drift(), "steps": run.stats.steps, "events": events::to_json(model, &self.events)})
+    }
 }
 
 /// Simulates `model` over `grid` from `start`; prints nothing.
@@ -283,15 +342,8 @@ pub fn compute_forward(
 pub fn run_simulate(a: &SimulateArgs) -> Result<(), Failure> {
     let (model, mut inputs) = run::load_any(&a.model)?;
     require_dynamic(&model, "simulate")?;
+    require_free(&model)?;
     let d = model.dims();
-    if d.m >= d.n {
-        return Err(Failure::usage(format!(
-            "{}: `simulate` integrates free degrees of freedom, and the {} constraint rows leave none of the {} coordinates free (use `dynamics`)",
-            model.file(),
-            d.m,
-            d.n
-        )));
-    }
     let (t0, t_end, dt) = a.grid.parse()?;
     run::check_coverage(&model, &inputs, t0, t_end)?;
     let q0 = run::start_guess(&model, run::parse_q0(&model, &a.model)?, "--q0")?;
@@ -309,19 +361,12 @@ pub fn run_simulate(a: &SimulateArgs) -> Result<(), Failure> {
     for e in &result.events {
         eprintln!("{}: {}", model.file(), e.message);
     }
-    let mut extra = serde_json::Map::new();
-    extra.insert("file".into(), json!(model.file()));
-    extra.insert("alpha".into(), json!(opts.alpha));
-    extra.insert("beta".into(), json!(opts.beta));
-    extra.insert("events".into(), events::to_json(&model, &result.events));
-    run::write_outputs(&model, &result.table, &a.output, extra, "forward dynamics")?;
+    run::write_outputs(&model, &result.table, &a.output, result.extra(&model, &opts), "forward dynamics")?;
     let run = &result.run;
-    let energy: Vec<f64> = (0..run.len()).map(|k| run.energy(k)).collect();
-    let drift = energy.iter().fold(0.0f64, |m, e| m.max((e - energy[0]).abs()));
+    let drift = result.energy_drift();
     let mut out = String::new();
     if a.json {
-        let v = json!({"file": model.file(), "points": run.len(), "max_residual": run.max_drift(),
-            "energy_drift": drift, "steps": run.stats.steps, "events": events::to_json(&model, &result.events)});
+        let v = result.summary(&model);
         let _ = writeln!(out, "{}", serde_json::to_string_pretty(&v).unwrap_or_default());
     } else {
         let _ = writeln!(

@@ -343,6 +343,53 @@ class Model:
         )
         return Run(cols, json.loads(meta))
 
+    def dynamics(
+        self,
+        t_end: float,
+        dt: float,
+        t0: float = 0.0,
+        q0: Any = None,
+        inputs: Optional[Mapping[str, Any]] = None,
+    ) -> Run:
+        """Inverse dynamics along a tracked run, as ``dragline dynamics`` (a model with bodies):
+        the track's columns plus rope tensions and powers, drive and row forces, load powers and
+        energies. A track that stops early returns its points, as :meth:`track`."""
+        cols, meta = self._m.dynamics(float(t0), float(t_end), float(dt), _vector(q0, "q0"), _samples(inputs))
+        return Run(cols, json.loads(meta))
+
+    def simulate(
+        self,
+        t_end: float,
+        dt: float,
+        alpha: float = 10.0,
+        beta: float = 25.0,
+        t0: float = 0.0,
+        method: str = "dopri",
+        rtol: float = 1e-10,
+        atol: float = 1e-10,
+        as_given: bool = False,
+        q0: Any = None,
+        qd0: Any = None,
+        inputs: Optional[Mapping[str, Any]] = None,
+    ) -> Run:
+        """Forward dynamics of a model with free degrees of freedom, as ``dragline simulate``
+        (the same defaults). :class:`SolveError` if the simulation fails."""
+        cols, meta = self._m.simulate(
+            float(t0),
+            float(t_end),
+            float(dt),
+            float(alpha),
+            float(beta),
+            str(method),
+            float(rtol),
+            float(atol),
+            bool(as_given),
+            _vector(q0, "q0"),
+            _vector(qd0, "qd0"),
+            _samples(inputs),
+        )
+        return Run(cols, json.loads(meta))
+
 
 def load(path: "os.PathLike[str] | str") -> Model:
     """Loads and compiles a ``.loop`` file (see :meth:`Model.load`)."""

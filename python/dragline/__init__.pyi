@@ -129,5 +129,28 @@ class Model:
         qd0: Optional[_Vector] = None,
         inputs: Optional[_Inputs] = None,
     ) -> Run: ...
+    def dynamics(
+        self,
+        t_end: float,
+        dt: float,
+        t0: float = 0.0,
+        q0: Optional[_Vector] = None,
+        inputs: Optional[_Inputs] = None,
+    ) -> Run: ...
+    def simulate(
+        self,
+        t_end: float,
+        dt: float,
+        alpha: float = 10.0,
+        beta: float = 25.0,
+        t0: float = 0.0,
+        method: str = "dopri",
+        rtol: float = 1e-10,
+        atol: float = 1e-10,
+        as_given: bool = False,
+        q0: Optional[_Vector] = None,
+        qd0: Optional[_Vector] = None,
+        inputs: Optional[_Inputs] = None,
+    ) -> Run: ...
 
 def load(path: _Path) -> Model: ...

@@ -6,10 +6,11 @@
 //! time runs it. The lock is taken only inside `Python::detach`, so a thread waiting for it never
 //! holds the interpreter that the running thread needs to return.
 
+use dragline::dynamics::SimStart;
 use dragline::{Describe, LoadError, Mechanism, Model, SplineInputs, TimeGrid};
 use dragline_cli::args::{self, LoadFailure};
 use dragline_cli::integrate::{self, StartValues};
-use dragline_cli::{check, eval, field_data, run, solve, table::Table, track, Failure};
+use dragline_cli::{check, dynamics, eval, field_data, run, solve, table::Table, track, Failure};
 use numpy::{PyArray1, PyArrayMethods, PyReadonlyArray1};
 use pyo3::create_exception;
 use pyo3::exceptions::{PyKeyError, PyOSError, PyRuntimeError, PyValueError};
@@ -339,6 +340,84 @@ impl PyModel {
             let grid = TimeGrid::new(t0, t_end, dt);
             let result = integrate::compute(model, &mut inputs, &grid, start.start(), &opts)?;
             let meta = merged(result.extra(model, alpha, beta), result.summary(model));
+            Ok((result.table, meta))
+        })?;
+        Ok((columns(py, table), meta))
+    }
+
+    /// Inverse dynamics along a tracked run: the columns and the summary as JSON text.
+    fn dynamics<'py>(
+        &self,
+        py: Python<'py>,
+        t0: f64,
+        t_end: f64,
+        dt: f64,
+        q0: Option<PyReadonlyArray1<'py, f64>>,
+        inputs: Vec<(String, PyReadonlyArray1<'py, f64>, PyReadonlyArray1<'py, f64>)>,
+    ) -> PyResult<(Columns<'py>, String)> {
+        let (q0, samples) = (vector(q0)?, owned(inputs)?);
+        let (table, meta) = self.detached(py, |model| {
+            dynamics::require_dynamic(model, "dynamics")?;
+            run::require_square(model)?;
+            run::check_grid(t0, t_end, dt)?;
+            let mut inputs = splines(model, samples)?;
+            run::check_coverage(model, &inputs, t0, t_end)?;
+            let q0 = run::start_guess(model, q0, "q0")?;
+            let opts = track::options(model, false, false);
+            let grid = TimeGrid::new(t0, t_end, dt);
+            let result = dynamics::compute_inverse(model, &mut inputs, &grid, &q0, &opts)?;
+            let meta = merged(result.extra(model), result.summary(model));
+            Ok((result.table, meta))
+        })?;
+        Ok((columns(py, table), meta))
+    }
+
+    /// Forward dynamics: the columns and the summary as JSON text.
+    #[allow(clippy::too_many_arguments)]
+    fn simulate<'py>(
+        &self,
+        py: Python<'py>,
+        t0: f64,
+        t_end: f64,
+        dt: f64,
+        alpha: f64,
+        beta: f64,
+        method: &str,
+        rtol: f64,
+        atol: f64,
+        as_given: bool,
+        q0: Option<PyReadonlyArray1<'py, f64>>,
+        qd0: Option<PyReadonlyArray1<'py, f64>>,
+        inputs: Vec<(String, PyReadonlyArray1<'py, f64>, PyReadonlyArray1<'py, f64>)>,
+    ) -> PyResult<(Columns<'py>, String)> {
+        let (q0, qd0, samples) = (vector(q0)?, vector(qd0)?, owned(inputs)?);
+        let method = method.to_string();
+        let (table, meta) = self.detached(py, |model| {
+            dynamics::require_dynamic(model, "simulate")?;
+            dynamics::require_free(model)?;
+            run::check_grid(t0, t_end, dt)?;
+            let (alpha, beta) = (finite(alpha, "alpha")?, finite(beta, "beta")?);
+            let tolerances = match integrate::method_named(&method)? {
+                integrate::MethodArg::Rk4 => None,
+                integrate::MethodArg::Dopri => Some((finite(rtol, "rtol")?, finite(atol, "atol")?)),
+            };
+            let mut inputs = splines(model, samples)?;
+            run::check_coverage(model, &inputs, t0, t_end)?;
+            let q0 = run::start_guess(model, q0, "q0")?;
+            // the same length and finiteness rule as q0's; the default is at rest
+            let qd0 = match qd0 {
+                Some(v) => run::start_guess(model, Some(v), "qd0")?,
+                None => vec![0.0; model.dims().n],
+            };
+            let start = if as_given {
+                SimStart::AsGiven { q0: &q0, qd0: &qd0 }
+            } else {
+                SimStart::Consistent { q0: &q0, qd0: &qd0 }
+            };
+            let opts = dynamics::simulate_options_of(alpha, beta, tolerances);
+            let grid = TimeGrid::new(t0, t_end, dt);
+            let result = dynamics::compute_forward(model, &mut inputs, &grid, start, &opts)?;
+            let meta = merged(result.extra(model, &opts), result.summary(model));
             Ok((result.table, meta))
         })?;
         Ok((columns(py, table), meta))
