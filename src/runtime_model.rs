@@ -9,6 +9,7 @@
 
 use dragline_core::{BoundInfo, Describe, Dims, Mechanism};
 use dragline_lang::evaluator::tape::{Env, Tape};
+use dragline_lang::quantity::{Quantity, Table};
 use dragline_lang::semantics::model::InputKind;
 use dragline_lang::symbolic::graph::Id;
 use dragline_lang::syntax::diag::{render_all, Diagnostic, Severity};
@@ -52,17 +53,9 @@ impl std::error::Error for LoadError {}
 
 /// The compiled programs of one model.
 struct Tapes {
-    residual: Tape,
-    jacobian: Tape,
+    /// One per quantity.
+    each: Table<Tape>,
     residual_jacobian: Tape,
-    g_t: Tape,
-    g_tt: Tape,
-    j_t: Tape,
-    gamma: Tape,
-    points: Tape,
-    point_velocities: Tape,
-    outputs: Tape,
-    bounds: Tape,
     inputs: Tape,
     guesses: Tape,
     limits: Tape,
@@ -149,15 +142,6 @@ impl Model {
     /// The fast path ([`Mechanism`] methods) does not check; callers run this when a result
     /// was not finite, to say why.
     pub fn check_domain(&self, q: &[f64], qd: &[f64], t: f64, u: &[[f64; 3]]) -> Option<DomainFailure> {
-        let tapes = [
-            ("G", &self.tapes.residual),
-            ("J", &self.tapes.jacobian),
-            ("G_t", &self.tapes.g_t),
-            ("G_tt", &self.tapes.g_tt),
-            ("gamma", &self.tapes.gamma),
-            ("points", &self.tapes.points),
-            ("outputs", &self.tapes.outputs),
-        ];
         let mut inputs = vec![[0.0; 3]; self.compiled.model.inputs.len()];
         for (slot, &i) in self.supplied.iter().enumerate() {
             if let Some(v) = u.get(slot) {
@@ -166,7 +150,7 @@ impl Model {
         }
         let env = Env { q, qd, t, params: &self.params, inputs: &inputs };
         let mut regs = Vec::new();
-        for (quantity, tape) in tapes {
+        for (quantity, tape) in self.tapes.each.iter().filter(|(q, _)| q.domain_checked()) {
             let mut out = vec![0.0; tape.num_outputs()];
             if let Err(e) = tape.eval_checked(&env, &mut regs, &mut out) {
                 let location = self.compiled.model.graph.origin(e.node).map(|span| {
@@ -174,7 +158,14 @@ impl Model {
                     let text = self.source.get(span.start..span.end).unwrap_or("").trim().to_string();
                     (format!("{}:{line}:{col}", self.file), text)
                 });
-                return Some(DomainFailure { quantity, op: e.op, arg: e.arg, location, t, q: q.to_vec() });
+                return Some(DomainFailure {
+                    quantity: quantity.symbol(),
+                    op: e.op,
+                    arg: e.arg,
+                    location,
+                    t,
+                    q: q.to_vec(),
+                });
             }
         }
         None
@@ -205,24 +196,15 @@ impl Model {
         let m = &compiled.model;
         let d = &compiled.derived;
         let g = &m.graph;
-        let both: Vec<Id> = d.residual.iter().chain(&d.jacobian).copied().collect();
+        let both: Vec<Id> = d[Quantity::Residual].iter().chain(&d[Quantity::Jacobian]).copied().collect();
         let inputs: Vec<Id> = d.inputs.iter().flatten().copied().collect();
         let guesses: Vec<Id> = m.coords.iter().map(|c| c.guess).collect();
         let limits: Vec<Id> = m.bounds.iter().flat_map(|b| b.lower.into_iter().chain(b.upper)).collect();
         let ranges: Vec<Id> = m.coords.iter().flat_map(|c| c.range.map(|(a, b)| [a, b])).flatten().collect();
         let tape = |g, roots: &[Id]| Tape::compile(g, roots).map_err(LoadError::Internal);
         let tapes = Tapes {
-            residual: tape(g, &d.residual)?,
-            jacobian: tape(g, &d.jacobian)?,
+            each: d.roots.try_map(|_, roots| tape(g, roots))?,
             residual_jacobian: tape(g, &both)?,
-            g_t: tape(g, &d.g_t)?,
-            g_tt: tape(g, &d.g_tt)?,
-            j_t: tape(g, &d.j_t)?,
-            gamma: tape(g, &d.gamma)?,
-            points: tape(g, &d.points)?,
-            point_velocities: tape(g, &d.point_velocities)?,
-            outputs: tape(g, &d.outputs)?,
-            bounds: tape(g, &d.bounds)?,
             inputs: tape(g, &inputs)?,
             guesses: tape(g, &guesses)?,
             limits: tape(g, &limits)?,
@@ -232,7 +214,7 @@ impl Model {
         let sparse = if n * rows > PATTERN_THRESHOLD {
             let mut pattern = Vec::new();
             let mut roots = Vec::new();
-            for (k, &id) in d.jacobian.iter().enumerate() {
+            for (k, &id) in d[Quantity::Jacobian].iter().enumerate() {
                 if !g.is_const(id, 0.0) {
                     let (i, j) = (k / n, k % n);
                     let index =
@@ -241,7 +223,7 @@ impl Model {
                     roots.push(id);
                 }
             }
-            let with_g: Vec<Id> = d.residual.iter().chain(&roots).copied().collect();
+            let with_g: Vec<Id> = d[Quantity::Residual].iter().chain(&roots).copied().collect();
             Some(SparseJacobian { pattern, values: tape(g, &roots)?, residual_values: tape(g, &with_g)? })
         } else {
             None
@@ -414,10 +396,10 @@ impl Mechanism for Model {
         self.run_with(&self.tapes.inputs, &[], &[], t, u, |v| write_triples(v, out));
     }
     fn residual(&self, q: &[f64], t: f64, u: &[[f64; 3]], g: &mut [f64]) {
-        self.run(&self.tapes.residual, q, &[], t, u, g);
+        self.run(&self.tapes.each[Quantity::Residual], q, &[], t, u, g);
     }
     fn jacobian(&self, q: &[f64], t: f64, u: &[[f64; 3]], j: &mut [f64]) {
-        self.run(&self.tapes.jacobian, q, &[], t, u, j);
+        self.run(&self.tapes.each[Quantity::Jacobian], q, &[], t, u, j);
     }
     fn residual_jacobian(&self, q: &[f64], t: f64, u: &[[f64; 3]], g: &mut [f64], j: &mut [f64]) {
         let m = g.len();
@@ -448,27 +430,27 @@ impl Mechanism for Model {
         }
     }
     fn g_t(&self, q: &[f64], t: f64, u: &[[f64; 3]], out: &mut [f64]) {
-        self.run(&self.tapes.g_t, q, &[], t, u, out);
+        self.run(&self.tapes.each[Quantity::GT], q, &[], t, u, out);
     }
     fn g_tt(&self, q: &[f64], t: f64, u: &[[f64; 3]], out: &mut [f64]) {
-        self.run(&self.tapes.g_tt, q, &[], t, u, out);
+        self.run(&self.tapes.each[Quantity::GTt], q, &[], t, u, out);
     }
     fn j_t(&self, q: &[f64], t: f64, u: &[[f64; 3]], out: &mut [f64]) {
-        self.run(&self.tapes.j_t, q, &[], t, u, out);
+        self.run(&self.tapes.each[Quantity::JT], q, &[], t, u, out);
     }
     fn gamma(&self, q: &[f64], qd: &[f64], t: f64, u: &[[f64; 3]], out: &mut [f64]) {
-        self.run(&self.tapes.gamma, q, qd, t, u, out);
+        self.run(&self.tapes.each[Quantity::Gamma], q, qd, t, u, out);
     }
     fn points(&self, q: &[f64], t: f64, u: &[[f64; 3]], out: &mut [[f64; 3]]) {
-        self.run_with(&self.tapes.points, q, &[], t, u, |v| write_triples(v, out));
+        self.run_with(&self.tapes.each[Quantity::Points], q, &[], t, u, |v| write_triples(v, out));
     }
     fn point_velocities(&self, q: &[f64], qd: &[f64], t: f64, u: &[[f64; 3]], out: &mut [[f64; 3]]) {
-        self.run_with(&self.tapes.point_velocities, q, qd, t, u, |v| write_triples(v, out));
+        self.run_with(&self.tapes.each[Quantity::PointVelocities], q, qd, t, u, |v| write_triples(v, out));
     }
     fn outputs(&self, q: &[f64], t: f64, u: &[[f64; 3]], out: &mut [f64]) {
-        self.run(&self.tapes.outputs, q, &[], t, u, out);
+        self.run(&self.tapes.each[Quantity::Outputs], q, &[], t, u, out);
     }
     fn bound_values(&self, q: &[f64], t: f64, u: &[[f64; 3]], out: &mut [f64]) {
-        self.run(&self.tapes.bounds, q, &[], t, u, out);
+        self.run(&self.tapes.each[Quantity::Bounds], q, &[], t, u, out);
     }
 }

@@ -2,7 +2,9 @@
 
 use crate::{args, Failure};
 use dragline::{Describe, Mechanism};
+use dragline_lang::quantity::Quantity;
 use dragline_lang::semantics::model::InputKind;
+use dragline_lang::symbolic::derive::Sizes;
 use serde_json::json;
 use std::fmt::Write as _;
 use std::path::PathBuf;
@@ -33,6 +35,13 @@ pub fn report(model: &dragline::Model) -> serde_json::Value {
         .collect();
     let c = model.compiled();
     let sizes = c.derived.sizes(&c.model.graph);
+    let mut graph_sizes = serde_json::Map::new();
+    for (q, size) in sized(&sizes) {
+        graph_sizes.insert(q.symbol().into(), size.into());
+        if q == Quantity::Jacobian {
+            graph_sizes.insert("G_and_J".into(), sizes.residual_jacobian.into());
+        }
+    }
     let rank = rank_report(model);
     json!({
         "file": model.file(),
@@ -53,10 +62,7 @@ pub fn report(model: &dragline::Model) -> serde_json::Value {
         "dependent": rank.dependent,
         "undetermined": rank.undetermined,
         "diagnosed_at": rank.at,
-        "graph_sizes": {
-            "G": sizes.residual, "J": sizes.jacobian, "G_and_J": sizes.residual_jacobian,
-            "G_t": sizes.g_t, "G_tt": sizes.g_tt, "J_t": sizes.j_t, "gamma": sizes.gamma,
-        },
+        "graph_sizes": graph_sizes,
     })
 }
 
@@ -92,23 +98,25 @@ pub fn run(a: &CheckArgs) -> Result<(), Failure> {
         let params: Vec<String> = m.params.iter().map(|p| format!("{} = {}", p.name, p.default)).collect();
         let _ = writeln!(out, "  parameters ({}): {}", params.len(), params.join(", "));
         let _ = writeln!(out, "  points: {}, outputs: {}, bounds: {}", d.points, d.outputs, d.bounds);
-        let _ = writeln!(
-            out,
-            "  operations: G {}, J {}, G and J together {}, G_t {}, G_tt {}, J_t {}, gamma {}",
-            sizes.residual,
-            sizes.jacobian,
-            sizes.residual_jacobian,
-            sizes.g_t,
-            sizes.g_tt,
-            sizes.j_t,
-            sizes.gamma
-        );
+        let mut ops = Vec::new();
+        for (q, size) in sized(&sizes) {
+            ops.push(format!("{} {size}", q.symbol()));
+            if q == Quantity::Jacobian {
+                ops.push(format!("G and J together {}", sizes.residual_jacobian));
+            }
+        }
+        let _ = writeln!(out, "  operations: {}", ops.join(", "));
         let _ = writeln!(out, "  {}", rank.text);
         for w in &warnings {
             eprintln!("{w}");
         }
     }
     args::print(&out)
+}
+
+/// The sizes `check` reports: G and its derivatives.
+fn sized(sizes: &Sizes) -> Vec<(Quantity, usize)> {
+    sizes.each.iter().filter(|(q, _)| q.layout().per_constraint()).map(|(q, &s)| (q, s)).collect()
 }
 
 /// Rank, dependent constraints and undetermined coordinates, at a configuration that

@@ -2,6 +2,7 @@
 
 use crate::{args, Failure};
 use dragline_codegen::emit::{emit, EmitOptions};
+use dragline_lang::quantity::{Layout, Quantity};
 use dragline_lang::symbolic::print::{to_math, Names};
 use std::fmt::Write as _;
 use std::path::PathBuf;
@@ -71,23 +72,25 @@ fn math(out: &mut String, c: &dragline_lang::Compiled) {
     let coord = |k: usize| c.model.coords[k].name.as_str();
     let row = |i: usize| c.model.constraints[i].name.as_str();
     let _ = writeln!(out, "# {}: {m} equations in {n} unknowns", c.model.name);
-    for (i, &root) in w.residual.iter().enumerate() {
-        let _ = writeln!(out, "G[{}] = {}", row(i), to_math(g, root, &names));
-    }
-    for i in 0..m {
-        for k in 0..n {
-            let _ =
-                writeln!(out, "J[{}][{}] = {}", row(i), coord(k), to_math(g, w.jacobian[i * n + k], &names));
-        }
-    }
-    for (label, roots) in [("G_t", &w.g_t), ("G_tt", &w.g_tt), ("gamma", &w.gamma)] {
-        for (i, &root) in roots.iter().enumerate() {
-            let _ = writeln!(out, "{label}[{}] = {}", row(i), to_math(g, root, &names));
-        }
-    }
-    for i in 0..m {
-        for k in 0..n {
-            let _ = writeln!(out, "J_t[{}][{}] = {}", row(i), coord(k), to_math(g, w.j_t[i * n + k], &names));
+    // the output's order: G, J, the other vectors, then J_t
+    let printed =
+        [Quantity::Residual, Quantity::Jacobian, Quantity::GT, Quantity::GTt, Quantity::Gamma, Quantity::JT];
+    for q in printed {
+        let roots = &w[q];
+        match q.layout() {
+            Layout::RowsByCoords => {
+                for i in 0..m {
+                    for k in 0..n {
+                        let e = to_math(g, roots[i * n + k], &names);
+                        let _ = writeln!(out, "{}[{}][{}] = {e}", q.symbol(), row(i), coord(k));
+                    }
+                }
+            }
+            _ => {
+                for (i, &root) in roots.iter().enumerate() {
+                    let _ = writeln!(out, "{}[{}] = {}", q.symbol(), row(i), to_math(g, root, &names));
+                }
+            }
         }
     }
     for (i, input) in c.model.inputs.iter().enumerate() {

@@ -8,6 +8,7 @@
 //! (environment `CHUNK`: the most operations per generated function, default `emit::CHUNK`).
 
 use dragline_codegen::emit::{emit, EmitOptions};
+use dragline_lang::quantity::Quantity;
 use std::time::Instant;
 
 /// The `.loop` text of a ladder of `loops` four-bars.
@@ -43,11 +44,9 @@ fn expand(src: &str) -> (String, f64, f64, usize) {
     let opts = EmitOptions { max_function_ops: chunk, ..EmitOptions::default() };
     let tokens = emit(&c.model, &c.derived, &opts);
     let emitted = start.elapsed().as_secs_f64();
-    let nnz = (0..c.derived.jacobian.len())
-        .filter(|&k| {
-            !c.model.graph.is_const(c.derived.jacobian[k], 0.0)
-                || !c.model.graph.is_const(c.derived.j_t[k], 0.0)
-        })
+    let (j, j_t) = (&c.derived[Quantity::Jacobian], &c.derived[Quantity::JT]);
+    let nnz = (0..j.len())
+        .filter(|&k| !c.model.graph.is_const(j[k], 0.0) || !c.model.graph.is_const(j_t[k], 0.0))
         .count();
     (tokens.to_string(), compiled, emitted, nnz)
 }

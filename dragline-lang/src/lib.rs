@@ -7,6 +7,7 @@
 #![warn(missing_docs)]
 
 pub mod evaluator;
+pub mod quantity;
 pub mod semantics;
 pub mod symbolic;
 pub mod syntax;

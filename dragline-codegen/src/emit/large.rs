@@ -16,7 +16,8 @@
 //!   LLVM see many small functions instead of one with tens of thousands of `let`s.
 
 use super::body::{Mode, Uses};
-use super::{idx, Args, Emitter};
+use super::{buffer, idx, Args, Emitter};
+use dragline_lang::quantity::{Layout, Quantity};
 use dragline_lang::symbolic::graph::Id;
 use proc_macro2::TokenStream;
 use quote::{format_ident, quote};
@@ -28,8 +29,9 @@ pub const CHUNK: usize = 500;
 pub(super) fn pattern(e: &Emitter) -> Vec<(u32, u32)> {
     let n = e.model.n();
     let zero = |id: Id| e.g.is_const(id, 0.0);
-    (0..e.d.jacobian.len())
-        .filter(|&k| !zero(e.d.jacobian[k]) || !zero(e.d.j_t[k]))
+    let (j, j_t) = (&e.d[Quantity::Jacobian], &e.d[Quantity::JT]);
+    (0..j.len())
+        .filter(|&k| !zero(j[k]) || !zero(j_t[k]))
         .map(|k| ((k / n.max(1)) as u32, (k % n.max(1)) as u32))
         .collect()
 }
@@ -232,7 +234,6 @@ pub(super) fn inherent_fns(e: &Emitter) -> Vec<TokenStream> {
     let nnz = pat.len();
     let at =
         |list: &[Id]| -> Vec<Id> { pat.iter().map(|&(r, c)| list[r as usize * n + c as usize]).collect() };
-    let (jv, jtv) = (at(&d.jacobian), at(&d.j_t));
     let vec_ty = |len: usize| {
         let len = idx(len);
         quote!([f64; #len])
@@ -265,103 +266,81 @@ pub(super) fn inherent_fns(e: &Emitter) -> Vec<TokenStream> {
             j[..end].fill(0.0);
         }
     };
-    vec![
-        consts,
-        e.writer(
-            "residual",
-            " G(q, t) into `out`.",
-            Args::Q,
-            &out(vec_ty(d.residual.len())),
-            &flat(&d.residual, 0),
-        ),
-        e.writer(
-            "jacobian_values",
-            " J's entries at `JACOBIAN_PATTERN`, in its order.",
-            Args::Q,
-            &out(vec_ty(nnz)),
-            &flat(&jv, 0),
-        ),
-        e.writer(
-            "residual_jacobian_values",
-            " G into `g` and J's pattern entries into `values`, sharing their common subexpressions.",
-            Args::Q,
-            &[Out { name: "g", ty: vec_ty(d.residual.len()) }, Out { name: "values", ty: vec_ty(nnz) }],
-            &flat(&d.residual, 0).into_iter().chain(flat(&jv, 1)).collect::<Vec<_>>(),
-        ),
-        e.writer(
-            "g_t",
-            " G_t = dG/dt at fixed q into `out`.",
-            Args::Q,
-            &out(vec_ty(d.g_t.len())),
-            &flat(&d.g_t, 0),
-        ),
-        e.writer(
-            "g_tt",
-            " G_tt at fixed q into `out`.",
-            Args::Q,
-            &out(vec_ty(d.g_tt.len())),
-            &flat(&d.g_tt, 0),
-        ),
-        e.writer(
-            "j_t_values",
-            " J_t = dJ/dt at `JACOBIAN_PATTERN` (J_t is zero wherever J is structurally zero).",
-            Args::Q,
-            &out(vec_ty(nnz)),
-            &flat(&jtv, 0),
-        ),
-        e.writer(
-            "gamma",
-            " gamma = -(J qd)_q qd - 2 J_t qd - G_tt into `out` (J qdd = gamma).",
-            Args::QQd,
-            &out(vec_ty(d.gamma.len())),
-            &flat(&d.gamma, 0),
-        ),
-        e.writer(
-            "points",
-            " World positions of every point into `out`.",
-            Args::Q,
-            &out(tri_ty(d.points.len())),
-            &triples(&d.points, 0),
-        ),
-        e.writer(
-            "point_velocities",
-            " World velocities of every point into `out`.",
-            Args::QQd,
-            &out(tri_ty(d.point_velocities.len())),
-            &triples(&d.point_velocities, 0),
-        ),
-        e.writer(
-            "outputs",
-            " Every named output into `out`.",
-            Args::Q,
-            &out(vec_ty(d.outputs.len())),
-            &flat(&d.outputs, 0),
-        ),
-        e.writer(
-            "bound_values",
-            " The value of every bounded expression into `out`.",
-            Args::Q,
-            &out(vec_ty(d.bounds.len())),
-            &flat(&d.bounds, 0),
-        ),
-    ]
+    let mut fns = vec![consts];
+    for q in Quantity::ALL {
+        let doc = format!(" {}", q.doc_into());
+        let args = if q.reads_velocities() { Args::QQd } else { Args::Q };
+        let roots = &d[q];
+        let f = match q.layout() {
+            Layout::RowsByCoords => {
+                let name = format!("{}_values", q.method());
+                e.writer(&name, &doc, args, &out(vec_ty(nnz)), &flat(&at(roots), 0))
+            }
+            Layout::Points => e.writer(q.method(), &doc, args, &out(tri_ty(roots.len())), &triples(roots, 0)),
+            _ => e.writer(q.method(), &doc, args, &out(vec_ty(roots.len())), &flat(roots, 0)),
+        };
+        fns.push(f);
+        if q == Quantity::Jacobian {
+            let residual = &d[Quantity::Residual];
+            fns.push(e.writer(
+                "residual_jacobian_values",
+                " G into `g` and J's pattern entries into `values`, sharing their common subexpressions.",
+                Args::Q,
+                &[Out { name: "g", ty: vec_ty(residual.len()) }, Out { name: "values", ty: vec_ty(nnz) }],
+                &flat(residual, 0).into_iter().chain(flat(&at(roots), 1)).collect::<Vec<_>>(),
+            ));
+        }
+    }
+    fns
 }
 
 /// The trait's evaluation methods of a large model.
 pub(super) fn trait_fns(e: &Emitter) -> TokenStream {
-    let rt = &e.opts.runtime;
     let (n, m) = (e.model.n(), e.model.m());
-    let (np, no, nb) = (e.model.points.len(), e.model.outputs.len(), e.model.bounds.len());
-    let [nm, m, np, no, nb] = [n * m, m, np, no, nb].map(idx);
-    let qu = quote! {
-        let q = #rt::__private::fixed(q);
-        let u = #rt::__private::fixed(u);
-    };
-    let qqdu = quote! {
-        let q = #rt::__private::fixed(q);
-        let qd = #rt::__private::fixed(qd);
-        let u = #rt::__private::fixed(u);
-    };
+    let [nm, m] = [n * m, m].map(idx);
+    let qu = e.trait_state(Quantity::Residual).1;
+    let mut fns = Vec::with_capacity(Quantity::COUNT + 1);
+    for q in Quantity::ALL {
+        let method = format_ident!("{}", q.method());
+        let buf = format_ident!("{}", buffer(q));
+        let (params, views, args) = e.trait_state(q);
+        let layout = q.layout();
+        fns.push(match layout {
+            Layout::RowsByCoords => {
+                let values = format_ident!("{}_values", q.method());
+                quote! {
+                    fn #method(&self, #params, #buf: &mut [f64]) {
+                        #views
+                        let #buf = Self::out::<f64, #nm>(#buf);
+                        Self::#values(#args, Self::out::<f64, { Self::NNZ }>(#buf));
+                        Self::scatter(#buf);
+                    }
+                }
+            }
+            _ => {
+                let elem = if layout == Layout::Points { quote!([f64; 3]) } else { quote!(f64) };
+                let count = idx(layout.rows(e.model));
+                quote! {
+                    fn #method(&self, #params, #buf: &mut [#elem]) {
+                        #views
+                        let #buf = Self::out::<#elem, #count>(#buf);
+                        Self::#method(#args, #buf);
+                    }
+                }
+            }
+        });
+        if q == Quantity::Jacobian {
+            fns.push(quote! {
+                fn residual_jacobian(&self, q: &[f64], t: f64, u: &[[f64; 3]], g: &mut [f64], j: &mut [f64]) {
+                    #qu
+                    let g = Self::out::<f64, #m>(g);
+                    let j = Self::out::<f64, #nm>(j);
+                    Self::residual_jacobian_values(self, q, t, u, g, Self::out::<f64, { Self::NNZ }>(j));
+                    Self::scatter(j);
+                }
+            });
+        }
+    }
     quote! {
         fn jacobian_pattern(&self) -> Option<&[(u32, u32)]> {
             Some(&Self::JACOBIAN_PATTERN)
@@ -377,64 +356,6 @@ pub(super) fn trait_fns(e: &Emitter) -> TokenStream {
             let values = Self::out::<f64, { Self::NNZ }>(values);
             Self::residual_jacobian_values(self, q, t, u, g, values);
         }
-        fn residual(&self, q: &[f64], t: f64, u: &[[f64; 3]], g: &mut [f64]) {
-            #qu
-            let g = Self::out::<f64, #m>(g);
-            Self::residual(self, q, t, u, g);
-        }
-        fn jacobian(&self, q: &[f64], t: f64, u: &[[f64; 3]], j: &mut [f64]) {
-            #qu
-            let j = Self::out::<f64, #nm>(j);
-            Self::jacobian_values(self, q, t, u, Self::out::<f64, { Self::NNZ }>(j));
-            Self::scatter(j);
-        }
-        fn residual_jacobian(&self, q: &[f64], t: f64, u: &[[f64; 3]], g: &mut [f64], j: &mut [f64]) {
-            #qu
-            let g = Self::out::<f64, #m>(g);
-            let j = Self::out::<f64, #nm>(j);
-            Self::residual_jacobian_values(self, q, t, u, g, Self::out::<f64, { Self::NNZ }>(j));
-            Self::scatter(j);
-        }
-        fn g_t(&self, q: &[f64], t: f64, u: &[[f64; 3]], out: &mut [f64]) {
-            #qu
-            let out = Self::out::<f64, #m>(out);
-            Self::g_t(self, q, t, u, out);
-        }
-        fn g_tt(&self, q: &[f64], t: f64, u: &[[f64; 3]], out: &mut [f64]) {
-            #qu
-            let out = Self::out::<f64, #m>(out);
-            Self::g_tt(self, q, t, u, out);
-        }
-        fn j_t(&self, q: &[f64], t: f64, u: &[[f64; 3]], out: &mut [f64]) {
-            #qu
-            let out = Self::out::<f64, #nm>(out);
-            Self::j_t_values(self, q, t, u, Self::out::<f64, { Self::NNZ }>(out));
-            Self::scatter(out);
-        }
-        fn gamma(&self, q: &[f64], qd: &[f64], t: f64, u: &[[f64; 3]], out: &mut [f64]) {
-            #qqdu
-            let out = Self::out::<f64, #m>(out);
-            Self::gamma(self, q, qd, t, u, out);
-        }
-        fn points(&self, q: &[f64], t: f64, u: &[[f64; 3]], out: &mut [[f64; 3]]) {
-            #qu
-            let out = Self::out::<[f64; 3], #np>(out);
-            Self::points(self, q, t, u, out);
-        }
-        fn point_velocities(&self, q: &[f64], qd: &[f64], t: f64, u: &[[f64; 3]], out: &mut [[f64; 3]]) {
-            #qqdu
-            let out = Self::out::<[f64; 3], #np>(out);
-            Self::point_velocities(self, q, qd, t, u, out);
-        }
-        fn outputs(&self, q: &[f64], t: f64, u: &[[f64; 3]], out: &mut [f64]) {
-            #qu
-            let out = Self::out::<f64, #no>(out);
-            Self::outputs(self, q, t, u, out);
-        }
-        fn bound_values(&self, q: &[f64], t: f64, u: &[[f64; 3]], out: &mut [f64]) {
-            #qu
-            let out = Self::out::<f64, #nb>(out);
-            Self::bound_values(self, q, t, u, out);
-        }
+        #(#fns)*
     }
 }

@@ -22,6 +22,7 @@ pub use body::integer_exponent;
 pub use large::CHUNK;
 
 use body::Mode;
+use dragline_lang::quantity::{Layout, Quantity};
 use dragline_lang::semantics::model::{InputKind, Model};
 use dragline_lang::symbolic::derive::Derived;
 use dragline_lang::symbolic::graph::{Graph, Id};
@@ -269,8 +270,14 @@ pub fn emit(model: &Model, d: &Derived, opts: &EmitOptions) -> TokenStream {
     }
 }
 
-/// The generated functions that also get a `_checked` twin (small models).
-const CHECKED: [&str; 5] = ["residual", "jacobian", "g_t", "g_tt", "gamma"];
+/// The name of a trait method's output argument (the core trait's own names).
+fn buffer(q: Quantity) -> &'static str {
+    match q {
+        Quantity::Residual => "g",
+        Quantity::Jacobian => "j",
+        _ => "out",
+    }
+}
 
 /// Output shapes of a generated function.
 #[derive(Clone, Copy)]
@@ -413,6 +420,35 @@ impl<'a> Emitter<'a> {
                 #(#llets)*
                 [#(#limits),*]
             }
+        }
+    }
+
+    /// How the small layout returns `q`.
+    fn shape(&self, q: Quantity) -> Shape {
+        match q.layout() {
+            Layout::RowsByCoords => Shape::Matrix(self.model.n()),
+            Layout::Points => Shape::Matrix(3),
+            Layout::Rows | Layout::Outputs | Layout::Bounds => Shape::Vector,
+        }
+    }
+
+    /// A trait method's state parameters, the fixed-size views of them, and the arguments
+    /// that pass them on to the inherent function of `q`.
+    fn trait_state(&self, q: Quantity) -> (TokenStream, TokenStream, TokenStream) {
+        let rt = &self.opts.runtime;
+        if q.reads_velocities() {
+            let views = quote! {
+                let q = #rt::__private::fixed(q);
+                let qd = #rt::__private::fixed(qd);
+                let u = #rt::__private::fixed(u);
+            };
+            (quote!(q: &[f64], qd: &[f64], t: f64, u: &[[f64; 3]]), views, quote!(self, q, qd, t, u))
+        } else {
+            let views = quote! {
+                let q = #rt::__private::fixed(q);
+                let u = #rt::__private::fixed(u);
+            };
+            (quote!(q: &[f64], t: f64, u: &[[f64; 3]]), views, quote!(self, q, t, u))
         }
     }
 

@@ -2,65 +2,21 @@
 //! and the trait methods as views, one call and one copy.
 
 use super::body::{reachable_until, Body, Mode, Uses};
-use super::{idx, shaped_type, shaped_value, Args, Emitter, Shape, CHECKED};
+use super::{buffer, idx, shaped_type, shaped_value, Args, Emitter, Shape};
+use dragline_lang::quantity::{Layout, Quantity};
 use dragline_lang::symbolic::graph::{Id, Node};
 use proc_macro2::TokenStream;
 use quote::{format_ident, quote};
 use std::collections::HashMap;
 
 impl Emitter<'_> {
-    /// The inherent evaluation functions of a small model.
+    /// The inherent evaluation functions of a small model: one per quantity, then G and J
+    /// together.
     pub(super) fn small_inherent_fns(&self) -> Vec<TokenStream> {
-        let (d, n) = (self.d, self.model.n());
-        vec![
-            self.function(
-                "residual",
-                "G(q, t): the constraint residuals.",
-                &d.residual,
-                Shape::Vector,
-                Args::Q,
-            ),
-            self.function("jacobian", "J = dG/dq, row-major.", &d.jacobian, Shape::Matrix(n), Args::Q),
-            self.function(
-                "g_t",
-                "G_t = dG/dt at fixed q (through the inputs).",
-                &d.g_t,
-                Shape::Vector,
-                Args::Q,
-            ),
-            self.function("g_tt", "G_tt = d2G/dt2 at fixed q.", &d.g_tt, Shape::Vector, Args::Q),
-            self.function(
-                "j_t",
-                "J_t = dJ/dt at fixed q (the paper's h_tq).",
-                &d.j_t,
-                Shape::Matrix(n),
-                Args::Q,
-            ),
-            self.function(
-                "gamma",
-                "gamma = -(J qd)_q qd - 2 J_t qd - G_tt: the acceleration right-hand side, J qdd = gamma.",
-                &d.gamma,
-                Shape::Vector,
-                Args::QQd,
-            ),
-            self.function("points", "World positions of every point.", &d.points, Shape::Matrix(3), Args::Q),
-            self.function(
-                "point_velocities",
-                "World velocities of every point.",
-                &d.point_velocities,
-                Shape::Matrix(3),
-                Args::QQd,
-            ),
-            self.function("outputs", "Every named output.", &d.outputs, Shape::Vector, Args::Q),
-            self.function(
-                "bound_values",
-                "The value of every bounded expression.",
-                &d.bounds,
-                Shape::Vector,
-                Args::Q,
-            ),
-            self.residual_jacobian(&d.residual, &d.jacobian),
-        ]
+        let d = self.d;
+        let mut fns: Vec<TokenStream> = Quantity::ALL.into_iter().map(|q| self.function(q)).collect();
+        fns.push(self.residual_jacobian(&d[Quantity::Residual], &d[Quantity::Jacobian]));
+        fns
     }
 
     /// The trait's evaluation methods of a small model: the fixed-size views of every slice
@@ -70,89 +26,49 @@ impl Emitter<'_> {
     pub(super) fn small_trait_fns(&self) -> TokenStream {
         let rt = &self.opts.runtime;
         let (n, m) = (self.model.n(), self.model.m());
-        let (np, no, nb) = (self.model.points.len(), self.model.outputs.len(), self.model.bounds.len());
-        let [nm, m, np, no, nb] = [n * m, m, np, no, nb].map(idx);
-        let qu = quote! {
-            let q = #rt::__private::fixed(q);
-            let u = #rt::__private::fixed(u);
-        };
-        let qqdu = quote! {
-            let q = #rt::__private::fixed(q);
-            let qd = #rt::__private::fixed(qd);
-            let u = #rt::__private::fixed(u);
-        };
+        let [nm, m_lit] = [n * m, m].map(idx);
         let fused = self.fused_trait_fns();
+        let mut fns = Vec::with_capacity(Quantity::COUNT + 1);
+        for q in Quantity::ALL {
+            let method = format_ident!("{}", q.method());
+            let buf = format_ident!("{}", buffer(q));
+            let (params, views, args) = self.trait_state(q);
+            let layout = q.layout();
+            let (elem, count, store) = match layout {
+                Layout::RowsByCoords => {
+                    (quote!(f64), nm.clone(), quote!(#rt::__private::flatten(&Self::#method(#args), #buf);))
+                }
+                Layout::Points => {
+                    (quote!([f64; 3]), idx(layout.rows(self.model)), quote!(*#buf = Self::#method(#args);))
+                }
+                _ => (quote!(f64), idx(layout.rows(self.model)), quote!(*#buf = Self::#method(#args);)),
+            };
+            fns.push(quote! {
+                #[inline]
+                fn #method(&self, #params, #buf: &mut [#elem]) {
+                    #views
+                    let #buf = Self::out::<#elem, #count>(#buf);
+                    #store
+                }
+            });
+            if q == Quantity::Jacobian {
+                let qu = self.trait_state(Quantity::Residual).1;
+                fns.push(quote! {
+                    #[inline]
+                    fn residual_jacobian(&self, q: &[f64], t: f64, u: &[[f64; 3]], g: &mut [f64], j: &mut [f64]) {
+                        #qu
+                        let g = Self::out::<f64, #m_lit>(g);
+                        let j = Self::out::<f64, #nm>(j);
+                        let (gv, jv) = Self::residual_jacobian(self, q, t, u);
+                        *g = gv;
+                        #rt::__private::flatten(&jv, j);
+                    }
+                });
+            }
+        }
         quote! {
             #fused
-            #[inline]
-            fn residual(&self, q: &[f64], t: f64, u: &[[f64; 3]], g: &mut [f64]) {
-                #qu
-                let g = Self::out::<f64, #m>(g);
-                *g = Self::residual(self, q, t, u);
-            }
-            #[inline]
-            fn jacobian(&self, q: &[f64], t: f64, u: &[[f64; 3]], j: &mut [f64]) {
-                #qu
-                let j = Self::out::<f64, #nm>(j);
-                #rt::__private::flatten(&Self::jacobian(self, q, t, u), j);
-            }
-            #[inline]
-            fn residual_jacobian(&self, q: &[f64], t: f64, u: &[[f64; 3]], g: &mut [f64], j: &mut [f64]) {
-                #qu
-                let g = Self::out::<f64, #m>(g);
-                let j = Self::out::<f64, #nm>(j);
-                let (gv, jv) = Self::residual_jacobian(self, q, t, u);
-                *g = gv;
-                #rt::__private::flatten(&jv, j);
-            }
-            #[inline]
-            fn g_t(&self, q: &[f64], t: f64, u: &[[f64; 3]], out: &mut [f64]) {
-                #qu
-                let out = Self::out::<f64, #m>(out);
-                *out = Self::g_t(self, q, t, u);
-            }
-            #[inline]
-            fn g_tt(&self, q: &[f64], t: f64, u: &[[f64; 3]], out: &mut [f64]) {
-                #qu
-                let out = Self::out::<f64, #m>(out);
-                *out = Self::g_tt(self, q, t, u);
-            }
-            #[inline]
-            fn j_t(&self, q: &[f64], t: f64, u: &[[f64; 3]], out: &mut [f64]) {
-                #qu
-                let out = Self::out::<f64, #nm>(out);
-                #rt::__private::flatten(&Self::j_t(self, q, t, u), out);
-            }
-            #[inline]
-            fn gamma(&self, q: &[f64], qd: &[f64], t: f64, u: &[[f64; 3]], out: &mut [f64]) {
-                #qqdu
-                let out = Self::out::<f64, #m>(out);
-                *out = Self::gamma(self, q, qd, t, u);
-            }
-            #[inline]
-            fn points(&self, q: &[f64], t: f64, u: &[[f64; 3]], out: &mut [[f64; 3]]) {
-                #qu
-                let out = Self::out::<[f64; 3], #np>(out);
-                *out = Self::points(self, q, t, u);
-            }
-            #[inline]
-            fn point_velocities(&self, q: &[f64], qd: &[f64], t: f64, u: &[[f64; 3]], out: &mut [[f64; 3]]) {
-                #qqdu
-                let out = Self::out::<[f64; 3], #np>(out);
-                *out = Self::point_velocities(self, q, qd, t, u);
-            }
-            #[inline]
-            fn outputs(&self, q: &[f64], t: f64, u: &[[f64; 3]], out: &mut [f64]) {
-                #qu
-                let out = Self::out::<f64, #no>(out);
-                *out = Self::outputs(self, q, t, u);
-            }
-            #[inline]
-            fn bound_values(&self, q: &[f64], t: f64, u: &[[f64; 3]], out: &mut [f64]) {
-                #qu
-                let out = Self::out::<f64, #nb>(out);
-                *out = Self::bound_values(self, q, t, u);
-            }
+            #(#fns)*
         }
     }
 
@@ -169,8 +85,11 @@ impl Emitter<'_> {
         let [n_lit, nm] = [n, n * m].map(idx);
 
         // acceleration_terms: one body over all four
-        let roots: Vec<Id> =
-            [&d.residual, &d.jacobian, &d.g_t, &d.gamma].into_iter().flatten().copied().collect();
+        let roots: Vec<Id> = [Quantity::Residual, Quantity::Jacobian, Quantity::GT, Quantity::Gamma]
+            .into_iter()
+            .flat_map(|k| &d[k])
+            .copied()
+            .collect();
         let all = self.body_with(&roots, Mode::FAST);
         let [q, qd, t, u] = arg_names(&all.uses);
         let ns = self.model.supplied();
@@ -184,8 +103,8 @@ impl Emitter<'_> {
 
         // velocity_acceleration: G_t and every velocity-free part of gamma, the solve, then the
         // rest of gamma at the solved velocity
-        let frontier = self.velocity_free_frontier(&d.gamma);
-        let va = self.around_velocity_solve(&d.g_t, &frontier);
+        let frontier = self.velocity_free_frontier(&d[Quantity::Gamma]);
+        let va = self.around_velocity_solve(&d[Quantity::GT], &frontier);
         let ([vq, _, vt, vu], vviews, vpre, qd_read) = (&va.args, &va.views, &va.pre, &va.qd_read);
         let (lets1, lets2) = (&va.lets_before, &va.lets_after);
         let minus_gt = va.lead.iter().map(|e| quote!(-(#e)));
@@ -193,7 +112,11 @@ impl Emitter<'_> {
 
         // tracking_terms: G, J, G_t and the velocity-free part of gamma, the solver's verdict,
         // then the two solves around the rest of gamma
-        let lead: Vec<Id> = [&d.residual, &d.jacobian, &d.g_t].into_iter().flatten().copied().collect();
+        let lead: Vec<Id> = [Quantity::Residual, Quantity::Jacobian, Quantity::GT]
+            .into_iter()
+            .flat_map(|k| &d[k])
+            .copied()
+            .collect();
         let tr = self.around_velocity_solve(&lead, &frontier);
         let ([tq, _, tt, tu], tviews, tpre, tqd_read) = (&tr.args, &tr.views, &tr.pre, &tr.qd_read);
         let (tlets1, tlets2) = (&tr.lets_before, &tr.lets_after);
@@ -291,7 +214,7 @@ impl Emitter<'_> {
         let mut first = self.body_with(&first_roots, Mode::FAST);
         let known: HashMap<Id, TokenStream> =
             frontier.iter().zip(&first.exprs[lead.len()..]).map(|(&id, e)| (id, e.clone())).collect();
-        let second = self.body_after(&self.d.gamma, Mode::FAST, &known, "w");
+        let second = self.body_after(&self.d[Quantity::Gamma], Mode::FAST, &known, "w");
         let uses = union(&first.uses, &second.uses);
         let (n, ns) = (self.model.n(), self.model.supplied());
         let n_lit = idx(n);
@@ -343,13 +266,14 @@ impl Emitter<'_> {
         frontier
     }
 
-    /// One generated function returning `roots` in `shape`, and its checked twin
-    /// `<name>_checked`, which returns the first domain error with its place in the file.
-    fn function(&self, name: &str, doc: &str, roots: &[Id], shape: Shape, args: Args) -> TokenStream {
+    /// The generated function of `q`, returning its roots in their shape, and its checked twin
+    /// `<name>_checked` ([`Quantity::checked_twin`]), which returns the first domain error
+    /// with its place in the file.
+    fn function(&self, q: Quantity) -> TokenStream {
+        let (name, doc, roots, shape) = (q.method(), q.doc(), &self.d[q], self.shape(q));
+        let args = if q.reads_velocities() { Args::QQd } else { Args::Q };
         let fast = self.function_body(name, doc, roots, shape, args, false);
-        // the solvers' quantities get a checked twin; positions and outputs derive from them
-        let checked =
-            CHECKED.contains(&name).then(|| self.function_body(name, doc, roots, shape, args, true));
+        let checked = q.checked_twin().then(|| self.function_body(name, doc, roots, shape, args, true));
         quote!(#fast #checked)
     }
 

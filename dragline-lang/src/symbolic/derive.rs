@@ -11,129 +11,59 @@
 //! Finally every root is *lowered*: a symbolic input's `Input{i, k}` leaf is replaced by the
 //! k-th time derivative of its definition, so back ends only ever see supplied inputs.
 
+use crate::quantity::{Quantity, Table};
 use crate::semantics::model::{InputKind, Model};
 use crate::symbolic::diff::{reverse_gradient, Differ, Wrt, REVERSE_MIN_WIDTH};
 use crate::symbolic::graph::{Graph, Id, Node};
 use crate::symbolic::subst::substitute;
 use std::collections::HashMap;
+use std::ops::Index;
 
-/// Every generated quantity, as (lowered) roots of the model's graph.
+/// Every generated quantity, as (lowered) roots of the model's graph: `d[Quantity::Jacobian]`.
 #[derive(Clone, Debug, Default)]
 pub struct Derived {
-    /// G, length m.
-    pub residual: Vec<Id>,
-    /// J, m x n row-major.
-    pub jacobian: Vec<Id>,
-    /// G_t, length m.
-    pub g_t: Vec<Id>,
-    /// G_tt, length m.
-    pub g_tt: Vec<Id>,
-    /// J_t, m x n row-major.
-    pub j_t: Vec<Id>,
-    /// gamma, length m (depends on `Vel` leaves).
-    pub gamma: Vec<Id>,
+    /// Each quantity's roots, laid out as [`Quantity::layout`] says.
+    pub roots: Table<Vec<Id>>,
     /// `[value, d1, d2]` of every input (supplied ones are their own `Input` leaves).
     pub inputs: Vec<[Id; 3]>,
-    /// World positions, 3 per point.
-    pub points: Vec<Id>,
-    /// World velocities, 3 per point.
-    pub point_velocities: Vec<Id>,
-    /// Outputs.
-    pub outputs: Vec<Id>,
-    /// Bounded expressions.
-    pub bounds: Vec<Id>,
-    /// G, J, G_t, G_tt, J_t and gamma before lowering: inputs appear as `Input{i, k}` leaves
-    /// (`q7`, `q7'`, `q7''`), the form to read next to hand derivations.
-    pub with_inputs: WithInputs,
+    /// Each quantity before lowering: inputs appear as `Input{i, k}` leaves (`q7`, `q7'`,
+    /// `q7''`), the form to read next to hand derivations.
+    pub with_inputs: Table<Vec<Id>>,
 }
 
-/// The constraint derivatives with inputs kept symbolic (see [`Derived::with_inputs`]).
-#[derive(Clone, Debug, Default)]
-pub struct WithInputs {
-    /// G.
-    pub residual: Vec<Id>,
-    /// J, row-major.
-    pub jacobian: Vec<Id>,
-    /// G_t.
-    pub g_t: Vec<Id>,
-    /// G_tt.
-    pub g_tt: Vec<Id>,
-    /// J_t, row-major.
-    pub j_t: Vec<Id>,
-    /// gamma.
-    pub gamma: Vec<Id>,
+impl Index<Quantity> for Derived {
+    type Output = [Id];
+    fn index(&self, q: Quantity) -> &[Id] {
+        &self.roots[q]
+    }
 }
 
 /// Graph sizes of the derived quantities (distinct non-leaf nodes), to watch for swell.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct Sizes {
-    /// G alone.
-    pub residual: usize,
-    /// J alone.
-    pub jacobian: usize,
+    /// Each quantity alone.
+    pub each: Table<usize>,
     /// G and J together (what Newton evaluates).
     pub residual_jacobian: usize,
-    /// G_t.
-    pub g_t: usize,
-    /// G_tt.
-    pub g_tt: usize,
-    /// J_t.
-    pub j_t: usize,
-    /// gamma.
-    pub gamma: usize,
 }
 
 /// Differentiates and lowers everything. Fills in the symbolic inputs' derivatives in `model`.
 pub fn derive(model: &mut Model) -> Derived {
-    let n = model.n();
-    let g = &mut model.graph;
-    let residual: Vec<Id> = model.constraints.iter().map(|c| c.expr).collect();
-
-    let zero = g.constant(0.0);
-    let mut jacobian = vec![zero; residual.len() * n];
-    let mut by_coord: Vec<Differ> = (0..n).map(|k| Differ::new(Wrt::Coord(k))).collect();
-    let mut seen = vec![false; g.len()];
-    for (i, &r) in residual.iter().enumerate() {
-        if g.deps(r).width() > REVERSE_MIN_WIDTH {
-            // a row reaching many coordinates (the rope's closure: a sum down the whole chain)
-            // in one reverse pass; forward mode would walk the chain once per coordinate
-            jacobian[i * n..(i + 1) * n].copy_from_slice(&reverse_gradient(g, r, n));
-            continue;
-        }
-        // only the coordinates a row reaches: differentiating a row in every coordinate would
-        // walk it n times, O(n^2) work for the chains and ladders whose rows reach a few
-        for k in coords_reached(g, r, &mut seen) {
-            jacobian[i * n + k] = by_coord[k].diff(g, r);
-        }
+    let mut cx = Derivation::new(model);
+    let mut with_inputs: Table<Vec<Id>> = Table::default();
+    for q in Quantity::ALL {
+        with_inputs[q] = cx.quantity(q, model, &with_inputs);
     }
-    let mut by_time = Differ::new(Wrt::Time);
-    let g_t: Vec<Id> = residual.iter().map(|&r| by_time.diff(g, r)).collect();
-    let g_tt: Vec<Id> = g_t.iter().map(|&r| by_time.diff(g, r)).collect();
-    // the structural zeros (most of a large J) are their own derivative: no memo look-up each
-    let j_t: Vec<Id> = jacobian.iter().map(|&r| if r == zero { zero } else { by_time.diff(g, r) }).collect();
-    let mut total = Differ::new(Wrt::Total);
-    let gamma: Vec<Id> = residual
-        .iter()
-        .map(|&r| {
-            let d1 = total.diff(g, r);
-            let d2 = total.diff(g, d1);
-            g.neg(d2)
-        })
-        .collect();
-
-    let points: Vec<Id> = model.points.iter().flat_map(|p| p.world).collect();
-    let point_velocities: Vec<Id> = points.iter().map(|&p| total.diff(g, p)).collect();
-    let outputs: Vec<Id> = model.outputs.iter().map(|o| o.expr).collect();
-    let bounds: Vec<Id> = model.bounds.iter().map(|b| b.expr).collect();
 
     // symbolic inputs: value and two time derivatives of their definitions
+    let g = &mut model.graph;
     let mut inputs = Vec::with_capacity(model.inputs.len());
     for (i, input) in model.inputs.iter_mut().enumerate() {
         let derivs = match &mut input.kind {
             InputKind::Symbolic(d) => {
                 let v = d[0];
-                let d1 = by_time.diff(g, v);
-                let d2 = by_time.diff(g, d1);
+                let d1 = cx.by_time.diff(g, v);
+                let d2 = cx.by_time.diff(g, d1);
                 *d = [v, d1, d2];
                 *d
             }
@@ -144,19 +74,83 @@ pub fn derive(model: &mut Model) -> Derived {
 
     let mut lower = Lowering::new(model);
     let g = &mut model.graph;
-    Derived {
-        residual: lower.all(g, &residual),
-        jacobian: lower.all(g, &jacobian),
-        g_t: lower.all(g, &g_t),
-        g_tt: lower.all(g, &g_tt),
-        j_t: lower.all(g, &j_t),
-        gamma: lower.all(g, &gamma),
-        inputs,
-        points: lower.all(g, &points),
-        point_velocities: lower.all(g, &point_velocities),
-        outputs: lower.all(g, &outputs),
-        bounds: lower.all(g, &bounds),
-        with_inputs: WithInputs { residual, jacobian, g_t, g_tt, j_t, gamma },
+    let roots = with_inputs.map(|_, r| lower.all(g, r));
+    Derived { roots, inputs, with_inputs }
+}
+
+/// The differentiation state shared by the quantities' derivations (one memo per variable).
+struct Derivation {
+    zero: Id,
+    by_coord: Vec<Differ>,
+    by_time: Differ,
+    total: Differ,
+    /// One flag per node of the graph as it was before differentiation.
+    seen: Vec<bool>,
+}
+
+impl Derivation {
+    fn new(model: &mut Model) -> Self {
+        let n = model.n();
+        let zero = model.graph.constant(0.0);
+        Derivation {
+            zero,
+            by_coord: (0..n).map(|k| Differ::new(Wrt::Coord(k))).collect(),
+            by_time: Differ::new(Wrt::Time),
+            total: Differ::new(Wrt::Total),
+            seen: vec![false; model.graph.len()],
+        }
+    }
+
+    /// The roots of `q`, before lowering; `done` holds the quantities before it in
+    /// [`Quantity::ALL`]. A new quantity's derivation goes here.
+    fn quantity(&mut self, q: Quantity, model: &mut Model, done: &Table<Vec<Id>>) -> Vec<Id> {
+        let n = model.n();
+        let g = &mut model.graph;
+        match q {
+            Quantity::Residual => model.constraints.iter().map(|c| c.expr).collect(),
+            Quantity::Jacobian => {
+                let residual = &done[Quantity::Residual];
+                let mut jacobian = vec![self.zero; residual.len() * n];
+                for (i, &r) in residual.iter().enumerate() {
+                    if g.deps(r).width() > REVERSE_MIN_WIDTH {
+                        // a row reaching many coordinates (the rope's closure: a sum down the
+                        // whole chain) in one reverse pass; forward mode would walk the chain
+                        // once per coordinate
+                        jacobian[i * n..(i + 1) * n].copy_from_slice(&reverse_gradient(g, r, n));
+                        continue;
+                    }
+                    // only the coordinates a row reaches: differentiating a row in every
+                    // coordinate would walk it n times, O(n^2) work for the chains and ladders
+                    // whose rows reach a few
+                    for k in coords_reached(g, r, &mut self.seen) {
+                        jacobian[i * n + k] = self.by_coord[k].diff(g, r);
+                    }
+                }
+                jacobian
+            }
+            Quantity::GT => done[Quantity::Residual].iter().map(|&r| self.by_time.diff(g, r)).collect(),
+            Quantity::GTt => done[Quantity::GT].iter().map(|&r| self.by_time.diff(g, r)).collect(),
+            // the structural zeros (most of a large J) are their own derivative: no memo
+            // look-up each
+            Quantity::JT => done[Quantity::Jacobian]
+                .iter()
+                .map(|&r| if r == self.zero { self.zero } else { self.by_time.diff(g, r) })
+                .collect(),
+            Quantity::Gamma => done[Quantity::Residual]
+                .iter()
+                .map(|&r| {
+                    let d1 = self.total.diff(g, r);
+                    let d2 = self.total.diff(g, d1);
+                    g.neg(d2)
+                })
+                .collect(),
+            Quantity::Points => model.points.iter().flat_map(|p| p.world).collect(),
+            Quantity::PointVelocities => {
+                done[Quantity::Points].iter().map(|&p| self.total.diff(g, p)).collect()
+            }
+            Quantity::Outputs => model.outputs.iter().map(|o| o.expr).collect(),
+            Quantity::Bounds => model.bounds.iter().map(|b| b.expr).collect(),
+        }
     }
 }
 
@@ -237,21 +231,9 @@ impl Derived {
     /// The leaves are left out because a large J is mostly the constant 0 (one entry per row
     /// and coordinate), and the passes over all roots care about the operations below them.
     pub fn operation_roots(&self, g: &Graph) -> Vec<Id> {
-        let lists: [&[Id]; 10] = [
-            &self.residual,
-            &self.jacobian,
-            &self.g_t,
-            &self.g_tt,
-            &self.j_t,
-            &self.gamma,
-            &self.points,
-            &self.point_velocities,
-            &self.outputs,
-            &self.bounds,
-        ];
-        lists
-            .into_iter()
-            .flatten()
+        self.roots
+            .iter()
+            .flat_map(|(_, r)| r)
             .chain(self.inputs.iter().flatten())
             .copied()
             .filter(|&r| !g.node(r).is_leaf())
@@ -261,15 +243,8 @@ impl Derived {
     /// Graph sizes of each quantity.
     pub fn sizes(&self, g: &Graph) -> Sizes {
         let size = |roots: &[Id]| crate::symbolic::order::size(g, roots);
-        let both: Vec<Id> = self.residual.iter().chain(&self.jacobian).copied().collect();
-        Sizes {
-            residual: size(&self.residual),
-            jacobian: size(&self.jacobian),
-            residual_jacobian: size(&both),
-            g_t: size(&self.g_t),
-            g_tt: size(&self.g_tt),
-            j_t: size(&self.j_t),
-            gamma: size(&self.gamma),
-        }
+        let both: Vec<Id> =
+            self[Quantity::Residual].iter().chain(&self[Quantity::Jacobian]).copied().collect();
+        Sizes { each: self.roots.map(|_, r| size(r)), residual_jacobian: size(&both) }
     }
 }

@@ -17,6 +17,7 @@
 //! magnitude at most about 1 (sines and cosines are bounded), so the result differs from the
 //! direct form by a few units in the last place of 1, not of the (possibly small) result.
 
+use crate::quantity::{Quantity, Table};
 use crate::symbolic::derive::Derived;
 use crate::symbolic::graph::{Func, Graph, Id, Node};
 use crate::symbolic::order::{pending, reachable};
@@ -182,27 +183,24 @@ impl AngleSums {
 pub fn expand_derived(g: &mut Graph, d: &Derived) -> Derived {
     let mut r = AngleSums::new(g, &d.operation_roots(g));
     let mut each = |roots: &[Id]| r.rewrite_all(g, roots);
-    Derived {
-        residual: each(&d.residual),
-        jacobian: each(&d.jacobian),
-        g_t: each(&d.g_t),
-        g_tt: each(&d.g_tt),
-        j_t: each(&d.j_t),
-        gamma: each(&d.gamma),
-        inputs: d
-            .inputs
-            .iter()
-            .map(|i| {
-                let v = each(i);
-                [v[0], v[1], v[2]]
-            })
-            .collect(),
-        points: each(&d.points),
-        point_velocities: each(&d.point_velocities),
-        outputs: each(&d.outputs),
-        bounds: each(&d.bounds),
-        with_inputs: d.with_inputs.clone(),
+    // G and its derivatives, the inputs, then the rest: the rewrite order numbers the new
+    // nodes, and so fixes the order of the generated code's `let`s
+    let mut roots: Table<Vec<Id>> = Table::default();
+    for q in Quantity::ALL.into_iter().filter(|q| q.layout().per_constraint()) {
+        roots[q] = each(&d[q]);
     }
+    let inputs = d
+        .inputs
+        .iter()
+        .map(|i| {
+            let v = each(i);
+            [v[0], v[1], v[2]]
+        })
+        .collect();
+    for q in Quantity::ALL.into_iter().filter(|q| !q.layout().per_constraint()) {
+        roots[q] = each(&d[q]);
+    }
+    Derived { roots, inputs, with_inputs: d.with_inputs.clone() }
 }
 
 /// `(sin(a + b), cos(a + b))` from `(sin a, cos a)` and `(sin b, cos b)`.

@@ -8,6 +8,7 @@
 //! test binary.
 
 use dragline_lang::evaluator::tape::{Env, Tape};
+use dragline_lang::quantity::Quantity;
 
 /// Every row of G, point (world position), output and bounded expression of a model, by name.
 struct Values {
@@ -52,8 +53,11 @@ fn evaluate(src: &str, q: &[f64]) -> Values {
     });
     let (m, d) = (&c.model, &c.derived);
     assert_eq!(m.n(), q.len(), "coordinates");
-    let roots: Vec<_> =
-        [&d.residual, &d.points, &d.outputs, &d.bounds].into_iter().flatten().copied().collect();
+    let roots: Vec<_> = [Quantity::Residual, Quantity::Points, Quantity::Outputs, Quantity::Bounds]
+        .into_iter()
+        .flat_map(|k| &d[k])
+        .copied()
+        .collect();
     let tape = Tape::compile(&m.graph, &roots).expect("compiles to a tape");
     let params: Vec<f64> = m.params.iter().map(|p| p.default).collect();
     let inputs = vec![[0.0; 3]; m.inputs.len()];

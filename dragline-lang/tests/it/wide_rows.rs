@@ -2,6 +2,7 @@
 //! their J row by reverse accumulation in `derive`; the values are forward mode's.
 
 use dragline_lang::evaluator::tape::{Env, Tape};
+use dragline_lang::quantity::Quantity;
 use dragline_lang::symbolic::diff::jacobian;
 
 /// A hoist rope of `n` segments hanging in equilibrium (the `dragline-family rope` model).
@@ -28,8 +29,8 @@ fn wide_rows_agree_with_forward_mode() {
     let c = dragline_lang::compile(&rope(40)).expect("the rope compiles");
     let mut g = c.model.graph.clone();
     let n = c.model.n();
-    let forward: Vec<_> = jacobian(&mut g, &c.derived.residual, n).into_iter().flatten().collect();
-    let fast = Tape::compile(&g, &c.derived.jacobian).unwrap();
+    let forward: Vec<_> = jacobian(&mut g, &c.derived[Quantity::Residual], n).into_iter().flatten().collect();
+    let fast = Tape::compile(&g, &c.derived[Quantity::Jacobian]).unwrap();
     let slow = Tape::compile(&g, &forward).unwrap();
     let params: Vec<f64> = c.model.params.iter().map(|p| p.default).collect();
     let mut regs = Vec::new();
