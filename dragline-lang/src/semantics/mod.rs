@@ -1,5 +1,5 @@
 //! Semantics: names resolved and checked, the syntax tree lowered to a [`model::Model`].
 pub mod check;
-pub mod equilibrium;
+pub(crate) mod equilibrium;
 pub mod model;
-pub mod values;
+pub(crate) mod values;
