@@ -2,6 +2,7 @@
 //! energies, and section 7's dragline against an independent Newton-Euler balance.
 
 use crate::evaluator::tape::{Env, Tape};
+use crate::quantity::Quantity;
 use crate::symbolic::graph::Id;
 use crate::Compiled;
 
@@ -59,16 +60,16 @@ impl Eval {
         self.eval(&[self.dy().potential_energy], q, &vec![0.0; q.len()], t)[0]
     }
     pub fn residual(&self, q: &[f64], t: f64) -> Vec<f64> {
-        self.eval(&self.c.derived.residual, q, &vec![0.0; q.len()], t)
+        self.eval(&self.c.derived[Quantity::Residual], q, &vec![0.0; q.len()], t)
     }
     pub fn jacobian(&self, q: &[f64], t: f64) -> Vec<f64> {
-        self.eval(&self.c.derived.jacobian, q, &vec![0.0; q.len()], t)
+        self.eval(&self.c.derived[Quantity::Jacobian], q, &vec![0.0; q.len()], t)
     }
     pub fn g_t(&self, q: &[f64], t: f64) -> Vec<f64> {
-        self.eval(&self.c.derived.g_t, q, &vec![0.0; q.len()], t)
+        self.eval(&self.c.derived[Quantity::GT], q, &vec![0.0; q.len()], t)
     }
     pub fn gamma(&self, q: &[f64], qd: &[f64], t: f64) -> Vec<f64> {
-        self.eval(&self.c.derived.gamma, q, qd, t)
+        self.eval(&self.c.derived[Quantity::Gamma], q, qd, t)
     }
 
     /// Newton on G from `q`, then velocities and accelerations from the constraints (square
@@ -202,7 +203,7 @@ fn applied_forces_are_virtual_work(e: &Eval, forces: &[(&str, [f64; 2])]) {
         .iter()
         .flat_map(|(name, _)| {
             let p = e.c.model.points.iter().position(|p| p.name == *name).unwrap();
-            e.c.derived.points[3 * p..3 * p + 2].to_vec()
+            e.c.derived[Quantity::Points][3 * p..3 * p + 2].to_vec()
         })
         .collect();
     let scale = max_abs(qa.iter().copied());
@@ -351,7 +352,7 @@ fn newton_euler(e: &Eval, q: &[f64], qd: &[f64], qdd: &[f64], t: f64, [th, td, n
     let pt = |name: &str| e.c.model.points.iter().position(|p| p.name == name).unwrap();
     let at = |name: &str, q: &[f64]| {
         let p = pt(name);
-        let v = e.eval(&e.c.derived.points[3 * p..3 * p + 2], q, qd, t);
+        let v = e.eval(&e.c.derived[Quantity::Points][3 * p..3 * p + 2], q, qd, t);
         [v[0], v[1]]
     };
     let (m, i, g, fc, gamma) = (60000.0, 4.0e5, 9.81, 250e3, 30f64.to_radians());
