@@ -42,10 +42,13 @@ def test_run_columns_shapes_dtypes():
 
 
 def test_to_pandas():
-    pd = pytest.importorskip("pandas")
+    import pandas as pd  # CI installs pandas: the test runs, never skips
+
     run = dragline.load(SLIDER).track(t_end=0.2, dt=0.1)
     df = run.to_pandas()
     assert list(df.columns) == run.columns and len(df) == 3
+    assert isinstance(df, pd.DataFrame)
+    assert df["t"].tolist() == run.t.tolist()
 
 
 @pytest.mark.parametrize("model", MODELS, ids=lambda p: p.name)
