@@ -34,10 +34,9 @@ mod references;
 use criterion::measurement::WallTime;
 use criterion::{criterion_group, criterion_main, BenchmarkGroup, Criterion, SamplingMode};
 use dragline::baumgarte::{self, BaumgarteError, BaumgarteRun, Start};
-use dragline::linalg::Lu;
 use dragline::{
-    BaumgarteOptions, Kinematics, Mechanism, Model, Newton, NoInputs, TimeGrid, TrackOptions, Tracker,
-    Trajectory,
+    Backend, BackendChoice, BaumgarteOptions, Kinematics, LinearSolver, Mechanism, Model, Newton, NoInputs,
+    TimeGrid, TrackOptions, Tracker, Trajectory,
 };
 use references::solvers::{self as hand, FourbarByHand, HandModel, PaperByHand};
 use references::{
@@ -508,7 +507,7 @@ fn bench_parts<M: Mechanism>(group: &mut BenchmarkGroup<'_, WallTime>, mech: &M,
     });
     let mut j = vec![0.0; n * n];
     mech.jacobian(q, 0.0, &[], &mut j);
-    let mut lu = Lu::new(n);
+    let mut lu = LinearSolver::new(n, None, BackendChoice::Force(Backend::SmallDense)).unwrap();
     let mut scratch = vec![0.0; n];
     group.bench_function("LU factor + solve", |b| {
         b.iter(|| {
@@ -562,7 +561,7 @@ fn benches(c: &mut Criterion) {
         let opts = TrackOptions::default();
         case.for_each(&mut TrackBench { group: &mut group, case, opts, suffix: "" });
         // the generated model once more, without the bound checks
-        let opts = TrackOptions { check_bounds: false, ..TrackOptions::default() };
+        let opts = TrackOptions::default().with_check_bounds(false);
         let mut generated_only = TrackBench { group: &mut group, case, opts, suffix: " (no bounds)" };
         match case {
             Case::Paper => generated_only.run("generated", &gen::DraglinePaper::default()),

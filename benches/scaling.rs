@@ -257,7 +257,7 @@ fn measure(family: Family, n: usize, o: &Options, baseline: Option<f64>) -> Row 
         Family::Ladder => 1e-3,
         Family::Rope => 1e-2,
     };
-    let opts = TrackOptions { check_bounds: false, backend: o.backend.choice(), ..TrackOptions::default() };
+    let opts = TrackOptions::default().with_check_bounds(false).with_backend(o.backend.choice());
     let mut tracker = Tracker::new(&model, &opts).expect("square model");
     tracker.start(&model, 0.0, &q, &mut NoInputs).expect("the start solves");
     let steps = if d.n > 500 { 3 } else { 10 };

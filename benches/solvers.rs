@@ -2,7 +2,7 @@
 //! of four-bars (`dragline_testkit::ladder`, n = 2 stages, six J entries per
 //! stage), at n = 64, 256 and 1024, with each backend forced:
 //!
-//! - `small dense`: the hand-written `linalg::Lu` (the small-system path);
+//! - `small dense`: the hand-written LU (the small-system path);
 //! - `faer dense`: faer's dense LU with partial pivoting;
 //! - `faer sparse`: faer's sparse LU, COLAMD order computed once, numeric refactorization.
 //!
@@ -14,14 +14,12 @@
 //!
 //! `solvers/dense lu/<n>` factors and solves a random dense, diagonally dominant matrix at
 //! n = 8..128 with the two dense backends: where faer's blocking starts to beat the small LU
-//! (`solver::SMALL_DENSE_MAX_N`). `solvers/dispatch/<n>` is the price of the abstraction on
-//! the small path: factor + solve of the same 3 x 3 and 6 x 6 matrices through `linalg::Lu`
-//! directly and through `LinearSolver` (small backend).
+//! (`solver::SMALL_DENSE_MAX_N`). `solvers/dispatch/<n>` is factor + solve of 3 x 3 and
+//! 6 x 6 matrices through `LinearSolver` (small backend), the small path's cost per solve.
 //!
 //! Run: `cargo bench --bench solvers`; results in `docs/solvers.md`.
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, SamplingMode};
-use dragline::linalg::Lu;
 use dragline::{Backend, BackendChoice, LinearSolver, Mechanism, NoInputs, TrackOptions, Tracker};
 use dragline_testkit::ladder::Ladder;
 use std::hint::black_box;
@@ -36,7 +34,7 @@ const BACKENDS: [(&str, Backend); 3] = [
 const DT: f64 = 1e-3;
 
 fn tracker(m: &Ladder, backend: Backend) -> Tracker {
-    let opts = TrackOptions { backend: BackendChoice::Force(backend), ..TrackOptions::default() };
+    let opts = TrackOptions::default().with_backend(BackendChoice::Force(backend));
     let mut tracker = Tracker::new(m, &opts).unwrap();
     let (q0, _, _) = m.closed_form(0.0);
     tracker.start(m, 0.0, &q0, &mut NoInputs).unwrap();
@@ -116,15 +114,6 @@ fn benches(c: &mut Criterion) {
             (0..n * n).map(|k| if k % (n + 1) == 0 { 4.0 } else { 1.0 / (1 + k) as f64 }).collect();
         let rhs: Vec<f64> = (0..n).map(|k| k as f64 - 1.0).collect();
         let (mut x, mut scratch) = (rhs.clone(), vec![0.0; n]);
-        let mut lu = Lu::new(n);
-        group.bench_with_input(BenchmarkId::new("Lu", n), &n, |b, _| {
-            b.iter(|| {
-                lu.factor(black_box(&a), 1e-13).unwrap();
-                x.copy_from_slice(&rhs);
-                lu.solve_in_place(&mut x, &mut scratch);
-                black_box(x[0])
-            })
-        });
         let mut solver = LinearSolver::new(n, None, BackendChoice::Auto).unwrap();
         assert_eq!(solver.backend(), Backend::SmallDense);
         group.bench_with_input(BenchmarkId::new("LinearSolver", n), &n, |b, _| {

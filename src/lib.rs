@@ -15,3 +15,29 @@ pub use dragline_macros::mechanism;
 mod runtime_model;
 #[cfg(feature = "runtime-model")]
 pub use runtime_model::{DomainFailure, LoadError, Model, PATTERN_THRESHOLD};
+
+/// The public types a Python binding or a server shares between threads are `Send + Sync`
+/// (compile-time check: a `RefCell` or `Rc` inside one fails the build here).
+const _: () = {
+    const fn send_sync<T: Send + Sync>() {}
+    send_sync::<Newton>();
+    send_sync::<Kinematics>();
+    send_sync::<Tracker>();
+    send_sync::<LinearSolver>();
+    send_sync::<Trajectory>();
+    send_sync::<TrackOptions>();
+    send_sync::<TrackOutcome>();
+    send_sync::<TrackError>();
+    send_sync::<SolveError>();
+    send_sync::<BaumgarteOptions>();
+    send_sync::<BaumgarteRun>();
+    send_sync::<BaumgarteError>();
+    send_sync::<CubicSpline>();
+    send_sync::<SplineInputs>();
+    #[cfg(feature = "runtime-model")]
+    send_sync::<Model>();
+    #[cfg(feature = "runtime-model")]
+    send_sync::<LoadError>();
+    #[cfg(feature = "runtime-model")]
+    send_sync::<DomainFailure>();
+};

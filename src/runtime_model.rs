@@ -48,7 +48,14 @@ impl fmt::Display for LoadError {
     }
 }
 
-impl std::error::Error for LoadError {}
+impl std::error::Error for LoadError {
+    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+        match self {
+            LoadError::Io { source, .. } => Some(source),
+            LoadError::Internal(_) | LoadError::Model { .. } => None,
+        }
+    }
+}
 
 /// The compiled programs of one model.
 struct Tapes {
@@ -80,7 +87,9 @@ struct SparseJacobian {
     residual_values: Tape,
 }
 
-/// Scratch space of the interpreter, reused across calls.
+/// Scratch space of the interpreter, reused across calls. One per thread, shared by every
+/// [`Model`] on it (each call sizes it for its tape), so a `Model` holds no interior
+/// mutability and threads evaluate one model at the same time without a lock.
 #[derive(Default)]
 struct Scratch {
     regs: Vec<f64>,
@@ -88,7 +97,12 @@ struct Scratch {
     out: Vec<f64>,
 }
 
-/// A `.loop` model loaded at run time.
+thread_local! {
+    static SCRATCH: RefCell<Scratch> = RefCell::new(Scratch::default());
+}
+
+/// A `.loop` model loaded at run time. It is `Send + Sync`: threads may share one model
+/// (`&Model`) and evaluate it at the same time.
 pub struct Model {
     compiled: Compiled,
     file: String,
@@ -100,7 +114,6 @@ pub struct Model {
     /// Supplied slot -> input index.
     supplied: Vec<usize>,
     bound_names: Vec<String>,
-    scratch: RefCell<Scratch>,
 }
 
 impl fmt::Debug for Model {
@@ -181,6 +194,10 @@ impl Model {
     }
 
     /// Loads and compiles a `.loop` file.
+    ///
+    /// # Errors
+    /// [`LoadError::Io`] when the file cannot be read, [`LoadError::Model`] with the located
+    /// errors when it does not compile, [`LoadError::Internal`] for a defect of dragline.
     pub fn load(path: impl AsRef<Path>) -> Result<Model, LoadError> {
         let path = path.as_ref();
         let label = path.display().to_string();
@@ -196,6 +213,9 @@ impl Model {
     }
 
     /// Compiles a model from source text; `file` names it in messages.
+    ///
+    /// # Errors
+    /// As [`Model::load`] (no I/O).
     pub fn from_source(file: &str, source: &str) -> Result<Model, LoadError> {
         let compiled = dragline_codegen::compile(source).map_err(|diagnostics| {
             let errors: Vec<Diagnostic> =
@@ -264,7 +284,6 @@ impl Model {
             sparse,
             supplied,
             bound_names,
-            scratch: RefCell::new(Scratch::default()),
         })
     }
 
@@ -293,7 +312,10 @@ impl Model {
         &self.params
     }
 
-    /// Changes a parameter by name; `Err` lists the known names.
+    /// Changes a parameter by name.
+    ///
+    /// # Errors
+    /// An unknown name; the message lists the known ones.
     pub fn set_param(&mut self, name: &str, value: f64) -> Result<(), String> {
         match self.compiled.model.params.iter().position(|p| p.name == name) {
             Some(i) => {
@@ -309,17 +331,18 @@ impl Model {
 
     /// Runs `tape` with the state given and writes its outputs to `out`.
     fn run(&self, tape: &Tape, q: &[f64], qd: &[f64], t: f64, u: &[[f64; 3]], out: &mut [f64]) {
-        let mut s = self.scratch.borrow_mut();
-        let Scratch { regs, inputs, .. } = &mut *s;
-        inputs.clear();
-        inputs.resize(self.compiled.model.inputs.len(), [0.0; 3]);
-        for (slot, &i) in self.supplied.iter().enumerate() {
-            if let Some(v) = u.get(slot) {
-                inputs[i] = *v;
+        SCRATCH.with_borrow_mut(|s| {
+            let Scratch { regs, inputs, .. } = s;
+            inputs.clear();
+            inputs.resize(self.compiled.model.inputs.len(), [0.0; 3]);
+            for (slot, &i) in self.supplied.iter().enumerate() {
+                if let Some(v) = u.get(slot) {
+                    inputs[i] = *v;
+                }
             }
-        }
-        let env = Env { q, qd, t, params: &self.params, inputs };
-        tape.eval(&env, regs, out);
+            let env = Env { q, qd, t, params: &self.params, inputs };
+            tape.eval(&env, regs, out);
+        })
     }
 
     /// Runs `tape` into the internal buffer and hands the values to `f`.
@@ -332,12 +355,13 @@ impl Model {
         u: &[[f64; 3]],
         f: impl FnOnce(&[f64]) -> R,
     ) -> R {
-        let mut out = std::mem::take(&mut self.scratch.borrow_mut().out);
+        // (taken out of the scratch, so `f` may evaluate the model again)
+        let mut out = SCRATCH.with_borrow_mut(|s| std::mem::take(&mut s.out));
         out.clear();
         out.resize(tape.num_outputs(), 0.0);
         self.run(tape, q, qd, t, u, &mut out);
         let r = f(&out);
-        self.scratch.borrow_mut().out = out;
+        SCRATCH.with_borrow_mut(|s| s.out = out);
         r
     }
 

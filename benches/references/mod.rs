@@ -446,7 +446,7 @@ pub fn check_gj(
 
 /// The paper's Newton options: max|G| <= 1e-10, as in the issue.
 pub fn newton_options() -> NewtonOptions {
-    NewtonOptions { tol_residual: 1e-10, ..NewtonOptions::default() }
+    NewtonOptions::default().with_tol_residual(1e-10)
 }
 
 /// A root of the paper's Eqs. (1)-(3) at t = 0, by Newton from (10, 30, -30) deg: near

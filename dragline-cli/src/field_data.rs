@@ -83,11 +83,11 @@ pub fn parse(file: &str, text: &str) -> Result<CubicSpline, Failure> {
         let msg = match e {
             SplineError::TooFew { count } => format!("{count} samples: at least 2 are needed"),
             SplineError::NotIncreasing { t, previous, .. } if t == previous => {
-                format!("t = {} repeats the previous sample's time", crate::args::show(t))
+                format!("t = {} s repeats the previous sample's time", crate::args::show(t))
             }
             SplineError::NotIncreasing { t, previous, .. } => {
                 format!(
-                    "t = {} comes before the previous sample's t = {}: times must increase",
+                    "t = {} s comes before the previous sample's t = {} s: times must increase",
                     crate::args::show(t),
                     crate::args::show(previous)
                 )

@@ -98,7 +98,7 @@ pub fn run(a: &ReportArgs) -> Result<(), Failure> {
 
     // 1. tracking
     let q0 = run::start_guess(&model, &a.model)?;
-    let opts = TrackOptions { newton: crate::run::newton_options(&model), ..TrackOptions::default() };
+    let opts = TrackOptions::default().with_newton(crate::run::newton_options(&model));
     let outcome = track(&model, &TimeGrid::new(0.0, t_end, dt), &q0, &mut inputs, &opts);
     let traj = &outcome.trajectory;
     let last_t = if traj.is_empty() { 0.0 } else { traj.time(traj.len() - 1) };

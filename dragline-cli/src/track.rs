@@ -38,12 +38,10 @@ pub fn run(a: &TrackArgs) -> Result<(), Failure> {
     let (t0, t_end, dt) = a.grid.parse()?;
     run::check_coverage(&model, &inputs, t0, t_end)?;
     let q0 = run::start_guess(&model, &a.model)?;
-    let opts = TrackOptions {
-        stop_on_bound: a.stop_on_bound,
-        exact_cond: a.exact_cond,
-        newton: run::newton_options(&model),
-        ..TrackOptions::default()
-    };
+    let opts = TrackOptions::default()
+        .with_stop_on_bound(a.stop_on_bound)
+        .with_exact_cond(a.exact_cond)
+        .with_newton(run::newton_options(&model));
     let grid = TimeGrid::new(t0, t_end, dt);
     let outcome = track(&model, &grid, &q0, &mut inputs, &opts);
     let traj = &outcome.trajectory;

@@ -664,7 +664,7 @@ mod tests {
     /// interval open.
     #[test]
     fn stopping_at_a_bound_leaves_its_interval_open() {
-        let opts = TrackOptions { stop_on_bound: true, ..TrackOptions::default() };
+        let opts = TrackOptions::default().with_stop_on_bound(true);
         let out = track(&Slider, &TimeGrid::new(0.0, 2.0, 0.01), &[0.0], &mut NoInputs, &opts);
         assert!(
             matches!(out.error, Some(TrackError::Bound(ref v)) if v.index == 1 && v.t == 0.0),

@@ -98,11 +98,6 @@ impl DenseLu {
         }
     }
 
-    /// The system size.
-    pub fn n(&self) -> usize {
-        self.n
-    }
-
     /// Factors the row-major n x n matrix `a`; the singularity rule is that of
     /// [`crate::linalg::Lu::factor`]: a pivot below `tiny * ||A||_inf`, or a non-finite one.
     pub fn factor(&mut self, a: &[f64], tiny: f64) -> Result<(), SingularPivot> {

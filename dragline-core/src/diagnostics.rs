@@ -34,11 +34,14 @@
 
 use std::fmt;
 
+use crate::error::Argument;
 use crate::lsq::{solve_lsq, FullSvd, LsqError, LsqOptions, LsqReport};
 use crate::Mechanism;
 
-/// Settings of [`diagnose`] and [`diagnose_solved`].
+/// Settings of [`diagnose`] and [`diagnose_solved`], built from the defaults with the
+/// `with_*` methods.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[non_exhaustive]
 pub struct DiagOptions {
     /// Relative rank tolerance: singular values at or below `rank_tol * sigma_max` count as
     /// zero (for J's rank and null space, and for each equilibrated rank test).
@@ -55,6 +58,32 @@ pub struct DiagOptions {
 impl Default for DiagOptions {
     fn default() -> Self {
         DiagOptions { rank_tol: 1e-8, zero_row: 1e-14, null_threshold: 1e-8, lsq: LsqOptions::default() }
+    }
+}
+
+impl DiagOptions {
+    /// These options with `rank_tol` set (the relative rank tolerance).
+    pub fn with_rank_tol(mut self, rank_tol: f64) -> Self {
+        self.rank_tol = rank_tol;
+        self
+    }
+
+    /// These options with `zero_row` set (the zero-row threshold).
+    pub fn with_zero_row(mut self, zero_row: f64) -> Self {
+        self.zero_row = zero_row;
+        self
+    }
+
+    /// These options with `null_threshold` set (the null-space component threshold).
+    pub fn with_null_threshold(mut self, null_threshold: f64) -> Self {
+        self.null_threshold = null_threshold;
+        self
+    }
+
+    /// These options with `lsq` set (the least-squares Newton of [`diagnose_solved`]).
+    pub fn with_lsq(mut self, lsq: LsqOptions) -> Self {
+        self.lsq = lsq;
+        self
     }
 }
 
@@ -171,7 +200,7 @@ impl fmt::Display for Diagnosis {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         writeln!(
             f,
-            "mechanism {} at t = {}: {} constraints, {} coordinates, max|G| = {:.3e}",
+            "mechanism {} at t = {} s: {} constraints, {} coordinates, max|G| = {:.3e}",
             self.mechanism,
             self.t,
             self.m(),
@@ -232,12 +261,13 @@ impl fmt::Display for Diagnosis {
 
 /// Why a diagnosis failed.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[non_exhaustive]
 pub enum DiagError {
     /// A slice had the wrong length for the mechanism.
     #[error("`{what}` has length {got}, the mechanism needs {expected}")]
-    Dimension {
-        /// Which argument (`q` or `u`).
-        what: &'static str,
+    Length {
+        /// Which argument ([`Argument::Q`] or [`Argument::Inputs`]).
+        what: Argument,
         /// The length required.
         expected: usize,
         /// The length given.
@@ -255,6 +285,10 @@ pub enum DiagError {
 }
 
 /// Diagnoses J at the configuration (q, t, u) as given (see the [module docs](self)).
+///
+/// # Errors
+/// [`DiagError::Length`] when `q` or `u` does not fit the mechanism; [`DiagError::NonFinite`]
+/// for NaN or infinity in G or J; [`DiagError::Svd`] when the SVD does not converge.
 pub fn diagnose<M: Mechanism + ?Sized>(
     mech: &M,
     q: &[f64],
@@ -265,10 +299,10 @@ pub fn diagnose<M: Mechanism + ?Sized>(
     let dims = mech.dims();
     let (m, n) = (dims.m, dims.n);
     if q.len() != n {
-        return Err(DiagError::Dimension { what: "q", expected: n, got: q.len() });
+        return Err(DiagError::Length { what: Argument::Q, expected: n, got: q.len() });
     }
     if u.len() != dims.supplied {
-        return Err(DiagError::Dimension { what: "u", expected: dims.supplied, got: u.len() });
+        return Err(DiagError::Length { what: Argument::Inputs, expected: dims.supplied, got: u.len() });
     }
     let mut g = vec![0.0; m];
     let mut jac = vec![0.0; m * n];
@@ -314,6 +348,9 @@ pub fn diagnose<M: Mechanism + ?Sized>(
 /// Converges onto the constraint manifold from `q_guess` with [`solve_lsq`] (options
 /// `opts.lsq`), then diagnoses there. The returned [`Diagnosis`] holds the configuration used
 /// (`q`) and the solve's report (`solve`).
+///
+/// # Errors
+/// [`DiagError::Solve`] when the least-squares Newton fails, and those of [`diagnose`].
 pub fn diagnose_solved<M: Mechanism + ?Sized>(
     mech: &M,
     q_guess: &[f64],

@@ -9,7 +9,115 @@ use crate::bounds::BoundViolation;
 use crate::linalg::singular_summary;
 use crate::solver::{LinearSolver, SVD_MAX_N};
 use crate::sparse::PatternError;
-use crate::Mechanism;
+use crate::{Dims, Mechanism};
+
+/// Which values a [`SolveError::NonFinite`] found NaN or infinity in.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[non_exhaustive]
+pub enum ValueKind {
+    /// The coordinates q.
+    Q,
+    /// The velocities qd.
+    Qd,
+    /// The accelerations qdd.
+    Qdd,
+    /// A Newton step.
+    Step,
+    /// The constraint residual G.
+    Residual,
+    /// The Jacobian J.
+    Jacobian,
+    /// G_t.
+    GT,
+    /// J_t.
+    JT,
+    /// gamma, the acceleration right-hand side.
+    Gamma,
+    /// A supplied input.
+    Input,
+    /// The adaptive integrator's local error estimate of q.
+    LocalErrorQ,
+    /// The adaptive integrator's local error estimate of qd.
+    LocalErrorQd,
+}
+
+impl ValueKind {
+    /// The name messages use: `q`, `qd`, `qdd`, `step`, `residual`, `Jacobian`, `G_t`, `J_t`,
+    /// `gamma`, `input`, `local error of q`, `local error of qd`.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            ValueKind::Q => "q",
+            ValueKind::Qd => "qd",
+            ValueKind::Qdd => "qdd",
+            ValueKind::Step => "step",
+            ValueKind::Residual => "residual",
+            ValueKind::Jacobian => "Jacobian",
+            ValueKind::GT => "G_t",
+            ValueKind::JT => "J_t",
+            ValueKind::Gamma => "gamma",
+            ValueKind::Input => "input",
+            ValueKind::LocalErrorQ => "local error of q",
+            ValueKind::LocalErrorQd => "local error of qd",
+        }
+    }
+}
+
+impl fmt::Display for ValueKind {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
+/// Which argument of a solver call had the wrong length ([`SolveError::Length`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[non_exhaustive]
+pub enum Argument {
+    /// The coordinates `q` (or a start `q0`; length n).
+    Q,
+    /// The velocities `qd` (or `qd0`; length n).
+    Qd,
+    /// The accelerations `qdd` (length n).
+    Qdd,
+    /// The supplied inputs `u` (one entry per supplied input).
+    Inputs,
+    /// A position guess (length n).
+    Guess,
+    /// A trajectory to write into (sized for n coordinates).
+    Trajectory,
+}
+
+impl Argument {
+    /// The argument's name in messages.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Argument::Q => "q",
+            Argument::Qd => "qd",
+            Argument::Qdd => "qdd",
+            Argument::Inputs => "u",
+            Argument::Guess => "guess",
+            Argument::Trajectory => "trajectory",
+        }
+    }
+
+    /// `Err(`[`SolveError::Length`]`)` unless `got == expected`.
+    ///
+    /// # Errors
+    /// [`SolveError::Length`] naming this argument when the lengths differ.
+    #[inline]
+    pub fn check(self, expected: usize, got: usize) -> Result<(), SolveError> {
+        if expected == got {
+            Ok(())
+        } else {
+            Err(SolveError::Length { what: self, expected, got })
+        }
+    }
+}
+
+impl fmt::Display for Argument {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
 
 /// A position, velocity or acceleration solve failed.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
@@ -45,8 +153,8 @@ pub enum SolveError {
     NonFinite {
         /// Time of the evaluation.
         t: f64,
-        /// Which quantity: `"q"`, `"residual"`, `"Jacobian"`, `"G_t"`, `"gamma"`, `"input"`, ...
-        what: &'static str,
+        /// Which quantity.
+        what: ValueKind,
         /// Index of the first offending entry (row-major for matrices).
         index: usize,
         /// Its name: the coordinate, the constraint row, or `row/column` for J.
@@ -89,6 +197,29 @@ pub enum SolveError {
         /// Constraint rows.
         m: usize,
     },
+    /// A slice argument's length does not fit the mechanism's dimensions.
+    #[error("`{what}` has length {got}, the mechanism needs {expected}")]
+    Length {
+        /// Which argument.
+        what: Argument,
+        /// The length the mechanism's dimensions require.
+        expected: usize,
+        /// The length given.
+        got: usize,
+    },
+    /// A workspace (`Newton`, `Kinematics`, `Tracker`) was used with a mechanism of other
+    /// dimensions than the one it was built for.
+    #[error(
+        "the workspace was built for a mechanism with n = {}, m = {}, {} supplied inputs, and \
+         used with one with n = {}, m = {}, {} supplied inputs",
+        built.n, built.m, built.supplied, given.n, given.m, given.supplied
+    )]
+    OtherMechanism {
+        /// The dimensions the workspace was built for.
+        built: Dims,
+        /// The dimensions of the mechanism it was given.
+        given: Dims,
+    },
 }
 
 impl SolveError {
@@ -99,7 +230,21 @@ impl SolveError {
             | SolveError::NoConvergence { t, .. }
             | SolveError::NonFinite { t, .. }
             | SolveError::Jump { t, .. } => Some(*t),
-            SolveError::NotSquare { .. } | SolveError::Pattern(_) => None,
+            SolveError::NotSquare { .. }
+            | SolveError::Pattern(_)
+            | SolveError::Length { .. }
+            | SolveError::OtherMechanism { .. } => None,
+        }
+    }
+
+    /// `Err(`[`SolveError::OtherMechanism`]`)` unless `mech` has the dimensions `built`.
+    #[inline]
+    pub(crate) fn check_mechanism<M: Mechanism + ?Sized>(built: Dims, mech: &M) -> Result<(), SolveError> {
+        let given = mech.dims();
+        if given == built {
+            Ok(())
+        } else {
+            Err(SolveError::OtherMechanism { built, given })
         }
     }
 
@@ -161,8 +306,8 @@ impl SolveError {
         pattern: Option<&[(u32, u32)]>,
     ) -> Result<(), SolveError> {
         match pattern {
-            None => SolveError::check_finite(mech, t, "Jacobian", values),
-            Some(p) => SolveError::check_finite(mech, t, "Jacobian", values).map_err(|e| match e {
+            None => SolveError::check_finite(mech, t, ValueKind::Jacobian, values),
+            Some(p) => SolveError::check_finite(mech, t, ValueKind::Jacobian, values).map_err(|e| match e {
                 SolveError::NonFinite { t, what, index, .. } => {
                     let (r, c) = p.get(index).map_or((0, 0), |&(r, c)| (r as usize, c as usize));
                     let index = r * mech.dims().n + c;
@@ -178,7 +323,7 @@ impl SolveError {
     pub(crate) fn check_finite<M: Mechanism + ?Sized>(
         mech: &M,
         t: f64,
-        what: &'static str,
+        what: ValueKind,
         v: &[f64],
     ) -> Result<(), SolveError> {
         if all_finite(v) {
@@ -189,7 +334,7 @@ impl SolveError {
 
     #[cold]
     #[inline(never)]
-    fn non_finite<M: Mechanism + ?Sized>(mech: &M, t: f64, what: &'static str, v: &[f64]) -> SolveError {
+    fn non_finite<M: Mechanism + ?Sized>(mech: &M, t: f64, what: ValueKind, v: &[f64]) -> SolveError {
         let index = v.iter().position(|x| !x.is_finite()).unwrap_or(0);
         SolveError::NonFinite { t, what, index, name: entry_name(mech, what, index) }
     }
@@ -203,14 +348,14 @@ pub(crate) fn all_finite(v: &[f64]) -> bool {
 }
 
 /// The name of entry `index` of quantity `what` (see [`SolveError::NonFinite`]).
-fn entry_name<M: Mechanism + ?Sized>(mech: &M, what: &str, index: usize) -> String {
+fn entry_name<M: Mechanism + ?Sized>(mech: &M, what: ValueKind, index: usize) -> String {
     let d = mech.dims();
     match what {
-        "q" | "qd" | "qdd" | "step" => mech.coord_name(index).to_string(),
-        "Jacobian" | "J_t" if d.n > 0 => {
+        ValueKind::Q | ValueKind::Qd | ValueKind::Qdd | ValueKind::Step => mech.coord_name(index).to_string(),
+        ValueKind::Jacobian | ValueKind::JT if d.n > 0 => {
             format!("{} / {}", mech.constraint_name(index / d.n), mech.coord_name(index % d.n))
         }
-        "input" => mech.input_name(mech.supplied_input(index)).to_string(),
+        ValueKind::Input => mech.input_name(mech.supplied_input(index)).to_string(),
         _ if index < d.m => mech.constraint_name(index).to_string(),
         _ => index.to_string(),
     }
@@ -280,7 +425,7 @@ pub enum TrackError {
     /// A solve failed without a singularity to locate: at the start (no consistent initial
     /// configuration, a non-square model) or on non-finite supplied inputs.
     #[error("tracking stopped: {0}")]
-    Solve(SolveError),
+    Solve(#[source] SolveError),
     /// The Jacobian becomes singular: `t` is the last time (to the location tolerance)
     /// where a solution with a regular J exists.
     #[error("singular Jacobian at t = {t:.4} s (condition estimate {cond:.1e}) in column {coord}: {kind}")]
@@ -318,13 +463,14 @@ pub enum TrackError {
         cond: f64,
         /// The failed solve, or `None` when Newton converged onto another branch
         /// (`det J` changed sign without a singularity in between).
+        #[source]
         cause: Option<Box<SolveError>>,
     },
     /// A bound was violated and [`crate::TrackOptions::stop_on_bound`] is set.
     #[error("tracking stopped: {0}")]
     Bound(BoundViolation),
     /// The time grid is empty or its step is not positive and finite.
-    #[error("invalid time grid: t0 = {t0}, t_end = {t_end}, dt = {dt}")]
+    #[error("invalid time grid: t0 = {t0} s, t_end = {t_end} s, dt = {dt} s")]
     Grid {
         /// Start time.
         t0: f64,

@@ -10,9 +10,10 @@
 //! `G'' + alpha G' + beta G = 0` ([`baumgarte`], section 4.1). Configuration diagnostics: rank,
 //! dependent constraints, undetermined coordinates ([`diagnose`]).
 //!
-//! Every square solve goes through a [`LinearSolver`]: the small hand-written LU for small
-//! systems (allocation-free), faer's dense LU for large dense ones and faer's sparse LU for
-//! large models that report a Jacobian pattern ([`solver`]).
+//! Every square solve goes through a [`LinearSolver`], one opaque handle (factor, solve in
+//! place, condition estimates, a dense view of J) over three crate-private backends: the small
+//! hand-written LU for small systems (allocation-free), faer's dense LU for large dense ones
+//! and faer's sparse LU for large models that report a Jacobian pattern ([`solver`]).
 //!
 //! A mechanism implements [`Mechanism`] (dimensions, G, J and the time and acceleration
 //! terms; everything else has a default) and [`Describe`] (names, bounds, ranges, guesses;
@@ -45,17 +46,17 @@
 pub mod baumgarte;
 pub mod bounds;
 #[cfg(feature = "large")]
-pub mod dense;
+mod dense;
 pub mod diagnostics;
 mod domain;
 pub mod error;
 pub mod kinematics;
-pub mod linalg;
+pub(crate) mod linalg;
 pub mod lsq;
 mod mechanism;
 pub mod newton;
 pub mod solver;
-pub mod sparse;
+mod sparse;
 pub mod spline;
 pub mod track;
 pub mod trajectory;
@@ -72,13 +73,14 @@ pub use baumgarte::{BaumgarteError, BaumgarteOptions, BaumgarteRun};
 pub use bounds::{BoundInterval, BoundMonitor, BoundSide, BoundViolation};
 pub use diagnostics::{diagnose, diagnose_solved, DiagError, DiagOptions, Diagnosis};
 pub use domain::DomainError;
-pub use error::{SampleError, SingularityKind, SolveError, TrackError};
+pub use error::{Argument, SampleError, SingularityKind, SolveError, TrackError, ValueKind};
 pub use kinematics::{Kinematics, KinematicsReport};
+pub use linalg::SingularPivot;
 pub use lsq::{solve_lsq, LsqError, LsqOptions, LsqReport};
 pub use mechanism::{__private, BoundInfo, Describe, Dims, Mechanism, PointSolver};
 pub use newton::{full_turn_wraps, Newton, NewtonOptions, NewtonReport};
 pub use solver::{choose_backend, Backend, BackendChoice, LinearSolver};
-pub use sparse::{scatter_dense, PatternError};
+pub use sparse::PatternError;
 pub use spline::{CubicSpline, SplineError, SplineInputs};
 pub use track::{track, InputSource, NoInputs, StepReport, TrackOptions, TrackOutcome, Tracker};
 pub use trajectory::{StepRecord, TimeGrid, Trajectory};

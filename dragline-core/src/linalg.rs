@@ -63,11 +63,6 @@ impl Lu {
         }
     }
 
-    /// The system size.
-    pub fn n(&self) -> usize {
-        self.n
-    }
-
     /// Factors the row-major n x n matrix `a`. A pivot below `tiny * ||A||_inf` (or a
     /// non-finite one) counts as singular; the factorization is then unusable
     /// ([`Lu::is_factored`] is false) until the next successful call.
@@ -594,7 +589,7 @@ mod tests {
 
     /// 1-norm of the inverse by explicit inversion (columns solved one by one).
     fn inverse_norm_1(lu: &Lu) -> f64 {
-        let n = lu.n();
+        let n = lu.n;
         let mut scratch = vec![0.0; n];
         (0..n)
             .map(|j| {

@@ -36,6 +36,7 @@
 
 use nalgebra::DMatrix;
 
+use crate::error::Argument;
 use crate::Mechanism;
 
 /// Armijo sufficient-decrease constant.
@@ -43,8 +44,14 @@ const ARMIJO: f64 = 1e-4;
 /// Iteration cap handed to nalgebra's SVD (its own default is "forever").
 const SVD_MAX_ITER: usize = 10_000;
 
-/// Settings of [`solve_lsq`].
+/// Settings of [`solve_lsq`], built from the defaults with the `with_*` methods:
+///
+/// ```
+/// let opts = dragline_core::LsqOptions::default().with_tol(1e-13);
+/// assert_eq!(opts.tol, 1e-13);
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[non_exhaustive]
 pub struct LsqOptions {
     /// Convergence tolerance on max|G_i| (absolute, in the constraints' own units).
     pub tol: f64,
@@ -62,8 +69,35 @@ impl Default for LsqOptions {
     }
 }
 
+impl LsqOptions {
+    /// These options with `tol` set (the tolerance on max|G_i|).
+    pub fn with_tol(mut self, tol: f64) -> Self {
+        self.tol = tol;
+        self
+    }
+
+    /// These options with `max_iter` set (the iteration limit).
+    pub fn with_max_iter(mut self, max_iter: usize) -> Self {
+        self.max_iter = max_iter;
+        self
+    }
+
+    /// These options with `rcond` set (the relative singular value cutoff).
+    pub fn with_rcond(mut self, rcond: f64) -> Self {
+        self.rcond = rcond;
+        self
+    }
+
+    /// These options with `max_halvings` set (the line search's halvings).
+    pub fn with_max_halvings(mut self, max_halvings: usize) -> Self {
+        self.max_halvings = max_halvings;
+        self
+    }
+}
+
 /// What a successful [`solve_lsq`] did.
 #[derive(Clone, Debug, PartialEq)]
+#[non_exhaustive]
 pub struct LsqReport {
     /// Gauss-Newton iterations taken (0 if the start already satisfied the tolerance).
     pub iterations: usize,
@@ -77,12 +111,13 @@ pub struct LsqReport {
 
 /// Why [`solve_lsq`] failed.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[non_exhaustive]
 pub enum LsqError {
     /// A slice had the wrong length for the mechanism.
     #[error("`{what}` has length {got}, the mechanism needs {expected}")]
-    Dimension {
-        /// Which argument (`q` or `u`).
-        what: &'static str,
+    Length {
+        /// Which argument ([`Argument::Q`] or [`Argument::Inputs`]).
+        what: Argument,
         /// The length the mechanism's dimensions require.
         expected: usize,
         /// The length given.
@@ -257,6 +292,12 @@ fn sum_sq(v: &[f64]) -> f64 {
 ///
 /// Works for any m x n mechanism, including rank-deficient ones. On success the report gives the
 /// iterations, max|G| and the numerical rank of J at the solution.
+///
+/// # Errors
+/// [`LsqError::Length`] when `q` or `u` does not fit the mechanism; [`LsqError::NonFinite`]
+/// for NaN or infinity in G or J; [`LsqError::Svd`] when the SVD does not converge;
+/// [`LsqError::Stalled`] at a least-squares minimum off the constraints;
+/// [`LsqError::NoConvergence`] at the iteration limit.
 pub fn solve_lsq<M: Mechanism + ?Sized>(
     mech: &M,
     q: &mut [f64],
@@ -267,10 +308,10 @@ pub fn solve_lsq<M: Mechanism + ?Sized>(
     let dims = mech.dims();
     let (m, n) = (dims.m, dims.n);
     if q.len() != n {
-        return Err(LsqError::Dimension { what: "q", expected: n, got: q.len() });
+        return Err(LsqError::Length { what: Argument::Q, expected: n, got: q.len() });
     }
     if u.len() != dims.supplied {
-        return Err(LsqError::Dimension { what: "u", expected: dims.supplied, got: u.len() });
+        return Err(LsqError::Length { what: Argument::Inputs, expected: dims.supplied, got: u.len() });
     }
     let mut g = vec![0.0; m];
     let mut jac = vec![0.0; m * n];

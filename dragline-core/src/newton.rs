@@ -60,10 +60,10 @@
 //! assert!((q[0] - 2f64.sqrt()).abs() < 1e-11 && report.iterations <= 5);
 //! ```
 
-use crate::error::SolveError;
+use crate::error::{Argument, SolveError, ValueKind};
 use crate::linalg::{by_size, size, SingularPivot};
 use crate::solver::{Backend, BackendChoice, LinearSolver};
-use crate::Mechanism;
+use crate::{Dims, Mechanism};
 use iteration::{decrease_limit, measure, Iteration, Memory, Path, Step, Verdict};
 
 mod iteration;
@@ -75,8 +75,15 @@ const ARMIJO_C: f64 = 1e-4;
 /// Smallest line-search step before Newton gives up as stalled.
 const LAMBDA_MIN: f64 = 1e-10;
 
-/// Tolerances and switches for [`Newton::solve`].
+/// Tolerances and switches for [`Newton::solve`], built from the defaults with the `with_*`
+/// methods:
+///
+/// ```
+/// let opts = dragline_core::NewtonOptions::default().with_tol_residual(1e-12).with_max_iter(20);
+/// assert_eq!((opts.tol_residual, opts.max_iter), (1e-12, 20));
+/// ```
 #[derive(Clone, Debug, PartialEq)]
+#[non_exhaustive]
 pub struct NewtonOptions {
     /// Converged when `max |G_i| <= tol_residual`.
     pub tol_residual: f64,
@@ -109,6 +116,43 @@ impl Default for NewtonOptions {
 }
 
 impl NewtonOptions {
+    /// These options with the residual tolerance `tol_residual`.
+    pub fn with_tol_residual(mut self, tol_residual: f64) -> Self {
+        self.tol_residual = tol_residual;
+        self
+    }
+
+    /// These options with the step tolerance `tol_step`.
+    pub fn with_tol_step(mut self, tol_step: f64) -> Self {
+        self.tol_step = tol_step;
+        self
+    }
+
+    /// These options with the iteration limit `max_iter`.
+    pub fn with_max_iter(mut self, max_iter: usize) -> Self {
+        self.max_iter = max_iter;
+        self
+    }
+
+    /// These options with the line search on or off.
+    pub fn with_line_search(mut self, line_search: bool) -> Self {
+        self.line_search = line_search;
+        self
+    }
+
+    /// These options with the wrapped coordinates `wrap`: `(index, lo, hi)` each.
+    pub fn with_wrap(mut self, wrap: Vec<(usize, f64, f64)>) -> Self {
+        self.wrap = wrap;
+        self
+    }
+
+    /// These options with the singular pivot threshold `singular_tol` (relative to
+    /// `||J||_inf`).
+    pub fn with_singular_tol(mut self, singular_tol: f64) -> Self {
+        self.singular_tol = singular_tol;
+        self
+    }
+
     /// These options with [`NewtonOptions::wrap`] set to [`full_turn_wraps`] of `mech`: the
     /// coordinates whose declared range is one full turn are wrapped into it.
     pub fn with_full_turn_wraps<M: Mechanism + ?Sized>(mut self, mech: &M) -> Self {
@@ -134,6 +178,7 @@ pub fn full_turn_wraps<M: Mechanism + ?Sized>(mech: &M) -> Vec<(usize, f64, f64)
 
 /// Outcome of a converged [`Newton::solve`].
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[non_exhaustive]
 pub struct NewtonReport {
     /// Newton steps taken, a polishing step included (0 when the guess already satisfied the
     /// tolerance).
@@ -177,6 +222,8 @@ pub enum NewtonStop {
 #[derive(Clone, Debug)]
 pub struct Newton {
     n: usize,
+    /// The dimensions of the mechanism the workspace was built for.
+    dims: Dims,
     g: Vec<f64>,
     /// J in the solver's layout (dense row-major, or the pattern's values).
     j: Vec<f64>,
@@ -192,6 +239,10 @@ pub struct Newton {
 impl Newton {
     /// A workspace sized for `mech`, the linear solver chosen by size and pattern
     /// ([`BackendChoice::Auto`]). Fails with [`SolveError::NotSquare`] unless m = n.
+    ///
+    /// # Errors
+    /// [`SolveError::NotSquare`] unless m = n; [`SolveError::Pattern`] for a Jacobian pattern
+    /// that does not fit the dimensions.
     pub fn new<M: Mechanism + ?Sized>(mech: &M) -> Result<Self, SolveError> {
         Newton::with_backend(mech, BackendChoice::Auto)
     }
@@ -199,6 +250,11 @@ impl Newton {
     /// As [`Newton::new`] with the linear solver's backend chosen (or forced) by `choice`.
     /// Fails with [`SolveError::NotSquare`] unless m = n, and with [`SolveError::Pattern`] for a
     /// Jacobian pattern that does not fit the dimensions.
+    ///
+    /// # Errors
+    /// As [`Newton::new`]; [`SolveError::Pattern`] with
+    /// [`PatternError::BackendUnavailable`](crate::PatternError::BackendUnavailable) for a
+    /// faer backend forced without the `large` feature.
     pub fn with_backend<M: Mechanism + ?Sized>(mech: &M, choice: BackendChoice) -> Result<Self, SolveError> {
         let d = mech.dims();
         if d.m != d.n {
@@ -209,6 +265,7 @@ impl Newton {
         let len = lu.values_len();
         Ok(Newton {
             n,
+            dims: d,
             g: vec![0.0; n],
             j: vec![0.0; len],
             g_trial: vec![0.0; n],
@@ -226,6 +283,13 @@ impl Newton {
 
     /// Solves `G(q, t) = 0` starting from `q` (overwritten with the solution; on error it
     /// holds the last iterate). `u` are the supplied inputs at `t`. Allocation-free on success.
+    ///
+    /// # Errors
+    /// [`SolveError::OtherMechanism`] when `mech` is not of the dimensions the workspace was
+    /// built for, [`SolveError::Length`] when `q` or `u` does not fit them;
+    /// [`SolveError::NonFinite`] for NaN or infinity in q, G, J or a step;
+    /// [`SolveError::Singular`] when J has no usable pivot at an iterate;
+    /// [`SolveError::NoConvergence`] at the iteration limit or when the line search stalls.
     pub fn solve<M: Mechanism + ?Sized>(
         &mut self,
         mech: &M,
@@ -234,16 +298,16 @@ impl Newton {
         u: &[[f64; 3]],
         opts: &NewtonOptions,
     ) -> Result<NewtonReport, SolveError> {
-        assert_eq!(q.len(), self.n, "Newton::solve: q has the wrong length");
         self.at_solution = false;
-        SolveError::check_finite(mech, t, "q", q)?;
+        self.check(mech, q.len(), u.len())?;
+        SolveError::check_finite(mech, t, ValueKind::Q, q)?;
         if !opts.wrap.is_empty() {
             wrap_coordinates(q, &opts.wrap);
         }
         mech.residual_jacobian_values(q, t, u, &mut self.g, &mut self.j);
         let (mut res, mut f) = measure(&self.g, &self.j);
         if !f.is_finite() {
-            SolveError::check_finite(mech, t, "residual", &self.g)?;
+            SolveError::check_finite(mech, t, ValueKind::Residual, &self.g)?;
             SolveError::check_finite_jacobian(mech, t, &self.j, self.iteration.lu.pattern())?;
         }
         let (mut iterations, mut path) = (0, Path::start(Memory::Solve));
@@ -278,7 +342,7 @@ impl Newton {
                 }
                 Verdict::Singular(p) => return Err(self.singular_error(mech, t, Some(p.col), None)),
                 Verdict::NonFiniteStep => {
-                    let named = SolveError::check_finite(mech, t, "step", &self.iteration.dq);
+                    let named = SolveError::check_finite(mech, t, ValueKind::Step, &self.iteration.dq);
                     return Err(named.expect_err("a step that is not finite"));
                 }
                 Verdict::Step { small: true } => Step::Small,
@@ -319,6 +383,19 @@ impl Newton {
         }
     }
 
+    /// Whether `mech` and the lengths of `q` and `u` fit the workspace.
+    #[inline]
+    pub(crate) fn check<M: Mechanism + ?Sized>(
+        &self,
+        mech: &M,
+        q: usize,
+        u: usize,
+    ) -> Result<(), SolveError> {
+        SolveError::check_mechanism(self.dims, mech)?;
+        Argument::Q.check(self.n, q)?;
+        Argument::Inputs.check(self.dims.supplied, u)
+    }
+
     /// Evaluates G and J at `q + lambda dq` (wrapped) into the trial buffers; returns
     /// `|G|^2` and `max |G_i|` there ([`measure`]: `|G|^2` is infinite when G or J is not).
     #[inline]
@@ -343,7 +420,7 @@ impl Newton {
 
     /// The `NonFinite` error of a trial point.
     fn check_trial<M: Mechanism + ?Sized>(&self, mech: &M, t: f64) -> Result<(), SolveError> {
-        SolveError::check_finite(mech, t, "residual", &self.g_trial)?;
+        SolveError::check_finite(mech, t, ValueKind::Residual, &self.g_trial)?;
         SolveError::check_finite_jacobian(mech, t, &self.j_trial, self.iteration.lu.pattern())
     }
 

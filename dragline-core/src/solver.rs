@@ -2,9 +2,9 @@
 //!
 //! | backend | what | when ([`BackendChoice::Auto`]) |
 //! | --- | --- | --- |
-//! | [`Backend::SmallDense`] | the hand-written [`Lu`]: unblocked, allocation-free | n <= [`SMALL_DENSE_MAX_N`] |
-//! | [`Backend::FaerDense`] | faer's blocked SIMD LU with partial pivoting ([`DenseLu`]) | larger, J dense (no pattern, or a pattern denser than [`SPARSE_MAX_DENSITY`]) |
-//! | [`Backend::FaerSparse`] | faer's sparse LU, COLAMD order, symbolic analysis once ([`SparseLu`]) | larger, J patterned and sparse |
+//! | [`Backend::SmallDense`] | a hand-written LU: unblocked, allocation-free | n <= [`SMALL_DENSE_MAX_N`] |
+//! | [`Backend::FaerDense`] | faer's blocked SIMD LU with partial pivoting | larger, J dense (no pattern, or a pattern denser than [`SPARSE_MAX_DENSITY`]) |
+//! | [`Backend::FaerSparse`] | faer's sparse LU, COLAMD order, symbolic analysis once | larger, J patterned and sparse |
 //!
 //! The thresholds come from `benches/solvers.rs` (see `docs/solvers.md`): on full matrices the
 //! small LU is faster up to n = 16 and faer's blocked LU from about n = 24 on (2x at 64 and
@@ -20,7 +20,8 @@
 //! the full pattern. The solvers thus evaluate `jacobian_values` and never form a dense J for
 //! a patterned model in the hot path.
 //!
-//! The operations are those of [`Lu`]: factor (a [`SingularPivot`] when singular), solve and
+//! The backends are private to the crate (so the API is not tied to faer's); the handle is
+//! [`LinearSolver`]: factor (a [`SingularPivot`] when singular), solve and
 //! transpose-solve in place with a caller's scratch of length n (`&self`, allocation-free),
 //! determinant and its sign, min pivot, `||A||_1`, the cheap `||A||_inf / min |u_kk|`, and the
 //! Hager-Higham 1-norm condition estimate. The small backend is allocation-free throughout; the
@@ -34,7 +35,7 @@ use crate::sparse::{scatter_dense, PatternError};
 use crate::sparse::{CscPattern, SparseLu};
 use crate::Mechanism;
 
-/// Largest n that [`BackendChoice::Auto`] gives to the small dense [`Lu`].
+/// Largest n that [`BackendChoice::Auto`] gives to the small dense LU.
 pub const SMALL_DENSE_MAX_N: usize = 24;
 
 /// A pattern with at most this fraction of nonzeros (nnz / n^2) goes to the sparse LU
@@ -50,11 +51,11 @@ pub const SVD_MAX_N: usize = 64;
 /// Which linear solver factors J.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Backend {
-    /// The hand-written dense [`Lu`] (small systems; allocation-free).
+    /// The hand-written dense LU (small systems; allocation-free).
     SmallDense,
-    /// faer's dense LU with partial pivoting ([`DenseLu`]).
+    /// faer's dense LU with partial pivoting.
     FaerDense,
-    /// faer's sparse LU with a fill-reducing column order ([`SparseLu`]).
+    /// faer's sparse LU with a fill-reducing column order.
     FaerSparse,
 }
 
@@ -150,6 +151,11 @@ macro_rules! each {
 impl LinearSolver {
     /// A solver for n x n matrices given dense row-major (`pattern` None) or as the values of
     /// `pattern` (`(row, col)` per value). Sparse: the symbolic analysis happens here.
+    ///
+    /// # Errors
+    /// [`PatternError::OutOfRange`] for a pattern entry outside n x n,
+    /// [`PatternError::BackendUnavailable`] for a faer backend without the `large` feature,
+    /// [`PatternError::Analysis`] when the sparse analysis fails.
     pub fn new(
         n: usize,
         pattern: Option<&[(u32, u32)]>,
@@ -180,6 +186,10 @@ impl LinearSolver {
 
     /// A solver for `mech`'s Jacobian (its dims and pattern). `mech` must be square (the
     /// solvers check that first); n is its number of coordinates.
+    ///
+    /// # Errors
+    /// [`PatternError::Length`] for a non-square mechanism without a pattern, and those of
+    /// [`LinearSolver::new`].
     pub fn for_mechanism<M: Mechanism + ?Sized>(
         mech: &M,
         choice: BackendChoice,
@@ -221,16 +231,6 @@ impl LinearSolver {
         self.pattern.as_deref()
     }
 
-    /// The small dense factorization, when that is the backend (the fast path of small models).
-    #[inline]
-    pub fn small(&self) -> Option<&Lu> {
-        match &self.kind {
-            Kind::Small(lu, _) => Some(lu),
-            #[cfg(feature = "large")]
-            _ => None,
-        }
-    }
-
     /// Writes J (row-major n x n) from `values` in this solver's layout into `out`. Allocation
     /// free, O(n^2): for diagnostics and error paths.
     pub fn to_dense(&self, values: &[f64], out: &mut [f64]) {
@@ -250,6 +250,9 @@ impl LinearSolver {
     /// Factors J given by `values` ([`LinearSolver::values_len`] of them). A pivot below
     /// `tiny * ||J||_inf`, or a non-finite one, is singular: the error names the column
     /// (coordinate) where elimination failed.
+    ///
+    /// # Errors
+    /// The [`SingularPivot`] where elimination failed.
     #[inline]
     pub fn factor(&mut self, values: &[f64], tiny: f64) -> Result<(), SingularPivot> {
         match &mut self.kind {
@@ -265,8 +268,10 @@ impl LinearSolver {
     }
 
     /// `factor`, then `solve_in_place` on `b` (when the factorization succeeded): one call,
-    /// and for the small backend at n <= 6 the solve works on the factors in registers
-    /// ([`Lu::factor_solve_in_place`]).
+    /// and for the small backend at n <= 6 the solve works on the factors in registers.
+    ///
+    /// # Errors
+    /// As [`LinearSolver::factor`].
     #[inline]
     pub fn factor_solve_in_place(
         &mut self,

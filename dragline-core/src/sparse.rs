@@ -1,7 +1,7 @@
 //! Sparse LU for large Jacobians with a constant sparsity pattern
 //! ([`crate::Mechanism::jacobian_pattern`]).
 //!
-//! - **Symbolic analysis, once per pattern** ([`SparseLu::new`]): the pattern's `(row, col)`
+//! - **Symbolic analysis, once per pattern** ([`SparseLu::from_pattern`]): the pattern's `(row, col)`
 //!   list becomes a compressed-column (CSC) structure with, for each value, its slot there
 //!   (duplicated entries are summed); COLAMD (faer's `colamd::order`) chooses a fill-reducing
 //!   column order.
@@ -66,7 +66,9 @@ pub enum PatternError {
     Analysis(String),
 }
 
-/// A square pattern in compressed-column form, with the slot of every value.
+/// A square pattern in compressed-column form, with the slot of every value (the sparse LU's;
+/// only with the `large` feature).
+#[cfg(feature = "large")]
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct CscPattern {
     n: usize,
@@ -78,6 +80,7 @@ pub struct CscPattern {
     duplicates: bool,
 }
 
+#[cfg(feature = "large")]
 impl CscPattern {
     /// The n x n pattern of the `(row, col)` list (value order), sorted by column then row.
     pub fn new(n: usize, pattern: &[(u32, u32)]) -> Result<Self, PatternError> {
@@ -117,11 +120,6 @@ impl CscPattern {
             Ok(p) => p,
             Err(_) => unreachable!("the full pattern is in range"),
         }
-    }
-
-    /// The dimension.
-    pub fn n(&self) -> usize {
-        self.n
     }
 
     /// Structural nonzeros (distinct entries).

@@ -39,12 +39,12 @@ impl fmt::Display for SplineError {
             SplineError::TooFew { count } => write!(f, "a spline needs at least 2 samples, found {count}"),
             SplineError::NonFinite { row } => write!(f, "sample {row} is not a finite number"),
             SplineError::NotIncreasing { row, t, previous } if t == previous => {
-                write!(f, "sample {row} repeats the time t = {t}")
+                write!(f, "sample {row} repeats the time t = {t} s")
             }
             SplineError::NotIncreasing { row, t, previous } => {
                 write!(
                     f,
-                    "sample {row} at t = {t} comes before the previous t = {previous}: times must increase"
+                    "sample {row} at t = {t} s comes before the previous t = {previous} s: times must increase"
                 )
             }
         }
@@ -64,6 +64,10 @@ pub struct CubicSpline {
 
 impl CubicSpline {
     /// Interpolates `(t[i], y[i])`; times strictly increasing.
+    ///
+    /// # Errors
+    /// [`SplineError`] for fewer than 2 samples, a non-finite sample, or times that do not
+    /// increase.
     pub fn new(t: Vec<f64>, y: Vec<f64>) -> Result<CubicSpline, SplineError> {
         let n = t.len().min(y.len());
         if n < 2 {
@@ -178,7 +182,7 @@ mod tests {
             SplineError::NonFinite { row: 1 }
         );
         let e = CubicSpline::new(vec![0.0, 1.0, 1.0], vec![1.0, 2.0, 3.0]).unwrap_err();
-        assert_eq!(e.to_string(), "sample 2 repeats the time t = 1");
+        assert_eq!(e.to_string(), "sample 2 repeats the time t = 1 s");
         let e = CubicSpline::new(vec![0.0, 2.0, 1.0], vec![1.0, 2.0, 3.0]).unwrap_err();
         assert!(matches!(e, SplineError::NotIncreasing { row: 2, .. }));
     }

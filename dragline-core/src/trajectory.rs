@@ -36,6 +36,9 @@ impl TimeGrid {
     }
 
     /// Checks that the times are finite, `t_end >= t0` and `dt > 0`.
+    ///
+    /// # Errors
+    /// [`TrackError::Grid`] when they are not.
     pub fn validate(&self) -> Result<(), TrackError> {
         let ok = self.t0.is_finite()
             && self.t_end.is_finite()
@@ -264,6 +267,9 @@ impl Trajectory {
     }
 
     /// q and qd at time `t` by cubic Hermite interpolation between the neighbouring points.
+    ///
+    /// # Errors
+    /// [`SampleError`] for a `t` outside the stored span (or an empty trajectory).
     pub fn sample(&self, t: f64, q_out: &mut [f64], qd_out: &mut [f64]) -> Result<(), SampleError> {
         let len = self.len();
         let (start, end) = match (self.t.first(), self.t.last()) {

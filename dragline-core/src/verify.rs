@@ -14,8 +14,10 @@
 use crate::Mechanism;
 use std::fmt;
 
-/// How many points, how far from the initial guess, and how tight.
+/// How many points, how far from the initial guess, and how tight; built from the defaults
+/// with the `with_*` methods.
 #[derive(Clone, Debug)]
+#[non_exhaustive]
 pub struct VerifyOptions {
     /// Number of random configurations.
     pub points: usize,
@@ -37,8 +39,47 @@ impl Default for VerifyOptions {
     }
 }
 
+impl VerifyOptions {
+    /// These options with `points` set (the number of random configurations).
+    pub fn with_points(mut self, points: usize) -> Self {
+        self.points = points;
+        self
+    }
+
+    /// These options with `seed` set (the generator's seed).
+    pub fn with_seed(mut self, seed: u64) -> Self {
+        self.seed = seed;
+        self
+    }
+
+    /// These options with `tol` set (the agreement tolerance).
+    pub fn with_tol(mut self, tol: f64) -> Self {
+        self.tol = tol;
+        self
+    }
+
+    /// These options with `step` set (the relative finite-difference step).
+    pub fn with_step(mut self, step: f64) -> Self {
+        self.step = step;
+        self
+    }
+
+    /// These options with `spread` set (the spread about the initial guess).
+    pub fn with_spread(mut self, spread: f64) -> Self {
+        self.spread = spread;
+        self
+    }
+
+    /// These options with `time` set (the interval times are drawn from).
+    pub fn with_time(mut self, time: (f64, f64)) -> Self {
+        self.time = time;
+        self
+    }
+}
+
 /// One disagreement.
 #[derive(Clone, Debug, PartialEq)]
+#[non_exhaustive]
 pub struct Mismatch {
     /// `J`, `G_t`, `G_tt`, `J_t`, `gamma`, `point velocity`.
     pub quantity: &'static str,
@@ -58,6 +99,7 @@ pub struct Mismatch {
 
 /// The outcome of a check that found disagreements (or could evaluate nowhere).
 #[derive(Clone, Debug, Default)]
+#[non_exhaustive]
 pub struct VerifyReport {
     /// The mechanism's name.
     pub name: String,
@@ -84,7 +126,7 @@ impl fmt::Display for VerifyReport {
         for m in &self.mismatches {
             writeln!(
                 f,
-                "  {}[{}][{}] = {:.12e}, finite differences give {:.12e} (q = {:?}, t = {})",
+                "  {}[{}][{}] = {:.12e}, finite differences give {:.12e} (q = {:?}, t = {} s)",
                 m.quantity, m.row, m.col, m.analytic, m.numeric, m.q, m.t
             )?;
         }
@@ -246,6 +288,10 @@ impl<M: Mechanism + ?Sized> Checker<'_, M> {
 
 /// Compares every analytic derivative of `m` with finite differences at
 /// `opts.points` random configurations. `Ok` carries the number of comparisons made.
+///
+/// # Errors
+/// The [`VerifyReport`] of the disagreements, or one with `evaluated == 0` when no random
+/// configuration had a finite residual.
 pub fn check_derivatives<M: Mechanism + ?Sized>(m: &M, opts: &VerifyOptions) -> Result<usize, VerifyReport> {
     let d = m.dims();
     let mut rng = Rng(opts.seed);

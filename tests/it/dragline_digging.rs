@@ -187,7 +187,7 @@ fn hoist_rope_bound_is_crossed_before_ten_seconds() {
     // stopping on the bound instead: the run ends with the same violation at the grid point
     // where it was found
     let q0 = table_2_guess(&model);
-    let opts = TrackOptions { stop_on_bound: true, ..TrackOptions::default() };
+    let opts = TrackOptions::default().with_stop_on_bound(true);
     let out = track(&model, &TimeGrid::new(0.0, 10.0, 0.01), &q0, &mut NoInputs, &opts);
     match &out.error {
         Some(TrackError::Bound(b)) => assert!((b.t - t_cross).abs() < 1e-6, "{b}"),

@@ -92,7 +92,7 @@ fn agree(a: &dyn Mechanism, b: &dyn Mechanism) {
             ));
             let mut jac = vec![0.0; n * n];
             b.jacobian(q, t, u, &mut jac);
-            let mut lu = dragline::linalg::Lu::new(n);
+            let mut lu = dragline::LinearSolver::new(n, None, dragline::BackendChoice::Auto).unwrap();
             if lu.factor(&jac, 1e-10).is_ok() {
                 cases.push((
                     "velocity_acceleration",
@@ -123,7 +123,8 @@ fn agree(a: &dyn Mechanism, b: &dyn Mechanism) {
                             qd_out.fill(7.0);
                             qdd_out.fill(7.0);
                             let mut solver = Factoring {
-                                lu: dragline::linalg::Lu::new(n),
+                                lu: dragline::LinearSolver::new(n, None, dragline::BackendChoice::Auto)
+                                    .unwrap(),
                                 scratch: vec![0.0; n],
                                 accepts,
                             };
@@ -161,7 +162,7 @@ fn agree(a: &dyn Mechanism, b: &dyn Mechanism) {
 
 /// The solver side of `tracking_terms` in the test: factors J and accepts, or declines.
 struct Factoring {
-    lu: dragline::linalg::Lu,
+    lu: dragline::LinearSolver,
     scratch: Vec<f64>,
     accepts: bool,
 }

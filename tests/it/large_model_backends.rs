@@ -48,7 +48,7 @@ fn tracking_sparse_equals_dense() {
     let runs: Vec<Trajectory> = [BackendChoice::Auto, BackendChoice::Force(Backend::FaerDense)]
         .into_iter()
         .map(|backend| {
-            let opts = TrackOptions { backend, ..TrackOptions::default() };
+            let opts = TrackOptions::default().with_backend(backend);
             let mut tracker = Tracker::new(&chain, &opts).unwrap();
             let out = tracker.run(
                 &chain,

@@ -25,6 +25,7 @@ mod frames_generated;
 mod generated;
 mod large_model;
 mod large_model_backends;
+mod model_threads;
 mod paper_model;
 mod runtime_model_sparse;
 mod scaling_family;

@@ -19,7 +19,7 @@ fn shipped() -> Vec<std::path::PathBuf> {
 fn every_shipped_model_has_correct_derivatives() {
     for path in shipped() {
         let model = Model::load(&path).unwrap_or_else(|e| panic!("{e}"));
-        let opts = VerifyOptions { points: 20, ..VerifyOptions::default() };
+        let opts = VerifyOptions::default().with_points(20);
         match check_derivatives(&model, &opts) {
             Ok(compared) => {
                 assert!(compared >= 20 * model.dims().m, "{}: only {compared} comparisons", path.display())

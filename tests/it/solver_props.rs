@@ -26,7 +26,9 @@
 use std::f64::consts::PI;
 use std::fmt::Write as _;
 
-use dragline::{track, Mechanism, Model, NoInputs, SolveError, TimeGrid, TrackError, TrackOptions};
+use dragline::{
+    track, Mechanism, Model, NoInputs, SolveError, TimeGrid, TrackError, TrackOptions, ValueKind,
+};
 use proptest::prelude::*;
 use proptest::test_runner::Config;
 
@@ -232,7 +234,7 @@ proptest! {
         };
         if !q0.iter().all(|x| x.is_finite()) {
             prop_assert!(
-                matches!(out.error, Some(TrackError::Solve(SolveError::NonFinite { what: "q", .. }))),
+                matches!(out.error, Some(TrackError::Solve(SolveError::NonFinite { what: ValueKind::Q, .. }))),
                 "non-finite guess {q0:?}: {:?}",
                 out.error
             );

@@ -22,7 +22,7 @@ pub enum BaumgarteError {
     #[error("consistent start: {0}")]
     Start(#[from] LsqError),
     /// The time grid is empty or its step is not positive and finite.
-    #[error("invalid time grid: t0 = {t0}, t_end = {t_end}, dt = {dt}")]
+    #[error("invalid time grid: t0 = {t0} s, t_end = {t_end} s, dt = {dt} s")]
     Grid {
         /// Start time.
         t0: f64,

@@ -57,7 +57,7 @@
 //! values) is a [`crate::SolveError`] in [`BaumgarteError::Solve`], with the time and the
 //! coordinate or constraint by name; the rest is the integration's own (the consistent
 //! start's position solve, invalid settings, the adaptive step control giving up). A slice of
-//! the wrong length is a programming error and panics, as in tracking.
+//! the wrong length is a [`crate::SolveError::Length`], as in tracking.
 
 mod dopri;
 mod error;
@@ -98,11 +98,9 @@ use rhs::Rhs;
 /// - [`BaumgarteError::Start`]: no consistent start (Newton and the least-squares Newton
 ///   both failed);
 /// - [`BaumgarteError::StepTooSmall`], [`BaumgarteError::TooManySteps`]: the adaptive step
-///   control gave up.
-///
-/// # Panics
-///
-/// If a slice of `start` does not have one entry per coordinate.
+///   control gave up;
+/// - [`BaumgarteError::Solve`] with [`SolveError::Length`](crate::SolveError::Length): a slice
+///   of `start` without one entry per coordinate.
 pub fn integrate<M, I>(
     mech: &M,
     grid: &TimeGrid,

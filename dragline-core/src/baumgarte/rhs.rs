@@ -2,7 +2,7 @@
 //! grid records, and [`acceleration`] at one state.
 
 use super::{BaumgarteError, BaumgarteOptions, BaumgarteRun};
-use crate::error::SolveError;
+use crate::error::{Argument, SolveError, ValueKind};
 use crate::linalg::{by_size, size};
 use crate::solver::LinearSolver;
 use crate::track::InputSource;
@@ -169,13 +169,13 @@ impl<'a, M: Mechanism + ?Sized, I: InputSource + ?Sized> Rhs<'a, M, I> {
         let mech = self.mech;
         let found = state_finite(mech, t, y)
             .and_then(|()| inputs_finite(mech, t, &self.u))
-            .and_then(|()| SolveError::check_finite(mech, t, "residual", &self.g))
+            .and_then(|()| SolveError::check_finite(mech, t, ValueKind::Residual, &self.g))
             .and_then(|()| SolveError::check_finite_jacobian(mech, t, &self.jac, self.lu.pattern()))
-            .and_then(|()| SolveError::check_finite(mech, t, "G_t", &self.gt))
-            .and_then(|()| SolveError::check_finite(mech, t, "gamma", &self.b));
+            .and_then(|()| SolveError::check_finite(mech, t, ValueKind::GT, &self.gt))
+            .and_then(|()| SolveError::check_finite(mech, t, ValueKind::Gamma, &self.b));
         let e = found.err().unwrap_or_else(|| SolveError::NonFinite {
             t,
-            what: "gamma",
+            what: ValueKind::Gamma,
             index: 0,
             name: mech.constraint_name(0).to_string(),
         });
@@ -200,7 +200,7 @@ impl<'a, M: Mechanism + ?Sized, I: InputSource + ?Sized> Rhs<'a, M, I> {
         let i = (0..len).find(|&i| !scaled(i).is_finite()).unwrap_or_else(|| {
             (0..len).max_by(|&a, &b| scaled(a).abs().total_cmp(&scaled(b).abs())).unwrap_or(0)
         });
-        let what = if i < n { "local error of q" } else { "local error of qd" };
+        let what = if i < n { ValueKind::LocalErrorQ } else { ValueKind::LocalErrorQd };
         let index = i % n.max(1);
         SolveError::NonFinite { t, what, index, name: self.mech.coord_name(index).to_string() }.into()
     }
@@ -211,7 +211,7 @@ impl<'a, M: Mechanism + ?Sized, I: InputSource + ?Sized> Rhs<'a, M, I> {
     pub(super) fn non_finite_state(&self, t: f64, y: &[f64]) -> BaumgarteError {
         let e = state_finite(self.mech, t, y).err().unwrap_or_else(|| SolveError::NonFinite {
             t,
-            what: "q",
+            what: ValueKind::Q,
             index: 0,
             name: self.mech.coord_name(0).to_string(),
         });
@@ -231,8 +231,8 @@ pub(super) fn square<M: Mechanism + ?Sized>(mech: &M) -> Result<usize, SolveErro
 /// A [`SolveError::NonFinite`] for the first non-finite entry of the state `y = (q, qd)`.
 fn state_finite<M: Mechanism + ?Sized>(mech: &M, t: f64, y: &[f64]) -> Result<(), SolveError> {
     let (q, qd) = y.split_at(mech.dims().n);
-    SolveError::check_finite(mech, t, "q", q)?;
-    SolveError::check_finite(mech, t, "qd", qd)
+    SolveError::check_finite(mech, t, ValueKind::Q, q)?;
+    SolveError::check_finite(mech, t, ValueKind::Qd, qd)
 }
 
 /// A [`SolveError::NonFinite`] for the first supplied input with a non-finite value or
@@ -242,7 +242,7 @@ fn inputs_finite<M: Mechanism + ?Sized>(mech: &M, t: f64, u: &[[f64; 3]]) -> Res
         None => Ok(()),
         Some(k) => Err(SolveError::NonFinite {
             t,
-            what: "input",
+            what: ValueKind::Input,
             index: k,
             name: mech.input_name(mech.supplied_input(k)).to_string(),
         }),
@@ -308,12 +308,8 @@ fn copy_halves<const N: usize>(n: usize, ydot: &mut [f64], qd: &[f64], qdd: &[f6
 /// [`BaumgarteError::Solve`] with [`SolveError::NotSquare`] or [`SolveError::Pattern`] for a
 /// mechanism Baumgarte's form cannot take, [`SolveError::NonFinite`] for NaN or infinity in
 /// the state, the inputs or the mechanism's values, and [`SolveError::Singular`] for a
-/// singular J.
-///
-/// # Panics
-///
-/// If `q`, `qd` or `qdd` does not have one entry per coordinate, or `u` one per supplied
-/// input.
+/// singular J; [`SolveError::Length`] if `q`, `qd` or `qdd` does not have one entry per
+/// coordinate, or `u` one per supplied input.
 pub fn acceleration<M: Mechanism + ?Sized>(
     mech: &M,
     q: &[f64],
@@ -325,10 +321,10 @@ pub fn acceleration<M: Mechanism + ?Sized>(
 ) -> Result<(), BaumgarteError> {
     let d = mech.dims();
     let n = d.n;
-    assert_eq!(q.len(), n, "baumgarte::acceleration: q has the wrong length");
-    assert_eq!(qd.len(), n, "baumgarte::acceleration: qd has the wrong length");
-    assert_eq!(qdd.len(), n, "baumgarte::acceleration: qdd has the wrong length");
-    assert_eq!(u.len(), d.supplied, "baumgarte::acceleration: u has the wrong length");
+    Argument::Q.check(n, q.len())?;
+    Argument::Qd.check(n, qd.len())?;
+    Argument::Qdd.check(n, qdd.len())?;
+    Argument::Inputs.check(d.supplied, u.len())?;
     let mut given = |_: f64, slot: &mut [[f64; 3]]| slot.copy_from_slice(u);
     let mut rhs = Rhs::new(mech, &mut given, opts)?;
     let (mut y, mut ydot) = (q.to_vec(), vec![0.0; 2 * n]);

@@ -3,16 +3,14 @@
 
 use super::rhs::Rhs;
 use super::{BaumgarteError, BaumgarteOptions, Start};
+use crate::error::Argument;
 use crate::lsq::solve_lsq;
 use crate::newton::Newton;
 use crate::track::InputSource;
 use crate::Mechanism;
 
-/// Writes the state `y = (q, qd)` at `t0` that `start` asks for.
-///
-/// # Panics
-///
-/// If a slice of `start` does not have one entry per coordinate.
+/// Writes the state `y = (q, qd)` at `t0` that `start` asks for (a slice of `start` without
+/// one entry per coordinate is a [`SolveError::Length`](crate::SolveError::Length)).
 pub(super) fn initial_state<M: Mechanism + ?Sized, I: InputSource + ?Sized>(
     rhs: &mut Rhs<'_, M, I>,
     start: Start<'_>,
@@ -24,14 +22,14 @@ pub(super) fn initial_state<M: Mechanism + ?Sized, I: InputSource + ?Sized>(
     let (q, qd) = y.split_at_mut(n);
     let guess = match start {
         Start::AsGiven { q0, qd0 } => {
-            assert_eq!(q0.len(), n, "baumgarte::integrate: q0 has the wrong length");
-            assert_eq!(qd0.len(), n, "baumgarte::integrate: qd0 has the wrong length");
+            Argument::Q.check(n, q0.len())?;
+            Argument::Qd.check(n, qd0.len())?;
             q.copy_from_slice(q0);
             qd.copy_from_slice(qd0);
             return Ok(());
         }
         Start::ConsistentFrom { guess } => {
-            assert_eq!(guess.len(), n, "baumgarte::integrate: the guess has the wrong length");
+            Argument::Guess.check(n, guess.len())?;
             q.copy_from_slice(guess);
             guess.to_vec()
         }

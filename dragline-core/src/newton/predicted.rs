@@ -393,8 +393,8 @@ mod tests {
         // Newton steps from x to -2x, so a polishing step raises |G|
         let cube_root = Scalar { g: |x| 1e-6 * x.cbrt(), dg: |x| 1e-6 / (3.0 * x.cbrt() * x.cbrt()) };
         let defaults = NewtonOptions::default();
-        let tight = NewtonOptions { tol_residual: 1e-12, ..NewtonOptions::default() };
-        let unreachable = NewtonOptions { tol_residual: 0.0, ..NewtonOptions::default() };
+        let tight = NewtonOptions::default().with_tol_residual(1e-12);
+        let unreachable = NewtonOptions::default().with_tol_residual(0.0);
         let cases: [(&Scalar, f64, &NewtonOptions, NewtonStop, usize); 6] = [
             (&square, 2.0, &defaults, NewtonStop::Residual, 0),
             // a correction of one ulp, added without evaluating

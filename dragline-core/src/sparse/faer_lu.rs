@@ -41,13 +41,7 @@ pub struct SparseLu {
 }
 
 impl SparseLu {
-    /// Symbolic analysis of the n x n `pattern` (`(row, col)` per value): CSC structure and
-    /// COLAMD column order.
-    pub fn new(n: usize, pattern: &[(u32, u32)]) -> Result<Self, PatternError> {
-        SparseLu::from_pattern(CscPattern::new(n, pattern)?)
-    }
-
-    /// As [`SparseLu::new`], for a pattern already in CSC form.
+    /// Symbolic analysis of a pattern in CSC form: COLAMD column order.
     pub fn from_pattern(pattern: CscPattern) -> Result<Self, PatternError> {
         let n = pattern.n;
         let nnz = pattern.nnz();
@@ -83,25 +77,6 @@ impl SparseLu {
             work,
             pattern,
         })
-    }
-
-    /// The system size.
-    pub fn n(&self) -> usize {
-        self.pattern.n
-    }
-
-    /// The analysed pattern.
-    pub fn pattern(&self) -> &CscPattern {
-        &self.pattern
-    }
-
-    /// Nonzeros of the last factors `L + U` (fill included).
-    pub fn factor_nnz(&self) -> usize {
-        if self.valid || self.lu.nrows() > 0 {
-            self.lu.l_factor_unsorted().compute_nnz() + self.lu.u_factor_unsorted().compute_nnz()
-        } else {
-            0
-        }
     }
 
     /// Factors the matrix whose entries are `values`, in the pattern's order. A pivot below

@@ -71,16 +71,17 @@ pub use inputs::{InputSource, NoInputs};
 pub use options::TrackOptions;
 
 use crate::bounds::{BoundInterval, BoundMonitor, BoundViolation};
-use crate::error::{SingularityKind, SolveError, TrackError};
+use crate::error::{Argument, SingularityKind, SolveError, TrackError, ValueKind};
 use crate::kinematics::Kinematics;
 use crate::newton::Newton;
 use crate::trajectory::{StepRecord, TimeGrid, Trajectory};
-use crate::Mechanism;
+use crate::{Dims, Mechanism};
 use bounds::check_bounds_step;
 use corrector::{Corrector, State};
 
 /// What one accepted step produced.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[non_exhaustive]
 pub struct StepReport {
     /// The step's time.
     pub t: f64,
@@ -96,6 +97,7 @@ pub struct StepReport {
 
 /// A tracking run's result: the trajectory up to the end or to the failure.
 #[derive(Clone, Debug, PartialEq)]
+#[non_exhaustive]
 pub struct TrackOutcome {
     /// Every accepted grid point.
     pub trajectory: Trajectory,
@@ -116,6 +118,9 @@ impl TrackOutcome {
     }
 
     /// The trajectory, or the error that stopped the run (dropping the partial trajectory).
+    ///
+    /// # Errors
+    /// The [`TrackError`] that stopped the run, if one did.
     pub fn into_result(self) -> Result<Trajectory, TrackError> {
         match self.error {
             None => Ok(self.trajectory),
@@ -138,10 +143,16 @@ pub struct Tracker {
     /// The regular end of a bisection bracket.
     lo: State,
     started: bool,
+    /// The dimensions of the mechanism the tracker was built for.
+    dims: Dims,
 }
 
 impl Tracker {
-    /// A tracker for `mech` (fails with [`SolveError::NotSquare`] unless m = n).
+    /// A tracker for `mech`.
+    ///
+    /// # Errors
+    /// [`SolveError::NotSquare`] unless m = n; [`SolveError::Pattern`] for a Jacobian pattern
+    /// that does not fit the dimensions.
     pub fn new<M: Mechanism + ?Sized>(mech: &M, opts: &TrackOptions) -> Result<Self, SolveError> {
         let d = mech.dims();
         Ok(Tracker {
@@ -158,6 +169,7 @@ impl Tracker {
             trial: State::new(d.n),
             lo: State::new(d.n),
             started: false,
+            dims: d,
         })
     }
 
@@ -212,6 +224,12 @@ impl Tracker {
 
     /// Solves the first point at `t0` from the guess `q0` (Newton, then velocities and
     /// accelerations) and checks bounds there. Resets the bound reports.
+    ///
+    /// # Errors
+    /// [`TrackError::Solve`] with [`SolveError::OtherMechanism`] when `mech` is not of the
+    /// dimensions the tracker was built for, [`SolveError::Length`] when `q0` does not fit
+    /// them, [`SolveError::NonFinite`] for non-finite supplied inputs, or the corrector's
+    /// error (no consistent configuration near `q0`, a singular J there).
     pub fn start<M: Mechanism + ?Sized, I: InputSource + ?Sized>(
         &mut self,
         mech: &M,
@@ -219,8 +237,9 @@ impl Tracker {
         q0: &[f64],
         inputs: &mut I,
     ) -> Result<StepReport, TrackError> {
-        assert_eq!(q0.len(), self.cur.q.len(), "Tracker::start: q0 has the wrong length");
         self.started = false;
+        SolveError::check_mechanism(self.dims, mech).map_err(TrackError::Solve)?;
+        Argument::Q.check(self.dims.n, q0.len()).map_err(TrackError::Solve)?;
         self.bounds.reset();
         self.check_inputs(mech, t0, inputs)?;
         self.lo.t = t0;
@@ -240,6 +259,13 @@ impl Tracker {
 
     /// Advances from the last accepted point to time `t` (normally one grid step later).
     /// On a singularity the tracker stays at its last accepted point.
+    ///
+    /// # Errors
+    /// [`TrackError::NotStarted`] before a successful [`Tracker::start`];
+    /// [`TrackError::Solve`] with [`SolveError::OtherMechanism`] for a mechanism of other
+    /// dimensions, or [`SolveError::NonFinite`] for non-finite supplied inputs;
+    /// [`TrackError::Singular`] or [`TrackError::Lost`] where the solution cannot be followed
+    /// to `t` (located as the module docs describe).
     pub fn step<M: Mechanism + ?Sized, I: InputSource + ?Sized>(
         &mut self,
         mech: &M,
@@ -249,6 +275,7 @@ impl Tracker {
         if !self.started {
             return Err(TrackError::NotStarted);
         }
+        SolveError::check_mechanism(self.dims, mech).map_err(TrackError::Solve)?;
         self.check_inputs(mech, t, inputs)?;
         let before = (self.prev.t < self.cur.t).then_some(&self.prev);
         let attempt = self.corrector.attempt(mech, inputs, &self.cur, before, &mut self.trial, t);
@@ -276,7 +303,10 @@ impl Tracker {
     }
 
     /// Tracks `grid` from the guess `q0`, writing into `trajectory` (cleared first; with
-    /// capacity for the grid, the stepping loop allocates nothing).
+    /// capacity for the grid, the stepping loop allocates nothing). Every failure is the
+    /// outcome's [`TrackOutcome::error`]: an invalid grid ([`TrackError::Grid`]), a
+    /// `trajectory` not sized for the mechanism ([`SolveError::Length`] of
+    /// [`Argument::Trajectory`]), and those of [`Tracker::start`] and [`Tracker::step`].
     pub fn run<M: Mechanism + ?Sized, I: InputSource + ?Sized>(
         &mut self,
         mech: &M,
@@ -285,10 +315,10 @@ impl Tracker {
         inputs: &mut I,
         mut trajectory: Trajectory,
     ) -> TrackOutcome {
-        assert_eq!(trajectory.n(), self.cur.q.len(), "Tracker::run: trajectory size");
         trajectory.clear();
         trajectory.set_wrap(&self.corrector.opts.newton.wrap);
-        let error = match grid.validate() {
+        let sized = Argument::Trajectory.check(self.dims.n, trajectory.n()).map_err(TrackError::Solve);
+        let error = match sized.and_then(|()| grid.validate()) {
             Err(e) => Some(e),
             Ok(()) => {
                 trajectory.reserve_total(grid.len());
@@ -351,7 +381,7 @@ impl Tracker {
         if let Some(k) = u.iter().position(|v| v.iter().any(|x| !x.is_finite())) {
             return Err(TrackError::Solve(SolveError::NonFinite {
                 t,
-                what: "input",
+                what: ValueKind::Input,
                 index: k,
                 name: mech.input_name(mech.supplied_input(k)).to_string(),
             }));

@@ -10,10 +10,9 @@ use diag_models::{paper_fourbar, Crank, Extra, FourBar};
 use dragline_core::baumgarte::{
     check_gains, integrate, DopriOptions, Method, Start, Warning, RK4_RHO_DT_LIMIT,
 };
-use dragline_core::linalg::Lu;
 use dragline_core::{
-    BaumgarteError, BaumgarteOptions, BaumgarteRun, Describe, LsqOptions, Mechanism, NoInputs, SolveError,
-    TimeGrid,
+    Argument, BackendChoice, BaumgarteError, BaumgarteOptions, BaumgarteRun, Describe, LinearSolver,
+    LsqOptions, Mechanism, NoInputs, SolveError, TimeGrid, ValueKind,
 };
 
 const TWO_PI: f64 = 2.0 * std::f64::consts::PI;
@@ -22,7 +21,7 @@ fn opts(alpha: f64, beta: f64, method: Method) -> BaumgarteOptions {
     BaumgarteOptions::default()
         .with_gains(alpha, beta)
         .with_method(method)
-        .with_start_lsq(LsqOptions { tol: 1e-13, ..LsqOptions::default() })
+        .with_start_lsq(LsqOptions::default().with_tol(1e-13))
 }
 
 /// The grid from 0 to `t_end` by `dt`.
@@ -211,7 +210,7 @@ fn singular_jacobian_names_the_time() {
     // sanity of the LU on the square singular model
     let mut j = [0.0; 9];
     m.jacobian(&[0.5, 0.3, 1.2], 0.25, &[], &mut j);
-    assert!(Lu::new(3).factor(&j, 1e-12).is_err());
+    assert!(LinearSolver::new(3, None, BackendChoice::Auto).unwrap().factor(&j, 1e-12).is_err());
 }
 
 /// NaN in the state is a `SolveError::NonFinite` naming the quantity and the coordinate.
@@ -223,7 +222,7 @@ fn non_finite_state_names_the_coordinate() {
         integrate(&m, &grid(1e-3, 0.1), start, &mut NoInputs, &opts(6.0, 9.0, Method::Rk4)).unwrap_err();
     match &err {
         BaumgarteError::Solve(SolveError::NonFinite { t, what, index, name }) => {
-            assert_eq!((*t, *what, *index, name.as_str()), (0.0, "q", 0, m.coord_name(0)), "{err}");
+            assert_eq!((*t, *what, *index, name.as_str()), (0.0, ValueKind::Q, 0, m.coord_name(0)), "{err}");
         }
         other => panic!("{other:?}"),
     }
@@ -254,13 +253,20 @@ fn invalid_settings_are_refused() {
     assert!(matches!(err, BaumgarteError::TooManySteps { steps: 3, .. }), "{err}");
 }
 
-/// A start of the wrong length is a programming error, as in tracking.
+/// A start of the wrong length is a typed error naming the argument, as in tracking.
 #[test]
-#[should_panic(expected = "qd0 has the wrong length")]
-fn a_start_of_the_wrong_length_panics() {
+fn a_start_of_the_wrong_length_is_an_error() {
     let m = paper_fourbar();
     let start = Start::AsGiven { q0: &[0.5, 0.3], qd0: &[0.0; 3] };
-    let _ = integrate(&m, &grid(1e-3, 0.1), start, &mut NoInputs, &opts(6.0, 9.0, Method::Rk4));
+    let err =
+        integrate(&m, &grid(1e-3, 0.1), start, &mut NoInputs, &opts(6.0, 9.0, Method::Rk4)).unwrap_err();
+    let length = SolveError::Length { what: Argument::Qd, expected: 2, got: 3 };
+    assert_eq!(err, BaumgarteError::Solve(length), "{err}");
+    let start = Start::ConsistentFrom { guess: &[0.5] };
+    let err =
+        integrate(&m, &grid(1e-3, 0.1), start, &mut NoInputs, &opts(6.0, 9.0, Method::Rk4)).unwrap_err();
+    let length = SolveError::Length { what: Argument::Guess, expected: 2, got: 1 };
+    assert_eq!(err, BaumgarteError::Solve(length), "{err}");
 }
 
 /// The consistent start solves its position with the caller's Newton options (here: the

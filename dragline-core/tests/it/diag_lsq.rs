@@ -5,15 +5,14 @@
 use dragline_testkit::diag_models;
 
 use diag_models::{Crank, Extra, FourBar, Linear};
-use dragline_core::linalg::Lu;
-use dragline_core::{solve_lsq, LsqError, LsqOptions, Mechanism};
+use dragline_core::{solve_lsq, Argument, BackendChoice, LinearSolver, LsqError, LsqOptions, Mechanism};
 
 fn free_fourbar(extra: Extra) -> FourBar {
     FourBar { a: 0.05, b: 0.20, c: 0.15, d: 0.18, crank: Crank::Free, extra, guess: vec![] }
 }
 
 fn tight() -> LsqOptions {
-    LsqOptions { tol: 1e-13, ..LsqOptions::default() }
+    LsqOptions::default().with_tol(1e-13)
 }
 
 fn max_abs(v: &[f64]) -> f64 {
@@ -24,7 +23,7 @@ fn max_abs(v: &[f64]) -> f64 {
 fn plain_newton<M: Mechanism>(m: &M, q: &mut [f64], iters: usize) -> Result<f64, String> {
     let n = q.len();
     let (mut g, mut j, mut s) = (vec![0.0; n], vec![0.0; n * n], vec![0.0; n]);
-    let mut lu = Lu::new(n);
+    let mut lu = LinearSolver::new(n, None, BackendChoice::Auto).unwrap();
     for k in 0..iters {
         m.residual_jacobian(q, 0.0, &[], &mut g, &mut j);
         if max_abs(&g) < 1e-13 {
@@ -49,7 +48,7 @@ fn converges_where_lu_is_singular() {
     let guess = [0.5, 0.3, 1.2];
     let mut j = [0.0; 9];
     m.jacobian(&guess, 0.0, &[], &mut j);
-    assert!(Lu::new(3).factor(&j, 1e-12).is_err());
+    assert!(LinearSolver::new(3, None, BackendChoice::Auto).unwrap().factor(&j, 1e-12).is_err());
     assert!(plain_newton(&m, &mut guess.clone(), 50).is_err());
 
     let mut q = guess;
@@ -84,7 +83,7 @@ fn converges_onto_a_manifold_of_rank_drop() {
     assert!(r.residual < 1e-12, "{r:?}");
     let mut j = [0.0; 9];
     m.jacobian(&q, 0.0, &[], &mut j);
-    assert!(Lu::new(3).factor(&j, 1e-12).is_err());
+    assert!(LinearSolver::new(3, None, BackendChoice::Auto).unwrap().factor(&j, 1e-12).is_err());
     let [t3, t4] = m.closed_form(q[0]);
     let err = (q[1] - t3).abs().max((q[2] - t4).abs());
     assert!(err < 1e-10, "{err:e}");
@@ -171,5 +170,5 @@ fn inconsistent_system_stalls_with_its_residual() {
     }
     assert!((q[0] - 1.5).abs() < 1e-15);
     let e = solve_lsq(&lin, &mut [0.0, 0.0], 0.0, &[], &tight()).unwrap_err();
-    assert!(matches!(e, LsqError::Dimension { what: "q", expected: 1, got: 2 }));
+    assert!(matches!(e, LsqError::Length { what: Argument::Q, expected: 1, got: 2 }));
 }

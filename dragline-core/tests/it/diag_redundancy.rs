@@ -92,8 +92,7 @@ fn cosine_model() -> (FourBar, [f64; 3], [f64; 3]) {
 #[test]
 fn law_of_cosines_is_dependent_on_the_manifold_only() {
     let (m, _, guess) = cosine_model();
-    let opts =
-        DiagOptions { lsq: LsqOptions { tol: 1e-13, ..LsqOptions::default() }, ..DiagOptions::default() };
+    let opts = DiagOptions::default().with_lsq(LsqOptions::default().with_tol(1e-13));
     let off = diagnose(&m, &guess, 0.0, &[], &opts).unwrap();
     assert_eq!(off.rank, 3, "{off}");
     assert!(off.dependent.is_empty(), "{off}");

@@ -6,6 +6,7 @@
 #[global_allocator]
 static GLOBAL: dragline_testkit::counting_alloc::Counting = dragline_testkit::counting_alloc::Counting;
 
+mod api_conventions;
 mod baumgarte_fourbar;
 mod diag_lsq;
 mod diag_models_fd;

@@ -3,7 +3,9 @@
 
 use std::f64::consts::PI;
 
-use dragline_core::{BoundInfo, Describe, Dims, Kinematics, Mechanism, Newton, NewtonOptions, SolveError};
+use dragline_core::{
+    BoundInfo, Describe, Dims, Kinematics, Mechanism, Newton, NewtonOptions, SolveError, ValueKind,
+};
 use dragline_testkit::hand::*;
 
 fn crank_at(t: f64) -> (Hand<FourBar>, [f64; 3]) {
@@ -45,7 +47,7 @@ fn quadratic_convergence_and_zero_iterations_at_a_solution() {
     assert_eq!(rep.iterations, 0);
     // errors square each iteration: from 1e-2, three steps reach rounding
     let mut q = [truth.q[0] + 1e-2, truth.q[1] + 1e-2];
-    let opts = NewtonOptions { tol_residual: 1e-15, ..NewtonOptions::default() };
+    let opts = NewtonOptions::default().with_tol_residual(1e-15);
     let rep = newton.solve(&m, &mut q, 0.37, &[], &opts).unwrap();
     assert!(rep.iterations <= 4, "{rep:?}");
 }
@@ -55,7 +57,7 @@ fn converges_on_the_step_when_the_residual_tolerance_is_unreachable() {
     let (m, th2) = crank_at(0.1);
     let truth = m.model.closed_form(th2);
     let mut q = [truth.q[0] + 0.05, truth.q[1] + 0.05];
-    let opts = NewtonOptions { tol_residual: 0.0, ..NewtonOptions::default() };
+    let opts = NewtonOptions::default().with_tol_residual(0.0);
     let rep = Newton::new(&m).unwrap().solve(&m, &mut q, 0.1, &[], &opts).unwrap();
     assert!(rep.residual < 1e-15 && rep.iterations < 10, "{rep:?}");
 }
@@ -116,7 +118,7 @@ fn nan_gives_non_finite() {
     let mut q = [f64::NAN, 1.0];
     let err = newton.solve(&m, &mut q, 0.0, &[], &NewtonOptions::default()).unwrap_err();
     assert!(
-        matches!(&err, SolveError::NonFinite { what: "q", index: 0, name, .. } if name == "theta3"),
+        matches!(&err, SolveError::NonFinite { what: ValueKind::Q, index: 0, name, .. } if name == "theta3"),
         "{err:?}"
     );
     // a NaN parameter poisons G
@@ -124,7 +126,7 @@ fn nan_gives_non_finite() {
     let mut q = [0.8, 1.5];
     let err =
         Newton::new(&bad).unwrap().solve(&bad, &mut q, 0.0, &[], &NewtonOptions::default()).unwrap_err();
-    assert!(matches!(&err, SolveError::NonFinite { what: "residual", .. }), "{err:?}");
+    assert!(matches!(&err, SolveError::NonFinite { what: ValueKind::Residual, .. }), "{err:?}");
     eprintln!("{err}");
     assert!(err.to_string().contains("closure.x"));
 }
@@ -141,7 +143,7 @@ fn wrapping_keeps_angles_in_range() {
     assert!((q[0] - (truth.q[0] + 4.0 * PI)).abs() < 1e-12, "{q:?} {:?}", truth.q);
     assert!((q[1] - (truth.q[1] - 2.0 * PI)).abs() < 1e-12, "{q:?} {:?}", truth.q);
     // wrapped into [-pi, pi) and [0, 2 pi)
-    let opts = NewtonOptions { wrap: vec![(0, -PI, PI), (1, 0.0, 2.0 * PI)], ..NewtonOptions::default() };
+    let opts = NewtonOptions::default().with_wrap(vec![(0, -PI, PI), (1, 0.0, 2.0 * PI)]);
     let mut q = guess;
     newton.solve(&m, &mut q, 0.8, &[], &opts).unwrap();
     assert!((-PI..PI).contains(&q[0]) && (0.0..2.0 * PI).contains(&q[1]), "{q:?}");
@@ -167,7 +169,7 @@ fn no_solution_and_iteration_limit_give_no_convergence() {
     let (m, th2) = crank_at(0.3);
     let truth = m.model.closed_form(th2);
     let mut q = [truth.q[0] + 0.3, truth.q[1] + 0.3];
-    let opts = NewtonOptions { max_iter: 1, ..NewtonOptions::default() };
+    let opts = NewtonOptions::default().with_max_iter(1);
     let err = Newton::new(&m).unwrap().solve(&m, &mut q, 0.3, &[], &opts).unwrap_err();
     assert!(matches!(err, SolveError::NoConvergence { iterations: 1, .. }), "{err:?}");
     assert!(err.to_string().starts_with("Newton did not converge at t = 0.3000 s"));

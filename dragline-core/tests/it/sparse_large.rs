@@ -28,7 +28,7 @@ fn perturbed(m: &Ladder, t: f64) -> Vec<f64> {
 #[test]
 fn the_hand_model_has_consistent_derivatives() {
     let m = Ladder::new(6);
-    let opts = VerifyOptions { points: 5, ..VerifyOptions::default() };
+    let opts = VerifyOptions::default().with_points(5);
     check_derivatives(&m, &opts).unwrap_or_else(|r| panic!("{r:?}"));
 }
 
@@ -66,7 +66,7 @@ fn tracking_with_the_sparse_lu_equals_dense_and_the_closed_form() {
     let grid = TimeGrid { t0: 0.0, t_end: 0.05, dt: 0.01 };
     let mut runs = Vec::new();
     for backend in [SPARSE, DENSE] {
-        let opts = TrackOptions { backend, ..TrackOptions::default() };
+        let opts = TrackOptions::default().with_backend(backend);
         let mut tracker = Tracker::new(&m, &opts).unwrap();
         let traj = Trajectory::with_capacity(m.dims(), grid.len());
         let out = tracker.run(&m, &grid, &perturbed(&m, 0.0), &mut NoInputs, traj);

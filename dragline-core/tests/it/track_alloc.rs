@@ -75,10 +75,7 @@ fn tracking_steps_do_not_allocate() {
     let bar = crank_rocker(Drive::linear(2.5, 2.0 * PI));
     let m3 = Hand::new(FourBar3 { bar });
     let s0 = bar.closed_form(bar.drive.poly(0.0));
-    let opts3 = TrackOptions {
-        newton: NewtonOptions { wrap: vec![(0, -PI, PI)], ..NewtonOptions::default() },
-        ..TrackOptions::default()
-    };
+    let opts3 = TrackOptions::default().with_newton(NewtonOptions::default().with_wrap(vec![(0, -PI, PI)]));
     let mut tracker3 = Tracker::new(&m3, &opts3).unwrap();
     tracker3.start(&m3, 0.0, &[2.5, s0.q[0], s0.q[1]], &mut NoInputs).unwrap();
     let (allocs, ()) = count(|| {

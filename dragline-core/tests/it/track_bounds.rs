@@ -87,7 +87,7 @@ fn every_bound_is_reported_once_at_its_crossing_time() {
 #[test]
 fn stop_on_bound_ends_the_run_at_the_first_violation() {
     let (m, times) = model(false);
-    let opts = TrackOptions { stop_on_bound: true, ..TrackOptions::default() };
+    let opts = TrackOptions::default().with_stop_on_bound(true);
     let out = track(&m, &TimeGrid::new(0.0, 1.0, 0.01), &q0(&m), &mut NoInputs, &opts);
     let Some(TrackError::Bound(b)) = &out.error else {
         panic!("expected a bound error, got {:?}", out.error)
@@ -111,7 +111,7 @@ fn stop_on_bound_ends_the_run_at_the_first_violation() {
 #[test]
 fn bound_checks_can_be_switched_off() {
     let (m, _) = model(true);
-    let opts = TrackOptions { check_bounds: false, stop_on_bound: true, ..TrackOptions::default() };
+    let opts = TrackOptions::default().with_check_bounds(false).with_stop_on_bound(true);
     let out = track(&m, &TimeGrid::new(0.0, 1.0, 0.01), &q0(&m), &mut NoInputs, &opts);
     assert!(out.is_complete() && out.bound_violations.is_empty());
 }

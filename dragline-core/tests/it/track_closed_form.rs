@@ -2,7 +2,7 @@
 
 use std::f64::consts::PI;
 
-use dragline_core::{track, NoInputs, TimeGrid, TrackOptions, Trajectory};
+use dragline_core::{track, NewtonOptions, NoInputs, TimeGrid, TrackOptions, Trajectory};
 use dragline_testkit::hand::*;
 
 /// Exact 2-norm condition number of a 2 x 2 matrix from the invariants of J^T J.
@@ -142,7 +142,7 @@ fn condition_numbers_are_recorded_cheap_and_exact() {
     let grid = TimeGrid::new(0.0, 1.0, 0.01);
     let s0 = bar.closed_form(drive.poly(0.0));
     let cheap = track(&m, &grid, &s0.q, &mut NoInputs, &TrackOptions::default());
-    let exact_opts = TrackOptions { exact_cond: true, ..TrackOptions::default() };
+    let exact_opts = TrackOptions::default().with_exact_cond(true);
     let exact = track(&m, &grid, &s0.q, &mut NoInputs, &exact_opts);
     let (mut worst_exact, mut worst_ratio) = (0.0_f64, 1.0_f64);
     for i in 0..exact.trajectory.len() {
@@ -168,10 +168,7 @@ fn wrapped_crank_coordinate_tracks_through_the_wrap() {
     let m = Hand::new(FourBar3 { bar });
     let grid = TimeGrid::new(0.0, 1.5, 0.004);
     let s0 = bar.closed_form(drive.poly(0.0));
-    let opts = TrackOptions {
-        newton: dragline_core::NewtonOptions { wrap: vec![(0, -PI, PI)], ..Default::default() },
-        ..TrackOptions::default()
-    };
+    let opts = TrackOptions::default().with_newton(NewtonOptions::default().with_wrap(vec![(0, -PI, PI)]));
     let out = track(&m, &grid, &[2.5, s0.q[0], s0.q[1]], &mut NoInputs, &opts);
     assert!(out.is_complete(), "{:?}", out.error);
     let tr = &out.trajectory;

@@ -98,7 +98,7 @@ fn det_sign_change_at_a_bifurcation_is_located() {
     assert!(err.to_string().contains("det(J) changes sign"));
 
     // without the monitor, tracking carries on along phi = -th, x = 2 r cos th
-    let opts = TrackOptions { monitor_det: false, ..TrackOptions::default() };
+    let opts = TrackOptions::default().with_monitor_det(false);
     let out = track(&m, &grid, &q0, &mut NoInputs, &opts);
     assert!(out.is_complete(), "{:?}", out.error);
     let tr = &out.trajectory;
@@ -117,7 +117,7 @@ fn condition_limit_stops_before_the_singularity() {
     rd.drive = Drive::linear(rd.aligned_rocker_angle() + 0.2937, -0.4);
     let m = Hand::new(rd);
     let q0 = rd.closed_form(rd.drive.poly(0.0)[0]);
-    let opts = TrackOptions { cond_limit: 50.0, ..TrackOptions::default() };
+    let opts = TrackOptions::default().with_cond_limit(50.0);
     let out = track(&m, &TimeGrid::new(0.0, 2.0, 0.01), &q0, &mut NoInputs, &opts);
     let err = out.error.expect("the limit stops tracking");
     let TrackError::Singular { t, cond, .. } = err else { panic!("expected Singular, got {err:?}") };
@@ -161,10 +161,7 @@ fn solution_lost_with_a_regular_jacobian_is_not_called_singular() {
     let drive = Drive::linear(1.0, 2.0 * PI);
     let sc = SliderCrank { r: 0.1, l: 0.3, drive };
     let m = Hand::new(sc);
-    let opts = TrackOptions {
-        newton: NewtonOptions { wrap: vec![(1, 0.15, 0.38)], ..NewtonOptions::default() },
-        ..TrackOptions::default()
-    };
+    let opts = TrackOptions::default().with_newton(NewtonOptions::default().with_wrap(vec![(1, 0.15, 0.38)]));
     let (q0, _, _) = sc.closed_form(drive.poly(0.0));
     let out = track(&m, &TimeGrid::new(0.0, 1.0, 0.01), &q0, &mut NoInputs, &opts);
     let err = out.error.expect("the wrap breaks the solution");
