@@ -121,8 +121,8 @@ mod tests {
         assert!(message("t,value\n0,1\n1,NaN\n").contains("q7.csv:3: error: `NaN` is not a finite number"));
         assert!(message("t,value\n0,1\n1\n").contains("q7.csv:3: error: missing the `value` column"));
         assert!(message("t,value\n0,1\n1,2\n1,3\n")
-            .contains("q7.csv:4: error: t = 1 repeats the previous sample's time"));
-        assert!(message("t,value\n0,1\n2,2\n1,3\n").contains("q7.csv:4: error: t = 1 comes before"));
+            .contains("q7.csv:4: error: t = 1 s repeats the previous sample's time"));
+        assert!(message("t,value\n0,1\n2,2\n1,3\n").contains("q7.csv:4: error: t = 1 s comes before"));
         assert!(message("t,value\n0,1\n").contains("q7.csv:1: error: 1 samples: at least 2 are needed"));
     }
 }
