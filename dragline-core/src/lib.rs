@@ -80,7 +80,7 @@ pub use kinematics::{Kinematics, KinematicsReport};
 pub use linalg::SingularPivot;
 pub use lsq::{solve_lsq, LsqError, LsqOptions, LsqReport};
 pub use mechanism::{__private, BoundInfo, Describe, Dims, Mechanism, PointSolver};
-pub use newton::{full_turn_wraps, Newton, NewtonOptions, NewtonReport};
+pub use newton::{full_turn_wraps, FloorWarning, Newton, NewtonOptions, NewtonReport};
 pub use solver::{choose_backend, Backend, BackendChoice, LinearSolver};
 pub use sparse::PatternError;
 pub use spline::{CubicSpline, SplineError, SplineInputs};
