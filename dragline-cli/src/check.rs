@@ -54,6 +54,7 @@ pub fn run(a: &CheckArgs) -> Result<(), Failure> {
             "warnings": warnings,
             "rank": rank.rank,
             "dependent": rank.dependent,
+            "contradictory": rank.contradictory,
             "undetermined": rank.undetermined,
             "diagnosed_at": rank.at,
             "graph_sizes": {
@@ -106,6 +107,8 @@ pub fn run(a: &CheckArgs) -> Result<(), Failure> {
 struct RankReport {
     rank: Option<usize>,
     dependent: Vec<String>,
+    /// `{name, residual}` of the rows that depend on the others but fail where they hold.
+    contradictory: Vec<serde_json::Value>,
     undetermined: Vec<String>,
     at: serde_json::Value,
     text: String,
@@ -118,6 +121,7 @@ fn rank_report(model: &dragline::Model) -> RankReport {
     let none = |why: String| RankReport {
         rank: None,
         dependent: Vec::new(),
+        contradictory: Vec::new(),
         undetermined: Vec::new(),
         at: json!({ "solved": false, "why": why }),
         text: format!("rank: not computed ({why})"),
@@ -147,7 +151,8 @@ fn rank_report(model: &dragline::Model) -> RankReport {
         Ok(found) => found,
         Err(e) => return none(e.to_string()),
     };
-    let dependent: Vec<String> = diagnosis.dependent_names().iter().map(|s| s.to_string()).collect();
+    let (dependent, contradictory) = split_contradictory(model, &diagnosis, &guess, &opts);
+    let dependent: Vec<String> = dependent.into_iter().map(|i| model.constraint_name(i).to_string()).collect();
     let undetermined: Vec<String> = diagnosis.undetermined_names().iter().map(|s| s.to_string()).collect();
     let place = if solved {
         format!("at a solved configuration, t = 0, max|G| = {:.1e}", diagnosis.max_residual)
@@ -158,14 +163,57 @@ fn rank_report(model: &dragline::Model) -> RankReport {
     if !dependent.is_empty() {
         text.push_str(&format!("; dependent: {}", dependent.join(", ")));
     }
+    if !contradictory.is_empty() {
+        let rows: Vec<String> = contradictory
+            .iter()
+            .map(|&(i, g)| format!("{} (residual {g:.3e} where the other rows hold)", model.constraint_name(i)))
+            .collect();
+        text.push_str(&format!("; contradictory: {}", rows.join(", ")));
+    }
     if !undetermined.is_empty() {
         text.push_str(&format!("; undetermined: {}", undetermined.join(", ")));
     }
+    let contradictory = contradictory
+        .iter()
+        .map(|&(i, g)| json!({"name": model.constraint_name(i), "residual": g}))
+        .collect();
     RankReport {
         rank: Some(diagnosis.rank),
+        contradictory,
         dependent,
         undetermined,
         at: json!({ "solved": solved, "t": 0.0, "q": diagnosis.q, "max_residual": diagnosis.max_residual }),
         text,
     }
+}
+
+/// The dependent rows of `diagnosis` split into the redundant ones (indices) and the
+/// contradictory ones (index, residual): a dependent row is contradictory when it fails at a
+/// configuration that satisfies the independent rows (solved from the file's guesses), since no
+/// configuration then satisfies all of them; redundant when it holds there too.
+fn split_contradictory(
+    model: &dragline::Model,
+    diagnosis: &dragline::Diagnosis,
+    guess: &[f64],
+    opts: &dragline::DiagOptions,
+) -> (Vec<usize>, Vec<(usize, f64)>) {
+    let dependent: Vec<usize> = diagnosis.dependent.iter().map(|d| d.index).collect();
+    if dependent.is_empty() || diagnosis.max_residual <= opts.lsq.tol {
+        return (dependent, Vec::new());
+    }
+    let m = model.dims().m;
+    let mut is_dependent = vec![false; m];
+    dependent.iter().for_each(|&i| is_dependent[i] = true);
+    let independent: Vec<usize> = (0..m).filter(|&i| !is_dependent[i]).collect();
+    let rows = crate::subset::Rows::new(model, independent);
+    let mut q = guess.to_vec();
+    if dragline::solve_lsq(&rows, &mut q, 0.0, &[], &opts.lsq).is_err() {
+        return (dependent, Vec::new());
+    }
+    let mut g = vec![0.0; m];
+    model.residual(&q, 0.0, &[], &mut g);
+    // a satisfied row is within a few times the solve's tolerance
+    let fails = |i: usize| !(g[i].abs() <= 10.0 * opts.lsq.tol);
+    let contradictory = dependent.iter().filter(|&&i| fails(i)).map(|&i| (i, g[i])).collect();
+    (dependent.into_iter().filter(|&i| !fails(i)).collect(), contradictory)
 }

@@ -17,6 +17,7 @@ mod plot;
 mod report;
 mod run;
 mod solve;
+mod subset;
 mod table;
 mod track;
 
