@@ -68,6 +68,24 @@ pub enum BaumgarteError {
         /// The step asked for.
         h: f64,
     },
+    /// max|G| at a grid point rose above the residual watch's limit
+    /// ([`BaumgarteOptions::max_residual`](super::BaumgarteOptions::max_residual)): the motion
+    /// left the constraint manifold (past the end of the solution set, or where Baumgarte's
+    /// feedback cannot hold it).
+    #[error(
+        "max|G| = {max_g:.3e} at t = {t} s is above the limit {limit:.3e} (it held at t = {t_before} s): \
+         the motion left the constraints"
+    )]
+    ResidualGrew {
+        /// The grid time where the limit was exceeded.
+        t: f64,
+        /// The grid time before it, the last one within the limit.
+        t_before: f64,
+        /// max|G| at `t`.
+        max_g: f64,
+        /// The limit, max(`max_residual`, 10 max|G(t0)|).
+        limit: f64,
+    },
     /// The step cap was reached.
     #[error("{steps} steps taken by t = {t:.4} s: step cap reached")]
     TooManySteps {
@@ -83,7 +101,9 @@ impl BaumgarteError {
     pub fn time(&self) -> Option<f64> {
         match self {
             BaumgarteError::Solve(e) => e.time(),
-            BaumgarteError::StepTooSmall { t, .. } | BaumgarteError::TooManySteps { t, .. } => Some(*t),
+            BaumgarteError::StepTooSmall { t, .. }
+            | BaumgarteError::TooManySteps { t, .. }
+            | BaumgarteError::ResidualGrew { t, .. } => Some(*t),
             BaumgarteError::Start(_)
             | BaumgarteError::Grid { .. }
             | BaumgarteError::Gains { .. }

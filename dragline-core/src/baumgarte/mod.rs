@@ -98,7 +98,11 @@ use rhs::Rhs;
 /// - [`BaumgarteError::Start`]: no consistent start (Newton and the least-squares Newton
 ///   both failed);
 /// - [`BaumgarteError::StepTooSmall`], [`BaumgarteError::TooManySteps`]: the adaptive step
-///   control gave up.
+///   control gave up;
+/// - [`BaumgarteError::ResidualGrew`]: the residual watch
+///   ([`BaumgarteOptions::max_residual`]) stopped the run.
+///
+/// [`integrate_until_stop`] keeps the points computed before a stop.
 ///
 /// # Panics
 ///
@@ -110,6 +114,35 @@ pub fn integrate<M, I>(
     inputs: &mut I,
     opts: &BaumgarteOptions,
 ) -> Result<BaumgarteRun, BaumgarteError>
+where
+    M: Mechanism + ?Sized,
+    I: InputSource + ?Sized,
+{
+    match integrate_until_stop(mech, grid, start, inputs, opts)? {
+        (run, None) => Ok(run),
+        (_, Some(stop)) => Err(stop),
+    }
+}
+
+/// As [`integrate`], but a run that stops after its start (a singular J, non-finite values,
+/// the residual watch, the step control giving up at a step) returns the grid points recorded
+/// before the stop with the error that stopped it: `Ok((run, Some(error)))`. `Err` is for what
+/// fails before the first point (settings, the consistent start).
+///
+/// # Errors
+///
+/// As [`integrate`], for a failure before the first grid point is recorded.
+///
+/// # Panics
+///
+/// If a slice of `start` does not have one entry per coordinate.
+pub fn integrate_until_stop<M, I>(
+    mech: &M,
+    grid: &TimeGrid,
+    start: Start<'_>,
+    inputs: &mut I,
+    opts: &BaumgarteOptions,
+) -> Result<(BaumgarteRun, Option<BaumgarteError>), BaumgarteError>
 where
     M: Mechanism + ?Sized,
     I: InputSource + ?Sized,
@@ -146,13 +179,16 @@ where
         warnings: check_gains(opts.alpha, opts.beta, grid.dt, &opts.method),
         stats: Stats::default(),
     };
-    match &opts.method {
-        Method::Rk4 => rk4::rk4(&mut rhs, &mut y, grid, &mut run)?,
+    let stepped = match &opts.method {
+        Method::Rk4 => rk4::rk4(&mut rhs, &mut y, grid, &mut run),
         Method::DormandPrince(d) => {
-            rhs.record(grid.t0, &y, &mut run)?;
-            dopri::dopri(&mut rhs, &mut y, grid, d, &mut run)?
+            rhs.record(grid.t0, &y, &mut run).and_then(|()| dopri::dopri(&mut rhs, &mut y, grid, d, &mut run))
         }
-    }
+    };
     run.stats.evaluations = rhs.evaluations;
-    Ok(run)
+    match stepped {
+        Ok(()) => Ok((run, None)),
+        Err(e) if run.is_empty() => Err(e),
+        Err(e) => Ok((run, Some(e))),
+    }
 }

@@ -155,6 +155,14 @@ pub struct BaumgarteOptions {
     pub singular_tol: f64,
     /// The linear solver of J (default [`BackendChoice::Auto`]).
     pub backend: BackendChoice,
+    /// The residual watch: the run stops ([`BaumgarteError::ResidualGrew`]) at the first grid
+    /// point where max|G| exceeds max(`max_residual`, 10 max|G(t0)|), so a run past the end of
+    /// the solution set (or onto another branch) does not go on silently with a large residual,
+    /// while an inconsistent start (`Start::AsGiven`) may still decay. Default infinite: the
+    /// watch is off (the CLI's `--max-residual` defaults to 1e-6).
+    ///
+    /// [`BaumgarteError::ResidualGrew`]: super::BaumgarteError::ResidualGrew
+    pub max_residual: f64,
 }
 
 impl Default for BaumgarteOptions {
@@ -167,6 +175,7 @@ impl Default for BaumgarteOptions {
             start_lsq: LsqOptions::default(),
             singular_tol: 1e-12,
             backend: BackendChoice::Auto,
+            max_residual: f64::INFINITY,
         }
     }
 }
@@ -206,6 +215,12 @@ impl BaumgarteOptions {
     /// These options with the linear solver of J.
     pub fn with_backend(mut self, backend: BackendChoice) -> Self {
         self.backend = backend;
+        self
+    }
+
+    /// These options with the residual watch's limit (see [`BaumgarteOptions::max_residual`]).
+    pub fn with_max_residual(mut self, max_residual: f64) -> Self {
+        self.max_residual = max_residual;
         self
     }
 }

@@ -16,6 +16,9 @@ pub(super) struct Rhs<'a, M: ?Sized, I: ?Sized> {
     alpha: f64,
     beta: f64,
     singular_tol: f64,
+    /// The residual watch's `max_residual`; its limit is set by the first record.
+    max_residual: f64,
+    limit: f64,
     pub(super) u: Vec<[f64; 3]>,
     g: Vec<f64>,
     /// J in the solver's layout (dense row-major, or the pattern's values).
@@ -45,6 +48,8 @@ impl<'a, M: Mechanism + ?Sized, I: InputSource + ?Sized> Rhs<'a, M, I> {
             alpha: opts.alpha,
             beta: opts.beta,
             singular_tol: opts.singular_tol,
+            max_residual: opts.max_residual,
+            limit: f64::INFINITY,
             u: vec![[0.0; 3]; dims.supplied],
             g: vec![0.0; n],
             jac: vec![0.0; lu.values_len()],
@@ -135,6 +140,13 @@ impl<'a, M: Mechanism + ?Sized, I: InputSource + ?Sized> Rhs<'a, M, I> {
             return Err(self.non_finite_state(t, y));
         }
         let max_g = self.g.iter().fold(0.0, |a: f64, x| a.max(x.abs()));
+        match run.t.last() {
+            None => self.limit = self.max_residual.max(10.0 * max_g),
+            Some(&t_before) if max_g > self.limit => {
+                return Err(BaumgarteError::ResidualGrew { t, t_before, max_g, limit: self.limit });
+            }
+            Some(_) => {}
+        }
         let max_gdot = if self.lu.pattern().is_none() {
             by_size!(n, max_velocity_error(n, &self.jac, qd, &self.gt))
         } else {
