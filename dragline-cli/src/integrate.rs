@@ -5,9 +5,9 @@ use crate::events;
 use crate::run::{self, GridArgs, ModelArgs, OutputArgs};
 use crate::table::{Row, Table};
 use crate::{args, Failure};
-use dragline::baumgarte::{self, integrate, Method, Start};
+use dragline::baumgarte::{self, integrate_until_stop, Method, Start};
 use dragline::trajectory::Knot;
-use dragline::{BaumgarteOptions, InputSource, Mechanism, TimeGrid, TrackOptions};
+use dragline::{BaumgarteError, BaumgarteOptions, InputSource, Mechanism, SolveError, TimeGrid, TrackOptions};
 use serde_json::json;
 use std::fmt::Write as _;
 
@@ -45,6 +45,10 @@ pub struct IntegrateArgs {
     /// Start velocities for `--as-given`, comma-separated.
     #[arg(long, allow_hyphen_values = true)]
     pub qd0: Option<String>,
+    /// Stop (exit 1) at the first point where max|G| exceeds max(this, 10 max|G(t0)|): the
+    /// motion left the constraints.
+    #[arg(long = "max-residual", default_value = "1e-6")]
+    pub max_residual: String,
     /// Print a JSON summary on stdout.
     #[arg(long)]
     pub json: bool,
@@ -57,6 +61,13 @@ pub fn run(a: &IntegrateArgs) -> Result<(), Failure> {
     run::check_coverage(&model, &inputs, t0, t_end)?;
     let alpha = args::number(&a.alpha, "--alpha")?;
     let beta = args::number(&a.beta, "--beta")?;
+    let max_residual = args::number(&a.max_residual, "--max-residual")?;
+    if max_residual <= 0.0 {
+        return Err(Failure::usage(format!(
+            "error: --max-residual: {} is not positive",
+            args::show(max_residual)
+        )));
+    }
     let n = model.dims().n;
     let q0 = run::start_guess(&model, &a.model)?;
     let qd0 = match &a.qd0 {
@@ -73,8 +84,9 @@ pub fn run(a: &IntegrateArgs) -> Result<(), Failure> {
         MethodArg::Rk4 => Method::Rk4,
         MethodArg::Dopri => Method::DormandPrince(run::dopri_options()),
     };
-    let opts = BaumgarteOptions::default().with_gains(alpha, beta).with_method(method);
-    let mut run = integrate(&model, &TimeGrid::new(t0, t_end, dt), start, &mut inputs, &opts)
+    let opts =
+        BaumgarteOptions::default().with_gains(alpha, beta).with_method(method).with_max_residual(max_residual);
+    let (mut run, stop) = integrate_until_stop(&model, &TimeGrid::new(t0, t_end, dt), start, &mut inputs, &opts)
         .map_err(|e| Failure::stopped(format!("{}: integration failed: {e}", model.file())))?;
     for w in &run.warnings {
         eprintln!("{}: warning: {w}", model.file());
@@ -96,6 +108,10 @@ pub fn run(a: &IntegrateArgs) -> Result<(), Failure> {
         .map(|(b, q)| events::bound(&b, Some(q), decimals, false))
         .collect();
     list.extend(events::ranges(&model, (0..run.len()).map(|k| (run.t[k], run.q(k))), decimals, false));
+    let last_t = run.t.last().copied().unwrap_or(t0);
+    if let Some(e) = &stop {
+        list.push(stop_event(e, last_t, run.q(run.len() - 1), decimals));
+    }
     events::sort(&mut list);
     let events_json = events::to_json(&model, &list);
 
@@ -120,23 +136,57 @@ pub fn run(a: &IntegrateArgs) -> Result<(), Failure> {
     extra.insert("warnings".into(), json!(run.warnings.iter().map(|w| w.to_string()).collect::<Vec<_>>()));
     extra.insert("range_warnings".into(), json!(range_warnings));
     extra.insert("events".into(), events_json.clone());
+    extra.insert("complete".into(), json!(stop.is_none()));
+    extra.insert("stopped".into(), json!(stop.as_ref().map(|e| e.to_string())));
     run::write_outputs(&model, &table, &a.output, extra, &format!("Baumgarte ({alpha}, {beta})"))?;
 
     let mut out = String::new();
     let summary = format!(
-        "{}: integrated {} points to t = {t_end} s; max|G| = {:.3e}, max|J qd + G_t| = {:.3e}",
+        "{}: integrated {} points to t = {} s; max|G| = {:.3e}, max|J qd + G_t| = {:.3e}",
         model.file(),
         run.len(),
+        args::show(last_t),
         run.max_drift(),
         run.max_velocity_drift()
     );
     if a.json {
         let v = json!({"file": model.file(), "points": run.len(), "max_residual": run.max_drift(),
             "max_velocity_residual": run.max_velocity_drift(), "steps": run.stats.steps,
+            "complete": stop.is_none(), "stopped": stop.as_ref().map(|e| e.to_string()),
             "range_warnings": range_warnings, "events": events_json});
         let _ = writeln!(out, "{}", serde_json::to_string_pretty(&v).unwrap_or_default());
     } else {
         let _ = writeln!(out, "{summary}");
     }
-    args::print(&out)
+    args::print(&out)?;
+    match stop {
+        None => Ok(()),
+        Some(e) => Err(Failure::stopped(format!(
+            "{}: integration stopped at t = {} s (output holds the {} points up to t = {} s): {e}",
+            model.file(),
+            args::show(e.time().unwrap_or(last_t)),
+            run.len(),
+            args::show(last_t)
+        ))),
+    }
+}
+
+/// What stopped an integration after its start, as an event at the time it names (with the
+/// configuration when that is the last point kept).
+fn stop_event(e: &BaumgarteError, last: f64, q: &[f64], decimals: usize) -> events::Event {
+    let d = decimals;
+    let t = e.time().unwrap_or(last);
+    let (kind, name) = match e {
+        BaumgarteError::Solve(SolveError::Singular { coord, .. }) => ("singular", Some(coord.clone())),
+        BaumgarteError::ResidualGrew { .. } => ("lost", None),
+        _ => ("stop", None),
+    };
+    events::Event {
+        kind,
+        name,
+        t_start: t,
+        t_end: None,
+        q: (t == last).then(|| q.to_vec()),
+        message: format!("integration stopped at t = {t:.d$} s: {e}"),
+    }
 }
