@@ -12,6 +12,8 @@ pub use dragline_core::*;
 pub use dragline_macros::mechanism;
 
 #[cfg(feature = "runtime-model")]
+mod multipliers;
+#[cfg(feature = "runtime-model")]
 mod runtime_model;
 #[cfg(feature = "runtime-model")]
 pub use runtime_model::{DomainFailure, LoadError, Model, PATTERN_THRESHOLD};

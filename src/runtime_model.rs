@@ -383,8 +383,11 @@ impl Describe for Model {
         let (lower, upper) = self.limits()[i];
         BoundInfo { name: &self.bound_names[i], expr: &self.compiled.model.bounds[i].expr_text, lower, upper }
     }
+    /// The file's guesses; the multipliers `lambda.*` of an equilibrium (which the file cannot
+    /// guess) by least squares from the other coordinates' guesses.
     fn initial_guess(&self, q: &mut [f64]) {
         self.run(&self.tapes.guesses, &[], &[], 0.0, &[], q);
+        crate::multipliers::least_squares_start(self, q);
     }
     fn coord_range(&self, i: usize) -> Option<(f64, f64)> {
         let coords = &self.compiled.model.coords;
