@@ -77,8 +77,11 @@ pub fn write_atomic(path: &Path, text: &str, model_file: &Path) -> Result<(), Fa
         if kind.is_dir() {
             return Err(unwritable(path, "it is a directory"));
         }
-        if kind.is_fifo() || kind.is_char_device() {
-            // written in place: a pipe's reader or the device gets the text
+        if kind.is_fifo() {
+            return write_fifo(path, text);
+        }
+        if kind.is_char_device() {
+            // written in place: the device gets the text
             return OpenOptions::new()
                 .write(true)
                 .open(path)
@@ -94,6 +97,92 @@ pub fn write_atomic(path: &Path, text: &str, model_file: &Path) -> Result<(), Fa
         }
     }
     replace(path, text)
+}
+
+/// How long an output FIFO may wait for a reader before it is refused.
+const FIFO_WAIT: std::time::Duration = std::time::Duration::from_secs(1);
+
+/// Writes `text` into the FIFO `path` in place, for its reader; refused (exit 3) when no process
+/// opens it for reading within [`FIFO_WAIT`] (a blocking open would wait forever).
+fn write_fifo(path: &Path, text: &str) -> Result<(), Failure> {
+    let start = std::time::Instant::now();
+    let mut file = loop {
+        // non-blocking: fails with ENXIO while there is no reader
+        match OpenOptions::new().write(true).custom_flags(libc::O_NONBLOCK).open(path) {
+            Ok(f) => break f,
+            Err(e) if e.raw_os_error() == Some(libc::ENXIO) && start.elapsed() < FIFO_WAIT => {
+                std::thread::sleep(std::time::Duration::from_millis(20));
+            }
+            Err(e) if e.raw_os_error() == Some(libc::ENXIO) => {
+                return Err(unwritable(
+                    path,
+                    format!("it is a FIFO that no process reads (waited {} s)", FIFO_WAIT.as_secs_f64()),
+                ));
+            }
+            Err(e) => return Err(unwritable(path, e)),
+        }
+    };
+    // blocking writes from here: the reader takes the text at its own pace
+    use std::os::fd::AsRawFd;
+    let fd = file.as_raw_fd();
+    // SAFETY: fcntl on a descriptor this function owns, only changing its status flags.
+    unsafe {
+        let flags = libc::fcntl(fd, libc::F_GETFL);
+        if flags != -1 {
+            libc::fcntl(fd, libc::F_SETFL, flags & !libc::O_NONBLOCK);
+        }
+    }
+    file.write_all(text.as_bytes()).and_then(|()| file.flush()).map_err(|e| unwritable(path, e))
+}
+
+/// What identifies an output's target file: device and inode where it exists, else the
+/// canonical path it would be created at (symlinks followed, `.` and `..` resolved).
+#[derive(Clone, Debug, PartialEq, Eq)]
+enum Target {
+    Inode(u64, u64),
+    Path(PathBuf),
+    /// A character device: writing it twice is harmless (`/dev/null`).
+    Device,
+}
+
+fn target_of(path: &Path) -> Target {
+    if let Ok(meta) = std::fs::metadata(path) {
+        if meta.file_type().is_char_device() {
+            return Target::Device;
+        }
+        return Target::Inode(meta.dev(), meta.ino());
+    }
+    // a dangling symlink creates its target: follow it (a bounded number of links)
+    let mut p = path.to_path_buf();
+    for _ in 0..40 {
+        match std::fs::read_link(&p) {
+            Ok(next) => p = p.parent().map(|d| d.join(&next)).unwrap_or(next),
+            Err(_) => break,
+        }
+    }
+    let parent = p.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    let dir = std::fs::canonicalize(parent).unwrap_or_else(|_| parent.to_path_buf());
+    Target::Path(p.file_name().map(|n| dir.join(n)).unwrap_or(dir))
+}
+
+/// Refuses (exit 3) two outputs of one run that name the same file, by any spelling or through
+/// symlinks and hard links: the second would overwrite the first. Character devices such as
+/// `/dev/null` may be named twice.
+pub fn check_distinct(outputs: &[(&str, &Path)]) -> Result<(), Failure> {
+    let targets: Vec<Target> = outputs.iter().map(|(_, p)| target_of(p)).collect();
+    for (k, t) in targets.iter().enumerate() {
+        if *t == Target::Device {
+            continue;
+        }
+        if let Some(first) = targets[..k].iter().position(|u| u == t) {
+            let (flag, path) = outputs[k];
+            return Err(unwritable(
+                path,
+                format!("{flag} names the same file as {} `{}`", outputs[first].0, outputs[first].1.display()),
+            ));
+        }
+    }
+    Ok(())
 }
 
 /// Writes a temporary file beside `path` and renames it over `path`.
