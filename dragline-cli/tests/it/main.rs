@@ -8,3 +8,4 @@ mod cli_runs;
 mod common;
 mod events;
 mod hostile;
+mod trust;
