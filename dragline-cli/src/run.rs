@@ -166,6 +166,10 @@ fn supplied_inputs(model: &Model, flags: &[String]) -> Result<SplineInputs, Fail
                     "error: --input: `{name}` is not an input the model declares `supplied`"
                 ))
             })?;
+        if splines[slot].is_some() {
+            // two files for one input: which one was meant is not for the run to guess
+            return Err(Failure::usage(format!("error: --input: `{}` is given more than once", name.trim())));
+        }
         splines[slot] = Some(field_data::read(Path::new(file.trim()))?);
     }
     let missing: Vec<&str> = (0..d.supplied)

@@ -246,3 +246,15 @@ fn a_fifo_output_that_nobody_reads_is_refused_with_exit_3() {
     std::io::Read::read_to_string(&mut child.stderr.take().unwrap(), &mut err).unwrap();
     assert!(err.contains("no process reads"), "{err}");
 }
+
+#[test]
+fn one_input_given_twice_is_a_usage_error() {
+    let dir = scratch("trust-input-twice");
+    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../models/fourbar.loop")).unwrap();
+    let model = write(&dir, "sup.loop", &text.replace("input theta2(t) = 2*pi*t", "input theta2(t) supplied"));
+    let data = write(&dir, "th.csv", "t,value\n0,0\n0.5,3.14159\n1,6.28318\n");
+    let arg = format!("theta2={}", s(&data));
+    let o = dragline(&["track", s(&model), "--t-end", "1", "--dt", "0.1", "--input", &arg, "--input", &arg]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("more than once"), "{}", stderr(&o));
+}
