@@ -175,5 +175,100 @@ cases=$((cases + 1))
 timeout -k 2 "$T" "$BIN" expand $M 2>"$W/err" | head -c 1 >/dev/null
 rc=${PIPESTATUS[0]}
 [ "$rc" -eq 0 ] || { wrong=$((wrong + 1)); echo "EXIT   expand | head -c 1: $rc, expected 0: $(head -c 200 "$W/err")"; }
+# --- output collisions and FIFOs nobody reads
+rm -f "$W/d/x"; ln -s "$W/d/x" "$W/d/xlink"
+case_ 3 "--csv x --json-out x" -- track $M "${RUN[@]}" --csv "$W/d/x" --json-out "$W/d/x"
+case_ 3 "--csv x --json-out ./x" -- track $M "${RUN[@]}" --csv "$W/d/x" --json-out "$W/d/./x"
+case_ 3 "--csv x --json-out ../d/x" -- track $M "${RUN[@]}" --csv "$W/d/x" --json-out "$W/d/../d/x"
+case_ 3 "--csv x --json-out dangling symlink to x" -- track $M "${RUN[@]}" --csv "$W/d/x" --json-out "$W/d/xlink"
+case_ 3 "--csv x --plot x" -- track $M "${RUN[@]}" --csv "$W/d/x" --plot "$W/d/x"
+case_ 3 "integrate --json-out x --plot x" -- integrate $M --alpha 6 --beta 9 "${RUN[@]}" --json-out "$W/d/x" --plot "$W/d/x"
+[ -e "$W/d/x" ] && { lost=$((lost + 1)); echo "FILE   a colliding output was written"; }
+echo keep >"$W/d/x"; ln "$W/d/x" "$W/d/xhard"; GUARD+=("$W/d/x")
+case_ 3 "--csv x --json-out symlink to existing x" -- track $M "${RUN[@]}" --csv "$W/d/x" --json-out "$W/d/xlink"
+case_ 3 "--csv x --json-out hard link to x" -- track $M "${RUN[@]}" --csv "$W/d/x" --json-out "$W/d/xhard"
+case_ 3 "--csv x --json-out x --plot x" -- track $M "${RUN[@]}" --csv "$W/d/x" --json-out "$W/d/x" --plot "$W/d/x"
+unset 'GUARD[-1]'
+case_ 0 "--csv and --json-out distinct" -- track $M "${RUN[@]}" --csv "$W/d/o1" --json-out "$W/d/o2"
+if [ -c "$W/null" ]; then
+    case_ 0 "--csv and --json-out the same character device" -- track $M "${RUN[@]}" --csv "$W/null" --json-out "$W/null"
+fi
+mkfifo "$W/lonely"
+case_ 3 "--csv a FIFO nobody reads" -- track $M "${RUN[@]}" --csv "$W/lonely"
+case_ 3 "--json-out a FIFO nobody reads" -- integrate $M --alpha 6 --beta 9 "${RUN[@]}" --json-out "$W/lonely"
+mkdir -p "$W/rfifo2"; mkfifo "$W/rfifo2/index.html"
+case_ 3 "report index.html a FIFO nobody reads" -- report $M --t-end 1 --dt 0.1 --out "$W/rfifo2"
+[ -p "$W/lonely" ] || { lost=$((lost + 1)); echo "FILE   the FIFO was replaced"; }
+(cat "$W/lonely" >/dev/null &); case_ 3 "--csv F --json-out F, F a FIFO with a reader" -- track $M "${RUN[@]}" --csv "$W/lonely" --json-out "$W/lonely"
+timeout 2 cat "$W/lonely" >/dev/null 2>&1 &
+case_ 2 "--csv empty name" -- track $M "${RUN[@]}" --csv ""
+case_ 3 "--json-out /" -- track $M "${RUN[@]}" --json-out /
+if command -v python3 >/dev/null; then
+    python3 -c "import socket,sys; s=socket.socket(socket.AF_UNIX); s.bind(sys.argv[1])" "$W/sock" 2>/dev/null
+    [ -S "$W/sock" ] && case_ 3 "--csv a socket" -- track $M "${RUN[@]}" --csv "$W/sock"
+fi
+# --- item 2: singular solve
+cat >"$W/implied.loop" <<'LOOP'
+mechanism implied
+param a = 0.05
+param b = 0.20
+param c = 0.15
+param d = 0.18
+coord theta2 = 0.5
+coord theta3 = 0.4 in -pi .. pi
+coord theta4 = 1.4 in -pi .. pi
+point O2 = origin
+point O4 = O2 + (d, 0)
+point A = O2 + polar(a, theta2)
+point B = A + polar(b, theta3)
+loop closure: B == O4 + polar(c, theta4)
+constraint cosines: dist(A, O4 + polar(c, theta4)) = b
+LOOP
+case_ 1 "solve on a rank-deficient square system (a four-bar with one implied row)" -- solve "$W/implied.loop"
+grep -q "dependent: cosines" "$W/err" || { wrong=$((wrong + 1)); echo "MSG    singular solve without the dependent row"; }
+grep -q "qd =" "$W/out" && { wrong=$((wrong + 1)); echo "MSG    singular solve printed qd"; }
+case_ 1 "solve --json on a rank-deficient square system" -- solve "$W/implied.loop" --json
+grep -q '"singular": true' "$W/out" || { wrong=$((wrong + 1)); echo "MSG    singular solve --json without singular: true"; }
+case_ 1 "solve the law-of-cosines dragline (Eq. 3)" -- solve models/dragline_eq3.loop
+case_ 0 "solve a regular four-bar" -- solve $M
+case_ 1 "track the rank-deficient system" -- track "$W/implied.loop" "${RUN[@]}"
+# --- item 3: integrate past the end of the solution set
+printf 'mechanism ending\ncoord x = 1\nconstraint c: sqrt(x) = 1 - t\n' >"$W/sqrt.loop"
+case_ 1 "integrate past the end of the solution set (sqrt(x) = 1 - t to t = 2)" -- integrate "$W/sqrt.loop" --alpha 10 --beta 25 --t-end 2 --dt 0.01 --csv "$W/d/sqrt.csv"
+[ -s "$W/d/sqrt.csv" ] || { lost=$((lost + 1)); echo "FILE   the points before the stop were not written"; }
+case_ 1 "integrate --method dopri past the end" -- integrate "$W/sqrt.loop" --alpha 10 --beta 25 --t-end 2 --dt 0.01 --method dopri
+case_ 1 "track past the end" -- track "$W/sqrt.loop" --t-end 2 --dt 0.01
+case_ 1 "integrate past the end --max-residual 1e-3" -- integrate "$W/sqrt.loop" --alpha 10 --beta 25 --t-end 2 --dt 0.01 --max-residual 1e-3
+case_ 0 "integrate to t = 0.9 (before the end)" -- integrate "$W/sqrt.loop" --alpha 10 --beta 25 --t-end 0.9 --dt 0.01
+case_ 0 "the paper's inconsistent start (--as-given, max|G| = 9.96) runs to the end" -- integrate $D --alpha 6 --beta 9 --t-end 10 --dt 0.01 --as-given
+case_ 0 "the paper's inconsistent start, gains (1, 0.25)" -- integrate $D --alpha 1 --beta 0.25 --t-end 10 --dt 0.01 --as-given
+case_ 2 "--max-residual 0" -- integrate $M --alpha 6 --beta 9 "${RUN[@]}" --max-residual 0
+case_ 2 "--max-residual -1" -- integrate $M --alpha 6 --beta 9 "${RUN[@]}" --max-residual -1
+case_ 2 "--max-residual NaN" -- integrate $M --alpha 6 --beta 9 "${RUN[@]}" --max-residual NaN
+case_ 2 "--max-residual inf" -- integrate $M --alpha 6 --beta 9 "${RUN[@]}" --max-residual inf
+case_ 1 "integrate with negative gains (the error grows)" -- integrate $M --alpha -6 --beta 9 --t-end 10 --dt 0.01 --as-given
+# --- item 4: equilibrium multipliers from the file alone
+printf 'mechanism hanging_point\nparam L = 2\ncoord x = 0.3\ncoord y = -1.5\ncoord z = 0.2\npoint A = (0, 0, 0)\npoint P = (x, y, z)\nconstraint rope: dist(A, P) = L\nequilibrium hanging: minimize y(P)\n' >"$W/rope.loop"
+case_ 0 "point on a rope: equilibrium with two free degrees of freedom" -- solve "$W/rope.loop"
+case_ 0 "point on a rope with --q0 including lambda.rope" -- solve "$W/rope.loop" --q0 0.1,-1.9,0.1,1
+case_ 2 "point on a rope with --q0 missing lambda.rope" -- solve "$W/rope.loop" --q0 0.1,-1.9,0.1
+# --- item 6: contradictory rows, singular starts
+{ cat $M; echo 'constraint pin: theta4 = 3.0'; } >"$W/pin.loop"
+case_ 0 "check a contradictory extra row (pin: theta4 = 3.0)" -- check "$W/pin.loop"
+grep -q "contradictory: pin" "$W/out" || { wrong=$((wrong + 1)); echo "MSG    pin not called contradictory: $(head -c 300 "$W/out")"; }
+case_ 0 "check a redundant row (Eq. 3)" -- check models/dragline_eq3.loop
+grep -q "dependent: eq3" "$W/out" || { wrong=$((wrong + 1)); echo "MSG    eq3 not dependent"; }
+case_ 2 "solve a contradictory model (not square)" -- solve "$W/pin.loop"
+case_ 4 "track --stop-on-bound" -- track $D --t-end 10 --dt 0.01 --stop-on-bound
+# --- more arguments
+case_ 2 "solve --t NaN" -- solve $M --t NaN
+case_ 2 "solve --t 1e400" -- solve $M --t 1e400
+case_ 2 "solve --t empty" -- solve $M --t ""
+case_ 2 "solve --q0 NaN" -- solve $M --q0 NaN,1
+case_ 2 "eval --qd 1,,1" -- eval $M --q 0.3,1.2 --qd 1,,1
+case_ 2 "integrate --qd0 1,,1" -- integrate $M --alpha 6 --beta 9 "${RUN[@]}" --as-given --qd0 1,,1
+case_ 2 "--alpha 1e999" -- integrate $M --alpha 1e999 --beta 9 "${RUN[@]}"
+case_ 2 "integrate --method nonsense" -- integrate $M --alpha 6 --beta 9 "${RUN[@]}" --method nonsense
+case_ 2 "--input twice for one input" -- track "${SUP[@]}" "${RUN[@]}" --input "theta2=$W/th.csv"
 echo "cases=$cases panics=$panics hangs=$hangs wrong_exit=$wrong lost_or_corrupted=$lost"
 [ $((panics + hangs + wrong + lost)) -eq 0 ]
