@@ -3,26 +3,35 @@
 //!
 //! # What is reported
 //!
-//! With the singular values s_1 >= ... >= s_k of J (k = min(m, n)):
-//! - **rank**: the number of s_i above `rank_tol * s_1`;
-//! - **condition number** kappa_2 = s_1 / s_k (infinite when s_k = 0) and the smallest
-//!   singular value s_k;
-//! - **dependent constraints**. The rows of J are *equilibrated* first (each scaled to unit
-//!   2-norm, e_i = r_i / |r_i|), so a constraint written in millimetres counts the same as one
-//!   in metres. The constraints are then taken in file order, keeping a set S of independent
-//!   ones: constraint i is dependent if stacking e_i under the e_k, k in S, adds no rank (same
-//!   relative tolerance); otherwise it joins S. A dependent constraint is reported with the
-//!   combination of earlier independent constraints it equals, r_i ~ sum_{k in S} c_k r_k, in
-//!   the rows' *original* scaling, found by least squares, with the 2-norm of the misfit
+//! J's rows are *equilibrated* first (each scaled to unit 2-norm, e_i = r_i / |r_i|, the norm
+//! computed without overflow), so a constraint written in millimetres counts the same as one in
+//! metres and `1e160 * x = 1e160` is an ordinary row. One rank-revealing factorization of the
+//! equilibrated rows, Gaussian elimination in file order with each row kept sparse (see
+//! `row_echelon.rs`), gives everything but the singular values:
+//! - **dependent constraints**: the constraints are taken in file order, keeping a set S of
+//!   independent ones: constraint i is dependent when its row, reduced against the rows of S,
+//!   leaves a remainder of 2-norm at or below `rank_tol`; otherwise it joins S. A dependent
+//!   constraint is reported with the combination of the earlier independent constraints it
+//!   equals, r_i ~ sum_{k in S} c_k r_k, in the rows' *original* scaling (every earlier member of
+//!   S is listed, with coefficient 0 where it takes no part), with the 2-norm of the misfit
 //!   |r_i - sum c_k r_k|. A row that is (numerically) zero depends on nothing: it is reported
 //!   dependent with an empty combination. So "which constraint is redundant" has a definite
 //!   answer: the later one, in the order the file states them.
-//! - **undetermined coordinates**: the right null space of J, spanned by the right singular
-//!   vectors v_i of the singular values at or below the tolerance (all n - rank of them, also
-//!   when m < n). Each basis vector is listed by coordinate name with its components above
-//!   `null_threshold` (the vectors have unit 2-norm). A coordinate j is undetermined when the
-//!   null space has a component along it, |P_null e_j| > `null_threshold`, a test that does not
-//!   depend on the choice of basis.
+//! - **rank**: the size of S;
+//! - **undetermined coordinates**: the right null space of J (n - rank vectors: one per column
+//!   that is not a pivot, by back substitution, then orthonormalized). Each basis vector is
+//!   listed by coordinate name with its components above `null_threshold` (the vectors have
+//!   unit 2-norm). A coordinate j is undetermined when the null space has a component along it,
+//!   |P_null e_j| > `null_threshold`, a test that does not depend on the choice of basis.
+//! - **singular values** s_1 >= ... >= s_k (k = min(m, n)) of J, by a dense SVD when m and n
+//!   are at most [`SVD_LIMIT`]; the condition number kappa_2 = s_1 / s_k (infinite when
+//!   s_k = 0) and the smallest singular value s_k. Above the limit (or where the SVD fails, as
+//!   on rows of 1e160) no SVD is computed (it costs O(n^3) and dense memory):
+//!   `singular_values` is empty, `sigma_min` 0 and `condition` the ratio of the largest to the
+//!   smallest pivot of the equilibrated rows (infinite when rank-deficient), an estimate.
+//!
+//! The cost is the fill of the reduced rows: O(n band^2) for a banded J (a chain of loops),
+//! O(m n min(m, n)) for a dense one; [`Diagnosis::operations`] counts it.
 //!
 //! # Where to diagnose
 //!
@@ -35,13 +44,14 @@
 use std::fmt;
 
 use crate::lsq::{solve_lsq, FullSvd, LsqError, LsqOptions, LsqReport};
+use crate::row_echelon::{norm2, Echelon, SparseRow};
 use crate::Mechanism;
 
 /// Settings of [`diagnose`] and [`diagnose_solved`].
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct DiagOptions {
-    /// Relative rank tolerance: singular values at or below `rank_tol * sigma_max` count as
-    /// zero (for J's rank and null space, and for each equilibrated rank test).
+    /// Rank tolerance: an equilibrated (unit) row whose remainder, reduced against the
+    /// independent rows before it, has 2-norm at or below `rank_tol` is dependent.
     pub rank_tol: f64,
     /// A row of J whose 2-norm is at or below `zero_row * (largest row norm)` is a zero row.
     pub zero_row: f64,
@@ -96,7 +106,8 @@ pub struct Component {
 /// One basis vector of the right null space of J.
 #[derive(Clone, Debug, PartialEq)]
 pub struct NullVector {
-    /// The singular value it belongs to (0 for directions beyond the number of rows).
+    /// |J v| for this unit vector v: how far it is from an exact null direction (about the
+    /// singular value it belongs to).
     pub singular_value: f64,
     /// Components above the reporting threshold, in coordinate order.
     pub components: Vec<Component>,
@@ -119,25 +130,30 @@ pub struct Diagnosis {
     pub residual: Vec<f64>,
     /// max|G_i| there.
     pub max_residual: f64,
-    /// Numerical rank of J.
+    /// Numerical rank of J (the number of independent rows).
     pub rank: usize,
-    /// The relative tolerance used.
+    /// The tolerance used.
     pub rank_tol: f64,
-    /// The min(m, n) singular values of J, descending.
+    /// The min(m, n) singular values of J, descending (empty above [`SVD_LIMIT`] rows or
+    /// columns, or where the SVD fails).
     pub singular_values: Vec<f64>,
-    /// 2-norm condition number s_max / s_min over those (infinite if s_min = 0 or there are
-    /// none).
+    /// 2-norm condition number s_max / s_min of J (infinite if s_min = 0 or there are none);
+    /// without singular values, the pivot ratio of the equilibrated factorization (an
+    /// estimate; infinite when rank-deficient).
     pub condition: f64,
     /// The smallest of those singular values (0 if there are none).
     pub sigma_min: f64,
     /// Dependent constraints, in file order.
     pub dependent: Vec<Dependency>,
-    /// A basis of the right null space (n - rank vectors), smallest singular value first.
+    /// An orthonormal basis of the right null space (n - rank vectors).
     pub null_space: Vec<NullVector>,
     /// Indices of the undetermined coordinates, ascending.
     pub undetermined: Vec<usize>,
     /// The least-squares solve that reached `q` ([`diagnose_solved`] only).
     pub solve: Option<LsqReport>,
+    /// Multiply-adds of the rank-revealing factorization, the dependency combinations and the
+    /// null space (not the optional SVD): a measure of the diagnosis's cost.
+    pub operations: u64,
 }
 
 impl Diagnosis {
@@ -187,7 +203,7 @@ impl fmt::Display for Diagnosis {
         let sv: Vec<String> = self.singular_values.iter().map(|s| format!("{s:.3e}")).collect();
         writeln!(
             f,
-            "  rank {} of {} (tolerance {:e} * sigma_max); condition number {:.3e}; \
+            "  rank {} of {} (row tolerance {:e}); condition number {:.3e}; \
              smallest singular value {:.3e}",
             self.rank,
             self.m().min(self.n()),
@@ -219,7 +235,7 @@ impl fmt::Display for Diagnosis {
                     v.components.iter().map(|c| format!("{} {:+.6}", c.name, c.value)).collect();
                 write!(
                     f,
-                    "\n    null vector {} (singular value {:.2e}): {}",
+                    "\n    null vector {} (|J v| = {:.2e}): {}",
                     k + 1,
                     v.singular_value,
                     comps.join(", ")
@@ -246,13 +262,18 @@ pub enum DiagError {
     /// G or J contained NaN or infinity at the configuration.
     #[error("non-finite residual or Jacobian at the configuration")]
     NonFinite,
-    /// nalgebra's SVD did not converge.
+    /// nalgebra's SVD did not converge (no longer returned by [`diagnose`], which then
+    /// estimates the condition from its factorization).
     #[error("the SVD did not converge")]
     Svd,
     /// [`diagnose_solved`] could not reach the constraint manifold.
     #[error("could not reach the constraint manifold: {0}")]
     Solve(#[from] LsqError),
 }
+
+/// Above this many rows or columns, [`diagnose`] computes no SVD: `singular_values` is empty
+/// and `condition` is estimated from the factorization's pivots.
+pub const SVD_LIMIT: usize = 300;
 
 /// Diagnoses J at the configuration (q, t, u) as given (see the [module docs](self)).
 pub fn diagnose<M: Mechanism + ?Sized>(
@@ -271,25 +292,59 @@ pub fn diagnose<M: Mechanism + ?Sized>(
         return Err(DiagError::Dimension { what: "u", expected: dims.supplied, got: u.len() });
     }
     let mut g = vec![0.0; m];
-    let mut jac = vec![0.0; m * n];
-    mech.residual_jacobian(q, t, u, &mut g, &mut jac);
-    if g.iter().chain(jac.iter()).any(|x| !x.is_finite()) {
+    let rows = sparse_rows(mech, q, t, u, &mut g);
+    if g.iter().any(|x| !x.is_finite()) || rows.iter().flatten().any(|e| !e.1.is_finite()) {
         return Err(DiagError::NonFinite);
     }
     let coord_names: Vec<String> = (0..n).map(|j| mech.coord_name(j).to_string()).collect();
     let constraint_names: Vec<String> = (0..m).map(|i| mech.constraint_name(i).to_string()).collect();
 
-    let svd = FullSvd::new(&jac, m, n).ok_or(DiagError::Svd)?;
-    let rank = svd.rank(opts.rank_tol);
-    let singular_values = svd.singular_values();
-    let sigma_min = singular_values.last().copied().unwrap_or(0.0);
-    let condition = match singular_values.first() {
-        Some(&s_max) if sigma_min > 0.0 => s_max / sigma_min,
-        _ => f64::INFINITY,
-    };
+    // equilibrate: each row to unit 2-norm (norms without overflow: 1e160 * x is a unit row)
+    let norms: Vec<f64> = rows.iter().map(|r| norm2(r.iter().map(|e| e.1))).collect();
+    let largest = norms.iter().copied().fold(0.0, f64::max);
+    let is_zero: Vec<bool> = norms.iter().map(|&nr| nr == 0.0 || nr <= opts.zero_row * largest).collect();
+    let unit: Vec<SparseRow> = rows
+        .iter()
+        .zip(&norms)
+        .zip(&is_zero)
+        .map(|((r, &nr), &z)| if z { Vec::new() } else { r.iter().map(|&(c, x)| (c, x / nr)).collect() })
+        .collect();
+    let mut echelon = Echelon::new(&unit, &is_zero, n, opts.rank_tol);
+    let rank = echelon.basis.len();
 
-    let dependent = dependencies(&jac, m, n, &constraint_names, opts)?;
-    let (null_space, undetermined) = null_space(&svd, &coord_names, opts);
+    let dependent = dependencies(&mut echelon, &rows, &norms, &constraint_names);
+    let (null_space, undetermined) = null_space(&mut echelon, &rows, &coord_names, opts);
+
+    // singular values of J by a dense SVD where that is cheap (and converges: a row of 1e160
+    // may overflow it), else the factorization's pivot ratio
+    let svd = (m.max(n) <= SVD_LIMIT)
+        .then(|| {
+            let mut dense = vec![0.0; m * n];
+            for (i, r) in rows.iter().enumerate() {
+                for &(c, x) in r {
+                    dense[i * n + c] = x;
+                }
+            }
+            FullSvd::new(&dense, m, n).map(|svd| svd.singular_values())
+        })
+        .flatten()
+        .filter(|sv| sv.iter().all(|s| s.is_finite()));
+    let (singular_values, condition) = match svd {
+        Some(sv) => {
+            let smin = sv.last().copied().unwrap_or(0.0);
+            let cond = match sv.first() {
+                Some(&smax) if smin > 0.0 => smax / smin,
+                _ => f64::INFINITY,
+            };
+            (sv, cond)
+        }
+        None => {
+            let (lo, hi) = echelon.pivot_range();
+            let full = rank == m.min(n) && lo > 0.0;
+            (Vec::new(), if full { hi / lo } else { f64::INFINITY })
+        }
+    };
+    let sigma_min = singular_values.last().copied().unwrap_or(0.0);
 
     Ok(Diagnosis {
         mechanism: mech.name().to_string(),
@@ -308,9 +363,57 @@ pub fn diagnose<M: Mechanism + ?Sized>(
         null_space,
         undetermined,
         solve: None,
+        operations: echelon.operations,
     })
 }
 
+/// G into `g` and J's rows, sparse (from the pattern where the mechanism has one).
+fn sparse_rows<M: Mechanism + ?Sized>(
+    mech: &M,
+    q: &[f64],
+    t: f64,
+    u: &[[f64; 3]],
+    g: &mut [f64],
+) -> Vec<SparseRow> {
+    let (m, n) = (g.len(), q.len());
+    let mut rows: Vec<SparseRow> = vec![Vec::new(); m];
+    match mech.jacobian_pattern() {
+        Some(pattern) => {
+            let mut values = vec![0.0; pattern.len()];
+            mech.residual_jacobian_values(q, t, u, g, &mut values);
+            for (&(r, c), &v) in pattern.iter().zip(&values) {
+                if v != 0.0 {
+                    rows[r as usize].push((c as usize, v));
+                }
+            }
+            for r in &mut rows {
+                r.sort_unstable_by_key(|e| e.0);
+                // a pattern may list an entry twice: its values add
+                r.dedup_by(|b, a| {
+                    if a.0 == b.0 {
+                        a.1 += b.1;
+                        true
+                    } else {
+                        false
+                    }
+                });
+            }
+        }
+        None => {
+            let mut jac = vec![0.0; m * n];
+            mech.residual_jacobian(q, t, u, g, &mut jac);
+            for (i, r) in rows.iter_mut().enumerate() {
+                *r = jac[i * n..(i + 1) * n]
+                    .iter()
+                    .enumerate()
+                    .filter(|e| *e.1 != 0.0)
+                    .map(|(c, &x)| (c, x))
+                    .collect();
+            }
+        }
+    }
+    rows
+}
 /// Converges onto the constraint manifold from `q_guess` with [`solve_lsq`] (options
 /// `opts.lsq`), then diagnoses there. The returned [`Diagnosis`] holds the configuration used
 /// (`q`) and the solve's report (`solve`).
@@ -328,23 +431,20 @@ pub fn diagnose_solved<M: Mechanism + ?Sized>(
     Ok(d)
 }
 
-/// The file-order dependency analysis on equilibrated rows.
+/// The dependent rows with their combinations of the earlier independent rows, in the rows'
+/// original scaling, and the misfit of each.
 fn dependencies(
-    jac: &[f64],
-    m: usize,
-    n: usize,
+    echelon: &mut Echelon,
+    rows: &[SparseRow],
+    norms: &[f64],
     names: &[String],
-    opts: &DiagOptions,
-) -> Result<Vec<Dependency>, DiagError> {
-    let row = |i: usize| &jac[i * n..(i + 1) * n];
-    let norms: Vec<f64> = (0..m).map(|i| row(i).iter().map(|x| x * x).sum::<f64>().sqrt()).collect();
-    let largest = norms.iter().copied().fold(0.0, f64::max);
-    let mut independent: Vec<usize> = Vec::new();
-    // equilibrated rows of the independent set, row-major, plus room for the candidate
-    let mut stacked: Vec<f64> = Vec::with_capacity((m + 1) * n);
-    let mut out = Vec::new();
-    for i in 0..m {
-        if norms[i] == 0.0 || norms[i] <= opts.zero_row * largest {
+) -> Vec<Dependency> {
+    let deps = std::mem::take(&mut echelon.dependent);
+    let mut out = Vec::with_capacity(deps.len());
+    for (i, alphas) in &deps {
+        let i = *i;
+        if alphas.is_empty() {
+            // a zero row (a unit row is never within the tolerance of 0): depends on nothing
             out.push(Dependency {
                 index: i,
                 name: names[i].clone(),
@@ -353,67 +453,80 @@ fn dependencies(
             });
             continue;
         }
-        let k = independent.len();
-        stacked.truncate(k * n);
-        stacked.extend(row(i).iter().map(|x| x / norms[i]));
-        let svd = FullSvd::new(&stacked, k + 1, n).ok_or(DiagError::Svd)?;
-        if svd.rank(opts.rank_tol) > k {
-            independent.push(i);
-            continue;
-        }
-        // fit e_i = sum_k d_k e_k (E_S^T d = e_i, n x k), then c_k = |r_i| d_k / |r_k|
-        let mut et = vec![0.0; n * k];
-        for (col, _) in independent.iter().enumerate() {
-            for j in 0..n {
-                et[j * k + col] = stacked[col * n + j];
+        // e_i = sum_k d_k e_k over the earlier independent rows; c_k = |r_i| d_k / |r_k|
+        let d = echelon.expand(alphas);
+        let earlier: Vec<(usize, f64)> = echelon
+            .basis
+            .iter()
+            .zip(&d)
+            .filter(|(b, _)| b.source < i)
+            .map(|(b, &dk)| (b.source, norms[i] * dk / norms[b.source]))
+            .collect();
+        // misfit |r_i - sum c_k r_k|, over the columns the rows touch
+        let mut diff: std::collections::BTreeMap<usize, f64> = rows[i].iter().copied().collect();
+        for &(r, c) in &earlier {
+            if c != 0.0 {
+                for &(col, x) in &rows[r] {
+                    *diff.entry(col).or_insert(0.0) -= c * x;
+                }
             }
         }
-        let target = &stacked[k * n..(k + 1) * n];
-        let (d, _) = crate::lsq::min_norm_solve(&et, n, k, target, 1e-14).ok_or(DiagError::Svd)?;
-        let coefs: Vec<f64> = independent.iter().zip(&d).map(|(&r, &dk)| norms[i] * dk / norms[r]).collect();
-        let fit_residual = (0..n)
-            .map(|j| {
-                let fit: f64 = independent.iter().zip(&coefs).map(|(&r, &c)| c * jac[r * n + j]).sum();
-                (row(i)[j] - fit).powi(2)
-            })
-            .sum::<f64>()
-            .sqrt();
+        let fit_residual = norm2(diff.values().copied());
         out.push(Dependency {
             index: i,
             name: names[i].clone(),
-            combination: independent
+            combination: earlier
                 .iter()
-                .zip(&coefs)
-                .map(|(&r, &c)| Term { index: r, name: names[r].clone(), coefficient: c })
+                .map(|&(r, c)| Term { index: r, name: names[r].clone(), coefficient: c })
                 .collect(),
             fit_residual,
         });
     }
-    Ok(out)
+    echelon.dependent = deps;
+    out
 }
 
-/// Null-space basis by name, and the undetermined coordinates.
-fn null_space(svd: &FullSvd, names: &[String], opts: &DiagOptions) -> (Vec<NullVector>, Vec<usize>) {
+/// Null-space basis by name (orthonormalized), and the undetermined coordinates.
+fn null_space(
+    echelon: &mut Echelon,
+    rows: &[SparseRow],
+    names: &[String],
+    opts: &DiagOptions,
+) -> (Vec<NullVector>, Vec<usize>) {
     let n = names.len();
-    let thr = svd.threshold(opts.rank_tol);
-    let mut sigmas: Vec<f64> = svd.sigma.iter().copied().filter(|&s| s <= thr).collect();
-    sigmas.sort_by(|a, b| a.total_cmp(b));
-    let basis = svd.null_space(opts.rank_tol);
+    let mut basis = echelon.null_basis();
+    // modified Gram-Schmidt, twice (the back-substituted vectors are not orthogonal)
+    let mut kept: Vec<Vec<f64>> = Vec::with_capacity(basis.len());
+    for v in basis.iter_mut() {
+        for _ in 0..2 {
+            for w in &kept {
+                let dot: f64 = v.iter().zip(w).map(|(a, b)| a * b).sum();
+                v.iter_mut().zip(w).for_each(|(a, b)| *a -= dot * b);
+            }
+        }
+        let norm = norm2(v.iter().copied());
+        if norm > 0.0 && norm.is_finite() {
+            v.iter_mut().for_each(|x| *x /= norm);
+            kept.push(std::mem::take(v));
+        }
+    }
+    echelon.operations += (kept.len() * kept.len() * n) as u64 * 2;
     let mut proj = vec![0.0; n];
-    let vectors = basis
+    let vectors = kept
         .into_iter()
-        .zip(sigmas)
-        .map(|(mut v, s)| {
-            let norm = v.iter().map(|x| x * x).sum::<f64>().sqrt();
+        .map(|mut v| {
             // sign convention: the largest component is positive
             let big = v.iter().copied().fold(0.0, |a: f64, x| if x.abs() > a.abs() { x } else { a });
-            let sign = if big < 0.0 { -1.0 } else { 1.0 };
-            v.iter_mut().for_each(|x| *x *= sign / norm);
+            if big < 0.0 {
+                v.iter_mut().for_each(|x| *x = -*x);
+            }
             for (p, x) in proj.iter_mut().zip(&v) {
                 *p += x * x;
             }
+            // |J v| (v a unit vector): how far from an exact null direction
+            let jv = norm2(rows.iter().map(|r| r.iter().map(|&(c, x)| x * v[c]).sum::<f64>()));
             NullVector {
-                singular_value: s,
+                singular_value: jv,
                 components: v
                     .iter()
                     .enumerate()

@@ -54,6 +54,7 @@ pub mod linalg;
 pub mod lsq;
 mod mechanism;
 pub mod newton;
+mod row_echelon;
 pub mod solver;
 pub mod sparse;
 pub mod spline;

@@ -209,17 +209,6 @@ impl FullSvd {
             }
         }
     }
-
-    /// Columns of V spanning the numerical right null space (singular values at or below
-    /// `rcond * sigma_max`), each of unit 2-norm.
-    pub fn null_space(&self, rcond: f64) -> Vec<Vec<f64>> {
-        let thr = self.threshold(rcond);
-        let n = self.v.nrows();
-        let mut idx: Vec<usize> = (0..self.sigma.len()).filter(|&k| self.sigma[k] <= thr).collect();
-        // smallest singular value first: the "most null" direction leads
-        idx.sort_by(|&a, &b| self.sigma[a].total_cmp(&self.sigma[b]));
-        idx.into_iter().map(|k| (0..n).map(|j| self.v[(j, k)]).collect()).collect()
-    }
 }
 
 /// The minimum-norm least-squares solution of the row-major m x n system `A x = b`

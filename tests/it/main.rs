@@ -10,6 +10,7 @@ static GLOBAL: dragline_testkit::counting_alloc::Counting = dragline_testkit::co
 mod bench_references;
 mod closed_form;
 mod coord_ranges;
+mod diagnose_scale;
 mod domain_errors;
 mod dragline_classic;
 mod dragline_digging;

@@ -177,3 +177,88 @@ fn coordinate_in_no_equation_is_the_only_one_named() {
     assert_eq!(v[0].name, "s");
     assert!((v[0].value - 1.0).abs() < 1e-15);
 }
+
+/// A pseudo-random number in [-1, 1) (a fixed linear congruential sequence: the test is
+/// deterministic).
+fn lcg(state: &mut u64) -> f64 {
+    *state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+    ((*state >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
+}
+
+/// 150 rows in 120 columns: 100 random rows, then 50 planted combinations of two or three of
+/// them (interleaved in file order). Every planted row is named, with its coefficients, and no
+/// other.
+#[test]
+fn planted_dependencies_in_a_150_by_120_system_are_all_found() {
+    let (m, n) = (150, 120);
+    let mut state = 7u64;
+    let mut rows: Vec<Vec<f64>> = Vec::new();
+    let mut planted: Vec<(usize, Vec<(usize, f64)>)> = Vec::new();
+    let mut independent: Vec<usize> = Vec::new();
+    for i in 0..m {
+        if i % 3 == 2 && independent.len() >= 3 {
+            // a combination of earlier independent rows
+            let k = independent.len();
+            let picks = [independent[k - 1], independent[(k * 7) % k], independent[(k * 13 + 1) % k]];
+            let count = 2 + i % 2;
+            let mut terms: Vec<(usize, f64)> = Vec::new();
+            for &p in &picks[..count] {
+                if !terms.iter().any(|t| t.0 == p) {
+                    terms.push((p, 0.5 + lcg(&mut state).abs() * 3.0));
+                }
+            }
+            let row: Vec<f64> = (0..n).map(|j| terms.iter().map(|&(p, c)| c * rows[p][j]).sum()).collect();
+            planted.push((i, terms));
+            rows.push(row);
+        } else if independent.len() < 100 {
+            independent.push(i);
+            rows.push((0..n).map(|_| lcg(&mut state)).collect());
+        } else {
+            // past 100 independent rows: more combinations of the first ones
+            let terms = vec![(independent[i % 100], 1.5), (independent[(i * 3) % 100], -0.25)];
+            let row: Vec<f64> = (0..n).map(|j| terms.iter().map(|&(p, c)| c * rows[p][j]).sum()).collect();
+            planted.push((i, terms));
+            rows.push(row);
+        }
+    }
+    let lin = Linear::new(m, n, rows.concat(), vec![0.0; m]);
+    let d = diagnose(&lin, &vec![0.0; n], 0.0, &[], &DiagOptions::default()).unwrap();
+    assert_eq!(d.rank, independent.len());
+    let found: Vec<usize> = d.dependent.iter().map(|x| x.index).collect();
+    let want: Vec<usize> = planted.iter().map(|p| p.0).collect();
+    assert_eq!(found, want);
+    let mut worst: f64 = 0.0;
+    for (dep, (_, terms)) in d.dependent.iter().zip(&planted) {
+        for t in &dep.combination {
+            let truth = terms.iter().find(|p| p.0 == t.index).map_or(0.0, |p| p.1);
+            worst = worst.max((t.coefficient - truth).abs());
+        }
+        assert!(dep.fit_residual < 1e-12, "{}: {}", dep.name, dep.fit_residual);
+    }
+    assert!(worst < 1e-10, "coefficient error {worst:e}");
+    // 120 unknowns, rank 100: 20 null directions, each a null vector of A
+    assert_eq!(d.null_space.len(), n - d.rank);
+    for v in &d.null_space {
+        assert!(v.singular_value < 1e-12, "|A v| = {:e}", v.singular_value);
+    }
+}
+
+/// Rows scaled by 1e160 or 1e-160 are equilibrated before the rank test: `1e160 * x = 1e160`
+/// is an ordinary independent row, not a zero or dependent one.
+#[test]
+fn huge_and_tiny_row_scales_do_not_change_the_rank() {
+    for scale in [1e160, 1e-160, 1e300] {
+        // the row alone, then beside another of its scale
+        let lin = Linear::new(1, 1, vec![scale], vec![scale]);
+        let d = diagnose(&lin, &[0.0], 0.0, &[], &DiagOptions::default()).unwrap();
+        assert_eq!((d.rank, d.dependent_names()), (1, vec![]), "scale {scale:e}: {d}");
+        let lin = Linear::new(2, 2, vec![scale, 0.0, scale, scale], vec![scale, 1.0]);
+        let d = diagnose(&lin, &[0.0, 0.0], 0.0, &[], &DiagOptions::default()).unwrap();
+        assert_eq!((d.rank, d.dependent_names()), (2, vec![]), "scale {scale:e}: {d}");
+        // and a duplicate of the scaled row, by another huge factor, is found with its coefficient
+        let lin = Linear::new(3, 2, vec![scale, 0.0, scale, -scale, 2.0 * scale, 0.0], vec![0.0; 3]);
+        let d = diagnose(&lin, &[0.0, 0.0], 0.0, &[], &DiagOptions::default()).unwrap();
+        assert_eq!(d.dependent_names(), ["r2"], "scale {scale:e}: {d}");
+        assert!((d.dependent[0].combination[0].coefficient - 2.0).abs() < 1e-12, "{d}");
+    }
+}
