@@ -56,7 +56,7 @@ RUN=(--t-end 1 --dt 0.1)
 
 # --- item 8: outputs
 mkfifo "$W/fifo"
-(cat "$W/fifo" >/dev/null &) ; case_ 0 "csv to a FIFO" -- track $M "${RUN[@]}" --csv "$W/fifo"
+(timeout 10 cat "$W/fifo" >/dev/null 2>&1 &) ; case_ 0 "csv to a FIFO" -- track $M "${RUN[@]}" --csv "$W/fifo"
 [ -p "$W/fifo" ] || { lost=$((lost + 1)); echo "FILE   the FIFO was replaced"; }
 if mknod "$W/null" c 1 3 2>/dev/null; then
     case_ 0 "csv to a device node (mknod c 1 3)" -- track $M "${RUN[@]}" --csv "$W/null"
@@ -199,8 +199,7 @@ case_ 3 "--json-out a FIFO nobody reads" -- integrate $M --alpha 6 --beta 9 "${R
 mkdir -p "$W/rfifo2"; mkfifo "$W/rfifo2/index.html"
 case_ 3 "report index.html a FIFO nobody reads" -- report $M --t-end 1 --dt 0.1 --out "$W/rfifo2"
 [ -p "$W/lonely" ] || { lost=$((lost + 1)); echo "FILE   the FIFO was replaced"; }
-(cat "$W/lonely" >/dev/null &); case_ 3 "--csv F --json-out F, F a FIFO with a reader" -- track $M "${RUN[@]}" --csv "$W/lonely" --json-out "$W/lonely"
-timeout 2 cat "$W/lonely" >/dev/null 2>&1 &
+(timeout 5 cat "$W/lonely" >/dev/null 2>&1 &); case_ 3 "--csv F --json-out F, F a FIFO with a reader" -- track $M "${RUN[@]}" --csv "$W/lonely" --json-out "$W/lonely"
 case_ 2 "--csv empty name" -- track $M "${RUN[@]}" --csv ""
 case_ 3 "--json-out /" -- track $M "${RUN[@]}" --json-out /
 if command -v python3 >/dev/null; then

@@ -163,7 +163,8 @@ fn rank_report(model: &dragline::Model) -> RankReport {
         Err(e) => return none(e.to_string()),
     };
     let (dependent, contradictory) = split_contradictory(model, &diagnosis, &guess, &opts);
-    let dependent: Vec<String> = dependent.into_iter().map(|i| model.constraint_name(i).to_string()).collect();
+    let dependent: Vec<String> =
+        dependent.into_iter().map(|i| model.constraint_name(i).to_string()).collect();
     let undetermined: Vec<String> = diagnosis.undetermined_names().iter().map(|s| s.to_string()).collect();
     let place = if solved {
         format!("at a solved configuration, t = 0, max|G| = {:.1e}", diagnosis.max_residual)
@@ -177,7 +178,9 @@ fn rank_report(model: &dragline::Model) -> RankReport {
     if !contradictory.is_empty() {
         let rows: Vec<String> = contradictory
             .iter()
-            .map(|&(i, g)| format!("{} (residual {g:.3e} where the other rows hold)", model.constraint_name(i)))
+            .map(|&(i, g)| {
+                format!("{} (residual {g:.3e} where the other rows hold)", model.constraint_name(i))
+            })
             .collect();
         text.push_str(&format!("; contradictory: {}", rows.join(", ")));
     }
@@ -224,7 +227,7 @@ fn split_contradictory(
     let mut g = vec![0.0; m];
     model.residual(&q, 0.0, &[], &mut g);
     // a satisfied row is within a few times the solve's tolerance
-    let fails = |i: usize| !(g[i].abs() <= 10.0 * opts.lsq.tol);
+    let fails = |i: usize| g[i].is_nan() || g[i].abs() > 10.0 * opts.lsq.tol;
     let contradictory = dependent.iter().filter(|&&i| fails(i)).map(|&i| (i, g[i])).collect();
     (dependent.into_iter().filter(|&i| !fails(i)).collect(), contradictory)
 }

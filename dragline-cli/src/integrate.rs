@@ -8,7 +8,8 @@ use crate::{args, Failure};
 use dragline::baumgarte::{self, integrate_until_stop, BaumgarteRun, Method, Start};
 use dragline::trajectory::Knot;
 use dragline::{
-    BaumgarteError, BaumgarteOptions, InputSource, Mechanism, Model, SolveError, SplineInputs, TimeGrid, TrackOptions,
+    BaumgarteError, BaumgarteOptions, InputSource, Mechanism, Model, SolveError, SplineInputs, TimeGrid,
+    TrackOptions,
 };
 use serde_json::json;
 use std::fmt::Write as _;
@@ -108,7 +109,10 @@ pub fn options(alpha: f64, beta: f64, method: MethodArg) -> BaumgarteOptions {
         MethodArg::Rk4 => Method::Rk4,
         MethodArg::Dopri => Method::DormandPrince(run::dopri_options()),
     };
-    BaumgarteOptions::default().with_gains(alpha, beta).with_method(method).with_max_residual(DEFAULT_MAX_RESIDUAL)
+    BaumgarteOptions::default()
+        .with_gains(alpha, beta)
+        .with_method(method)
+        .with_max_residual(DEFAULT_MAX_RESIDUAL)
 }
 
 /// Integrates `model` over `grid` from `start` and builds what `integrate` reports; prints
@@ -196,7 +200,10 @@ pub fn run(a: &IntegrateArgs) -> Result<(), Failure> {
     let beta = args::number(&a.beta, "--beta")?;
     let max_residual = args::number(&a.max_residual, "--max-residual")?;
     if max_residual <= 0.0 {
-        return Err(Failure::usage(format!("error: --max-residual: {} is not positive", args::show(max_residual))));
+        return Err(Failure::usage(format!(
+            "error: --max-residual: {} is not positive",
+            args::show(max_residual)
+        )));
     }
     let n = model.dims().n;
     let q0 = run::start_guess(&model, run::parse_q0(&model, &a.model)?, "--q0")?;

@@ -178,7 +178,11 @@ pub fn check_distinct(outputs: &[(&str, &Path)]) -> Result<(), Failure> {
             let (flag, path) = outputs[k];
             return Err(unwritable(
                 path,
-                format!("{flag} names the same file as {} `{}`", outputs[first].0, outputs[first].1.display()),
+                format!(
+                    "{flag} names the same file as {} `{}`",
+                    outputs[first].0,
+                    outputs[first].1.display()
+                ),
             ));
         }
     }

@@ -299,10 +299,11 @@ pub fn write_outputs(
     title: &str,
 ) -> Result<(), Failure> {
     let src = std::path::Path::new(model.file());
-    let named: Vec<(&str, &std::path::Path)> = [("--csv", &out.csv), ("--json-out", &out.json_out), ("--plot", &out.plot)]
-        .into_iter()
-        .filter_map(|(flag, p)| p.as_deref().map(|p| (flag, p)))
-        .collect();
+    let named: Vec<(&str, &std::path::Path)> =
+        [("--csv", &out.csv), ("--json-out", &out.json_out), ("--plot", &out.plot)]
+            .into_iter()
+            .filter_map(|(flag, p)| p.as_deref().map(|p| (flag, p)))
+            .collect();
     output::check_distinct(&named)?;
     if let Some(p) = &out.csv {
         output::write_atomic(p, &table.to_csv(), src)?;

@@ -6,7 +6,8 @@ use crate::run::{self, ModelArgs};
 use crate::{args, Failure};
 use dragline::trajectory::Knot;
 use dragline::{
-    DiagOptions, Diagnosis, Describe, InputSource, Kinematics, Mechanism, Model, Newton, NewtonReport, TrackOptions,
+    Describe, DiagOptions, Diagnosis, InputSource, Kinematics, Mechanism, Model, Newton, NewtonReport,
+    TrackOptions,
 };
 use serde_json::json;
 use std::fmt::Write as _;

@@ -3,7 +3,7 @@
 //! the number of coordinates; a rank test per row (the old search) grew like n^4, a dense
 //! factorization like n^3.
 
-use dragline::{diagnose, DiagOptions, Describe, Mechanism, Model};
+use dragline::{diagnose, Describe, DiagOptions, Mechanism, Model};
 use dragline_family::Family;
 
 fn ladder(loops: usize) -> Model {

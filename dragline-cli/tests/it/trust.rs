@@ -109,7 +109,18 @@ fn integrate_past_the_end_of_the_solution_set_stops_with_exit_1() {
     let file = write(&dir, "sqrt.loop", "mechanism ending\ncoord x = 1\nconstraint c: sqrt(x) = 1 - t\n");
     let csv = dir.join("out.csv");
     let o = dragline(&[
-        "integrate", s(&file), "--alpha", "10", "--beta", "25", "--t-end", "2", "--dt", "0.01", "--csv", s(&csv),
+        "integrate",
+        s(&file),
+        "--alpha",
+        "10",
+        "--beta",
+        "25",
+        "--t-end",
+        "2",
+        "--dt",
+        "0.01",
+        "--csv",
+        s(&csv),
     ]);
     let err = stderr(&o);
     assert_eq!(o.status.code(), Some(1), "{err}\n{}", stdout(&o));
@@ -118,7 +129,8 @@ fn integrate_past_the_end_of_the_solution_set_stops_with_exit_1() {
     let text = std::fs::read_to_string(&csv).unwrap();
     let mut lines = text.lines();
     let head: Vec<&str> = lines.next().unwrap().split(',').collect();
-    let (it, ix) = (head.iter().position(|h| *h == "t").unwrap(), head.iter().position(|h| *h == "x").unwrap());
+    let (it, ix) =
+        (head.iter().position(|h| *h == "t").unwrap(), head.iter().position(|h| *h == "x").unwrap());
     let rows: Vec<(f64, f64)> = lines
         .map(|l| {
             let c: Vec<f64> = l.split(',').map(|x| x.parse().unwrap()).collect();
@@ -131,21 +143,56 @@ fn integrate_past_the_end_of_the_solution_set_stops_with_exit_1() {
         assert!((x - (1.0 - t).powi(2)).abs() < 1e-6, "t = {t}: x = {x}");
     }
     // the JSON summary says so too
-    let o = dragline(&["integrate", s(&file), "--alpha", "10", "--beta", "25", "--t-end", "2", "--dt", "0.01", "--json"]);
+    let o = dragline(&[
+        "integrate",
+        s(&file),
+        "--alpha",
+        "10",
+        "--beta",
+        "25",
+        "--t-end",
+        "2",
+        "--dt",
+        "0.01",
+        "--json",
+    ]);
     assert_eq!(o.status.code(), Some(1));
     let v = json(&o);
     assert_eq!(v["complete"], false, "{v}");
     assert!(v["max_residual"].as_f64().unwrap() < 1e-6, "{v}");
     // a bad limit is a usage error
-    let o = dragline(&["integrate", s(&file), "--alpha", "10", "--beta", "25", "--t-end", "2", "--dt", "0.01", "--max-residual", "0"]);
+    let o = dragline(&[
+        "integrate",
+        s(&file),
+        "--alpha",
+        "10",
+        "--beta",
+        "25",
+        "--t-end",
+        "2",
+        "--dt",
+        "0.01",
+        "--max-residual",
+        "0",
+    ]);
     assert_eq!(o.status.code(), Some(2));
 }
 
 #[test]
 fn the_papers_inconsistent_start_still_runs_to_the_end() {
     let o = dragline(&[
-        "integrate", "models/dragline.loop", "--alpha", "6", "--beta", "9", "--t-end", "10", "--dt", "0.01",
-        "--as-given", "--json",
+        "integrate",
+        "models/dragline.loop",
+        "--alpha",
+        "6",
+        "--beta",
+        "9",
+        "--t-end",
+        "10",
+        "--dt",
+        "0.01",
+        "--as-given",
+        "--json",
     ]);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     let v = json(&o);
@@ -178,7 +225,18 @@ fn an_equilibrium_with_free_multipliers_solves_from_the_file_alone() {
 fn two_outputs_naming_one_file_are_refused_before_writing() {
     let dir = scratch("trust-collide");
     let run = |a: &str, b: &str| {
-        dragline(&["track", "models/fourbar.loop", "--t-end", "0.1", "--dt", "0.05", "--csv", a, "--json-out", b])
+        dragline(&[
+            "track",
+            "models/fourbar.loop",
+            "--t-end",
+            "0.1",
+            "--dt",
+            "0.05",
+            "--csv",
+            a,
+            "--json-out",
+            b,
+        ])
     };
     let x = dir.join("x");
     let spellings = [
@@ -204,7 +262,15 @@ fn two_outputs_naming_one_file_are_refused_before_writing() {
     // a hard link and --plot count too
     std::fs::hard_link(&x, dir.join("hard")).unwrap();
     let o = dragline(&[
-        "track", "models/fourbar.loop", "--t-end", "0.1", "--dt", "0.05", "--plot", s(&x), "--csv",
+        "track",
+        "models/fourbar.loop",
+        "--t-end",
+        "0.1",
+        "--dt",
+        "0.05",
+        "--plot",
+        s(&x),
+        "--csv",
         s(&dir.join("hard")),
     ]);
     assert_eq!(o.status.code(), Some(3), "{}", stderr(&o));
@@ -250,8 +316,10 @@ fn a_fifo_output_that_nobody_reads_is_refused_with_exit_3() {
 #[test]
 fn one_input_given_twice_is_a_usage_error() {
     let dir = scratch("trust-input-twice");
-    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../models/fourbar.loop")).unwrap();
-    let model = write(&dir, "sup.loop", &text.replace("input theta2(t) = 2*pi*t", "input theta2(t) supplied"));
+    let text =
+        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../models/fourbar.loop")).unwrap();
+    let model =
+        write(&dir, "sup.loop", &text.replace("input theta2(t) = 2*pi*t", "input theta2(t) supplied"));
     let data = write(&dir, "th.csv", "t,value\n0,0\n0.5,3.14159\n1,6.28318\n");
     let arg = format!("theta2={}", s(&data));
     let o = dragline(&["track", s(&model), "--t-end", "1", "--dt", "0.1", "--input", &arg, "--input", &arg]);
