@@ -3,8 +3,9 @@
 #
 #   1. for every model in models/*.loop, the SHA-256 of the CSV of
 #      `dragline track FILE --t-end 5 --dt 0.01` (a model that does not track to the end is
-#      recorded by the exit code, with the hash of what it wrote, if anything);
-#   2. the instruction counts (callgrind) of the three workloads of benches/profile.rs.
+#      recorded by the exit code, with the hash of what it wrote, if anything); a model with free
+#      degrees of freedom (`dof` > 0 in `check --json`) is run by `simulate` instead;
+#   2. the instruction counts (callgrind) of the workloads of benches/profile.rs.
 #
 # Usage: tools/baseline.sh [tracks|counts]   (default: both)
 # Results go to stdout, sorted, one line each: compare two runs with `diff`. Build output goes
@@ -43,7 +44,10 @@ if [[ $what != counts ]]; then
         csv=$out/${name%.loop}.csv
         rm -f "$csv"
         status=0
-        "$cli" track "$model" --t-end 5 --dt 0.01 --csv "$csv" >"$out/${name%.loop}.log" 2>&1 || status=$?
+        # track fits models with as many constraints as coordinates; simulate the others
+        sub=track
+        "$cli" check "$model" --json 2>/dev/null | grep -q '"dof": 0,' || sub=simulate
+        "$cli" $sub "$model" --t-end 5 --dt 0.01 --csv "$csv" >"$out/${name%.loop}.log" 2>&1 || status=$?
         hash=-
         [[ -f $csv ]] && hash=$(sha256sum <"$csv" | cut -d' ' -f1)
         if ((status == 0)); then
@@ -57,7 +61,8 @@ fi
 if [[ $what != tracks ]]; then
     bench=$(executable profile bench --bench profile --no-run)
     [[ -x $bench ]] || { echo "baseline.sh: no profile bench executable" >&2; exit 1; }
-    for workload in dragline-track fourbar-newton paper-baumgarte; do
+    for workload in dragline-track fourbar-newton paper-baumgarte paper-track paper-newton paper-newton-lazy paper-rk4 paper-rk4-last \
+        reference-track reference-newton reference-rk4; do
         file=$out/$workload.callgrind
         valgrind --tool=callgrind --collect-atstart=no --toggle-collect='profile::measured*' \
             --callgrind-out-file="$file" "$bench" "$workload" 2>"$out/$workload.log" ||

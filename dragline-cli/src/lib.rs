@@ -15,6 +15,7 @@
 pub mod args;
 pub mod check;
 pub mod drawing;
+pub mod dynamics;
 pub mod eval;
 pub mod events;
 pub mod expand;
@@ -24,10 +25,12 @@ pub mod output;
 pub mod plot;
 pub mod report;
 pub mod run;
+pub mod shape;
 pub mod solve;
 mod subset;
 pub mod table;
 pub mod track;
+pub mod view;
 
 /// A failure with its exit code; the message is printed to stderr.
 #[derive(Debug)]

@@ -5,7 +5,7 @@
 //! run stopped at a bound (`--stop-on-bound`).
 
 use clap::{Parser, Subcommand};
-use dragline_cli::{check, eval, expand, integrate, output, report, solve, track};
+use dragline_cli::{check, dynamics, eval, expand, integrate, output, report, solve, track, view};
 use std::process::ExitCode;
 
 /// Closed-loop rope mechanism kinematics from `.loop` files.
@@ -30,8 +30,14 @@ enum Command {
     Track(track::TrackArgs),
     /// Integrate with Baumgarte stabilization.
     Integrate(integrate::IntegrateArgs),
+    /// Inverse dynamics along a tracked run: rope tensions, drive and row forces, powers, energies.
+    Dynamics(dynamics::DynamicsArgs),
+    /// Forward dynamics of a model with free degrees of freedom (Baumgarte-stabilized).
+    Simulate(dynamics::SimulateArgs),
     /// Figures and an HTML page of the model's experiments.
     Report(report::ReportArgs),
+    /// Write the tracked run as one interactive HTML page (the mechanism moving, plots, events).
+    View(view::ViewArgs),
 }
 
 fn main() -> ExitCode {
@@ -47,7 +53,10 @@ fn main() -> ExitCode {
         Command::Solve(a) => solve::run(a),
         Command::Track(a) => track::run(a),
         Command::Integrate(a) => integrate::run(a),
+        Command::Dynamics(a) => dynamics::run_dynamics(a),
+        Command::Simulate(a) => dynamics::run_simulate(a),
         Command::Report(a) => report::run(a),
+        Command::View(a) => view::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

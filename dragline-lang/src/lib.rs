@@ -18,6 +18,8 @@ pub struct Compiled {
     pub model: semantics::model::Model,
     /// G and every derivative, lowered.
     pub derived: symbolic::derive::Derived,
+    /// M, h, Q, the energies and the ropes' terms, for a model with bodies.
+    pub dynamics: Option<symbolic::dynamics::Derived>,
     /// Warnings (unused names, over-determined systems, ...).
     pub warnings: Vec<syntax::diag::Diagnostic>,
 }
@@ -33,8 +35,15 @@ pub fn compile(src: &str) -> Result<Compiled, Vec<syntax::diag::Diagnostic>> {
     diags.extend(check_diags);
     match model {
         Some(mut model) if !syntax::diag::has_errors(&diags) => {
+            // a model with a body is solved in its dynamic view: inputs become coordinates
+            let mut spec = model.dynamics.take();
+            if let Some(spec) = &mut spec {
+                symbolic::dynamics::promote_inputs(&mut model, spec);
+            }
             let derived = symbolic::derive::derive(&mut model);
-            Ok(Compiled { model, derived, warnings: diags })
+            let dynamics = spec.as_ref().map(|spec| symbolic::dynamics::derive(&mut model, spec));
+            model.dynamics = spec;
+            Ok(Compiled { model, derived, dynamics, warnings: diags })
         }
         _ => Err(diags),
     }

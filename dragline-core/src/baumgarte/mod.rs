@@ -34,10 +34,12 @@
 //!
 //! Both report on the points of the [`TimeGrid`] (as tracking does: t_k = t0 + k dt, the last
 //! within 1e-9 dt of t_end counting as t_end): the state, max|G| and the velocity-level drift
-//! max|J qd + G_t|.
+//! max|J qd + G_t|. By default every grid point is recorded; [`BaumgarteOptions::record`]
+//! records every k-th point and the last, or the final state only ([`Record`]).
 //!
-//! Every buffer is allocated once per run; the steps themselves do not allocate (with the small
-//! dense backend; see [`crate::solver`]). Large patterned models evaluate J's pattern values
+//! Every buffer is allocated once per run, the records' storage too: [`integrate_into`] reuses
+//! it from a previous run. The steps themselves do not allocate (with the small dense backend;
+//! see [`crate::solver`]). Large patterned models evaluate J's pattern values
 //! and factor them with faer's sparse LU ([`BaumgarteOptions::backend`]).
 //!
 //! # Warnings (returned, never printed)
@@ -75,7 +77,7 @@ pub(crate) use system::{StepStop, System};
 
 pub use error::BaumgarteError;
 pub use gains::{check_gains, error_dynamics_rate, Warning, RK4_RHO_DT_LIMIT};
-pub use options::{BaumgarteOptions, DopriOptions, Method, Start};
+pub use options::{BaumgarteOptions, DopriOptions, Method, Record, Start};
 pub use rhs::acceleration;
 pub use run::{BaumgarteRun, Stats};
 
@@ -93,7 +95,8 @@ use rhs::{Recording, Rhs};
 /// # Errors
 ///
 /// - [`BaumgarteError::Grid`], [`BaumgarteError::Gains`], [`BaumgarteError::Tolerances`],
-///   [`BaumgarteError::StepControl`]: invalid settings, before any work;
+///   [`BaumgarteError::StepControl`], [`BaumgarteError::Record`]: invalid settings, before any
+///   work;
 /// - [`BaumgarteError::Solve`]: [`SolveError::NotSquare`](crate::SolveError::NotSquare) or
 ///   [`SolveError::Pattern`](crate::SolveError::Pattern) for a mechanism Baumgarte's form
 ///   cannot take; [`SolveError::Singular`](crate::SolveError::Singular) for a singular J at the
@@ -123,10 +126,9 @@ where
     M: Mechanism + ?Sized,
     I: InputSource + ?Sized,
 {
-    match integrate_until_stop(mech, grid, start, inputs, opts)? {
-        (run, None) => Ok(run),
-        (_, Some(stop)) => Err(stop),
-    }
+    let mut run = BaumgarteRun::default();
+    integrate_into(mech, grid, start, inputs, opts, &mut run)?;
+    Ok(run)
 }
 
 /// As [`integrate`], but a run that stops after its start (a singular J, non-finite values,
@@ -152,6 +154,37 @@ where
     M: Mechanism + ?Sized,
     I: InputSource + ?Sized,
 {
+    let mut run = BaumgarteRun::default();
+    match integrate_into(mech, grid, start, inputs, opts, &mut run) {
+        Ok(()) => Ok((run, None)),
+        Err(e) if run.is_empty() => Err(e),
+        Err(e) => Ok((run, Some(e))),
+    }
+}
+
+/// As [`integrate`], into `run`, whose buffers are reused (its previous records are cleared
+/// first): repeated runs allocate no storage once `run` has held as many records. On error
+/// `run` holds the records made before it.
+///
+/// # Errors
+///
+/// Those of [`integrate`].
+///
+/// # Panics
+///
+/// If a slice of `start` does not have one entry per coordinate.
+pub fn integrate_into<M, I>(
+    mech: &M,
+    grid: &TimeGrid,
+    start: Start<'_>,
+    inputs: &mut I,
+    opts: &BaumgarteOptions,
+    run: &mut BaumgarteRun,
+) -> Result<(), BaumgarteError>
+where
+    M: Mechanism + ?Sized,
+    I: InputSource + ?Sized,
+{
     let n = rhs::square(mech)?;
     if grid.validate().is_err() {
         return Err(BaumgarteError::Grid { t0: grid.t0, t_end: grid.t_end, dt: grid.dt });
@@ -168,31 +201,23 @@ where
             return Err(BaumgarteError::StepControl { safety, fac_min, fac_max });
         }
     }
+    if let Record::Every(0) = opts.record {
+        return Err(BaumgarteError::Record { every: 0 });
+    }
     let points = grid.len();
 
     let mut rhs = Rhs::new(mech, inputs, opts)?;
     let mut y = vec![0.0; 2 * n];
+    run.reset(n, opts.record.count(points));
     start::initial_state(&mut rhs, start, grid.t0, opts, &mut y)?;
 
-    let mut run = BaumgarteRun {
-        n,
-        t: Vec::with_capacity(points),
-        q_flat: Vec::with_capacity(points * n),
-        qd_flat: Vec::with_capacity(points * n),
-        max_g: Vec::with_capacity(points),
-        max_gdot: Vec::with_capacity(points),
-        warnings: check_gains(opts.alpha, opts.beta, grid.dt, &opts.method),
-        stats: Stats::default(),
-    };
-    let mut sys = Recording { rhs: &mut rhs, run: &mut run };
-    let stepped = match &opts.method {
+    run.warnings = check_gains(opts.alpha, opts.beta, grid.dt, &opts.method);
+    let record = opts.record;
+    let mut sys = Recording { rhs: &mut rhs, run, record, points, next: 0 };
+    let result = match &opts.method {
         Method::Rk4 => rk4(&mut sys, &mut y, grid),
         Method::DormandPrince(d) => sys.record(grid.t0, &y).and_then(|()| dopri(&mut sys, &mut y, grid, d)),
     };
     run.stats.evaluations = rhs.evaluations;
-    match stepped {
-        Ok(()) => Ok((run, None)),
-        Err(e) if run.is_empty() => Err(e),
-        Err(e) => Ok((run, Some(e))),
-    }
+    result
 }

@@ -159,10 +159,55 @@ pub struct BaumgarteOptions {
     /// point where max|G| exceeds max(`max_residual`, 10 max|G(t0)|), so a run past the end of
     /// the solution set (or onto another branch) does not go on silently with a large residual,
     /// while an inconsistent start (`Start::AsGiven`) may still decay. Default infinite: the
-    /// watch is off (the CLI's `--max-residual` defaults to 1e-6).
+    /// watch is off (the CLI's `--max-residual` defaults to 1e-6). It looks at the grid points
+    /// the run records ([`BaumgarteOptions::record`]; by default every one).
     ///
     /// [`BaumgarteError::ResidualGrew`]: super::BaumgarteError::ResidualGrew
     pub max_residual: f64,
+    /// Which grid points the run records (default [`Record::Every`]`(1)`: all of them).
+    pub record: Record,
+}
+
+/// Which grid points [`integrate`](super::integrate) records into the
+/// [`BaumgarteRun`](super::BaumgarteRun) ([`BaumgarteOptions::record`]). The integration itself
+/// is the same whatever is recorded.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum Record {
+    /// Grid points 0, k, 2k, ... and the last one (k >= 1; `Every(1)` records every point).
+    Every(usize),
+    /// The last grid point only: the final state.
+    Last,
+}
+
+impl Default for Record {
+    fn default() -> Self {
+        Record::Every(1)
+    }
+}
+
+impl Record {
+    /// Whether grid point `k` of `points` is recorded.
+    #[inline]
+    pub(super) fn wants(self, k: usize, points: usize) -> bool {
+        match self {
+            // (the default: no division per point)
+            Record::Every(1) => true,
+            Record::Every(every) => k % every == 0 || k + 1 == points,
+            Record::Last => k + 1 == points,
+        }
+    }
+
+    /// How many of `points` grid points are recorded.
+    pub(super) fn count(self, points: usize) -> usize {
+        match self {
+            Record::Every(every) if points > 0 => {
+                (points - 1) / every + 1 + usize::from((points - 1) % every != 0)
+            }
+            Record::Every(_) => 0,
+            Record::Last => points.min(1),
+        }
+    }
 }
 
 impl Default for BaumgarteOptions {
@@ -176,6 +221,7 @@ impl Default for BaumgarteOptions {
             singular_tol: 1e-12,
             backend: BackendChoice::Auto,
             max_residual: f64::INFINITY,
+            record: Record::default(),
         }
     }
 }
@@ -221,6 +267,12 @@ impl BaumgarteOptions {
     /// These options with the residual watch's limit (see [`BaumgarteOptions::max_residual`]).
     pub fn with_max_residual(mut self, max_residual: f64) -> Self {
         self.max_residual = max_residual;
+        self
+    }
+
+    /// These options with the grid points to record.
+    pub fn with_record(mut self, record: Record) -> Self {
+        self.record = record;
         self
     }
 }
