@@ -5,9 +5,12 @@ use crate::events;
 use crate::run::{self, GridArgs, ModelArgs, OutputArgs};
 use crate::table::{Row, Table};
 use crate::{args, Failure};
-use dragline::baumgarte::{self, integrate, BaumgarteRun, Method, Start};
+use dragline::baumgarte::{self, integrate_until_stop, BaumgarteRun, Method, Start};
 use dragline::trajectory::Knot;
-use dragline::{BaumgarteOptions, InputSource, Mechanism, Model, SplineInputs, TimeGrid, TrackOptions};
+use dragline::{
+    BaumgarteError, BaumgarteOptions, InputSource, Mechanism, Model, SolveError, SplineInputs, TimeGrid,
+    TrackOptions,
+};
 use serde_json::json;
 use std::fmt::Write as _;
 
@@ -45,10 +48,17 @@ pub struct IntegrateArgs {
     /// Start velocities for `--as-given`, comma-separated.
     #[arg(long, allow_hyphen_values = true)]
     pub qd0: Option<String>,
+    /// Stop (exit 1) at the first point where max|G| exceeds max(this, 10 max|G(t0)|): the
+    /// motion left the constraints.
+    #[arg(long = "max-residual", default_value = "1e-6")]
+    pub max_residual: String,
     /// Print a JSON summary on stdout.
     #[arg(long)]
     pub json: bool,
 }
+
+/// The CLI's residual watch limit (`--max-residual`; the library's default is off).
+pub const DEFAULT_MAX_RESIDUAL: f64 = 1e-6;
 
 /// An integrated run as the CLI reports it: the integrator's run, the table of its CSV and JSON
 /// files, the messages, and the events.
@@ -61,8 +71,10 @@ pub struct IntegrateRun {
     pub warnings: Vec<String>,
     /// Coordinates that left a partial declared range.
     pub range_warnings: Vec<String>,
-    /// Bounds and ranges, in order of time.
+    /// Bounds and ranges, and what stopped the run, in order of time.
     pub events: Vec<events::Event>,
+    /// What stopped the run after its start (`run` holds the points before it), if anything.
+    pub stop: Option<BaumgarteError>,
 }
 
 impl IntegrateRun {
@@ -75,6 +87,8 @@ impl IntegrateRun {
         extra.insert("warnings".into(), json!(self.warnings));
         extra.insert("range_warnings".into(), json!(self.range_warnings));
         extra.insert("events".into(), events::to_json(model, &self.events));
+        extra.insert("complete".into(), json!(self.stop.is_none()));
+        extra.insert("stopped".into(), json!(self.stop.as_ref().map(|e| e.to_string())));
         extra
     }
 
@@ -83,17 +97,22 @@ impl IntegrateRun {
         let run = &self.run;
         json!({"file": model.file(), "points": run.len(), "max_residual": run.max_drift(),
             "max_velocity_residual": run.max_velocity_drift(), "steps": run.stats.steps,
-            "range_warnings": self.range_warnings, "events": events::to_json(model, &self.events)})
+            "range_warnings": self.range_warnings, "events": events::to_json(model, &self.events),
+            "complete": self.stop.is_none(), "stopped": self.stop.as_ref().map(|e| e.to_string())})
     }
 }
 
-/// The integrator's options: the gains and the method (`dopri` with [`run::dopri_options`]).
+/// The integrator's options: the gains, the method (`dopri` with [`run::dopri_options`]) and the
+/// residual watch at [`DEFAULT_MAX_RESIDUAL`].
 pub fn options(alpha: f64, beta: f64, method: MethodArg) -> BaumgarteOptions {
     let method = match method {
         MethodArg::Rk4 => Method::Rk4,
         MethodArg::Dopri => Method::DormandPrince(run::dopri_options()),
     };
-    BaumgarteOptions::default().with_gains(alpha, beta).with_method(method)
+    BaumgarteOptions::default()
+        .with_gains(alpha, beta)
+        .with_method(method)
+        .with_max_residual(DEFAULT_MAX_RESIDUAL)
 }
 
 /// The method by its name on the command line (`rk4`, `dopri`).
@@ -153,9 +172,12 @@ impl StartValues {
 /// Integrates `model` over `grid` from `start` and builds what `integrate` reports; prints
 /// nothing. The inputs must cover the grid ([`run::check_coverage`]).
 ///
+/// A run that stops after its start (a singular J, the residual watch) is returned with the
+/// points before the stop and the error in [`IntegrateRun::stop`].
+///
 /// # Errors
 ///
-/// The integration failed (exit 1, the CLI's message).
+/// The integration failed before its first point (exit 1, the CLI's message).
 pub fn compute(
     model: &Model,
     inputs: &mut SplineInputs,
@@ -164,7 +186,7 @@ pub fn compute(
     opts: &BaumgarteOptions,
 ) -> Result<IntegrateRun, Failure> {
     let n = model.dims().n;
-    let mut run = integrate(model, grid, start, inputs, opts)
+    let (mut run, stop) = integrate_until_stop(model, grid, start, inputs, opts)
         .map_err(|e| Failure::stopped(format!("{}: integration failed: {e}", model.file())))?;
     let warnings = run.warnings.iter().map(|w| w.to_string()).collect();
     // full-turn ranges wrap and partial ones warn, as in track
@@ -181,6 +203,9 @@ pub fn compute(
         .map(|(b, q)| events::bound(&b, Some(q), decimals, false))
         .collect();
     list.extend(events::ranges(model, (0..run.len()).map(|k| (run.t[k], run.q(k))), decimals, false));
+    if let (Some(e), Some(last)) = (&stop, run.len().checked_sub(1)) {
+        list.push(stop_event(e, run.t[last], run.q(last), decimals));
+    }
     events::sort(&mut list);
 
     let mut table = Table::for_model(model);
@@ -197,7 +222,27 @@ pub fn compute(
         table.push(model, &row, &u);
     }
     table.add_column("velocity_residual", run.max_gdot.clone());
-    Ok(IntegrateRun { run, table, warnings, range_warnings, events: list })
+    Ok(IntegrateRun { run, table, warnings, range_warnings, events: list, stop })
+}
+
+/// What stopped an integration after its start, as an event at the time it names (with the
+/// configuration when that is the last point kept).
+fn stop_event(e: &BaumgarteError, last: f64, q: &[f64], decimals: usize) -> events::Event {
+    let d = decimals;
+    let t = e.time().unwrap_or(last);
+    let (kind, name) = match e {
+        BaumgarteError::Solve(SolveError::Singular { coord, .. }) => ("singular", Some(coord.clone())),
+        BaumgarteError::ResidualGrew { .. } => ("lost", None),
+        _ => ("stop", None),
+    };
+    events::Event {
+        kind,
+        name,
+        t_start: t,
+        t_end: None,
+        q: (t == last).then(|| q.to_vec()),
+        message: format!("integration stopped at t = {t:.d$} s: {e}"),
+    }
 }
 
 /// Runs `integrate`.
@@ -207,6 +252,13 @@ pub fn run(a: &IntegrateArgs) -> Result<(), Failure> {
     run::check_coverage(&model, &inputs, t0, t_end)?;
     let alpha = args::number(&a.alpha, "--alpha")?;
     let beta = args::number(&a.beta, "--beta")?;
+    let max_residual = args::number(&a.max_residual, "--max-residual")?;
+    if max_residual <= 0.0 {
+        return Err(Failure::usage(format!(
+            "error: --max-residual: {} is not positive",
+            args::show(max_residual)
+        )));
+    }
     let n = model.dims().n;
     let q0 = run::start_guess(&model, run::parse_q0(&model, &a.model)?, "--q0")?;
     // parsed only with --as-given: without it, any --qd0 is refused as such
@@ -216,7 +268,7 @@ pub fn run(a: &IntegrateArgs) -> Result<(), Failure> {
         None => None,
     };
     let start = StartValues::new(&model, q0, qd0, a.as_given, ("--qd0", "--as-given"))?;
-    let opts = options(alpha, beta, a.method);
+    let opts = options(alpha, beta, a.method).with_max_residual(max_residual);
     let result = compute(&model, &mut inputs, &TimeGrid::new(t0, t_end, dt), start.start(), &opts)?;
     for w in &result.warnings {
         eprintln!("{}: warning: {w}", model.file());
@@ -228,11 +280,13 @@ pub fn run(a: &IntegrateArgs) -> Result<(), Failure> {
     run::write_outputs(&model, &result.table, &a.output, extra, &format!("Baumgarte ({alpha}, {beta})"))?;
 
     let run = &result.run;
+    let last_t = run.t.last().copied().unwrap_or(t0);
     let mut out = String::new();
     let summary = format!(
-        "{}: integrated {} points to t = {t_end} s; max|G| = {:.3e}, max|J qd + G_t| = {:.3e}",
+        "{}: integrated {} points to t = {} s; max|G| = {:.3e}, max|J qd + G_t| = {:.3e}",
         model.file(),
         run.len(),
+        args::show(last_t),
         run.max_drift(),
         run.max_velocity_drift()
     );
@@ -242,5 +296,15 @@ pub fn run(a: &IntegrateArgs) -> Result<(), Failure> {
     } else {
         let _ = writeln!(out, "{summary}");
     }
-    args::print(&out)
+    args::print(&out)?;
+    match &result.stop {
+        None => Ok(()),
+        Some(e) => Err(Failure::stopped(format!(
+            "{}: integration stopped at t = {} s (output holds the {} points up to t = {} s): {e}",
+            model.file(),
+            args::show(e.time().unwrap_or(last_t)),
+            run.len(),
+            args::show(last_t)
+        ))),
+    }
 }

@@ -27,6 +27,7 @@ pub mod report;
 pub mod run;
 pub mod shape;
 pub mod solve;
+mod subset;
 pub mod table;
 pub mod track;
 pub mod view;

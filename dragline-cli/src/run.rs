@@ -202,6 +202,10 @@ where
         let slot = supplied_slot(model, name).ok_or_else(|| {
             Failure::usage(format!("error: {flag}: `{name}` is not an input the model declares `supplied`"))
         })?;
+        if splines[slot].is_some() {
+            // two sources for one input: which one was meant is not for the run to guess
+            return Err(Failure::usage(format!("error: {flag}: `{}` is given more than once", name.trim())));
+        }
         splines[slot] = Some(data()?);
     }
     let missing: Vec<&str> = (0..d.supplied)
@@ -302,6 +306,12 @@ pub fn write_outputs(
     title: &str,
 ) -> Result<(), Failure> {
     let src = std::path::Path::new(model.file());
+    let named: Vec<(&str, &std::path::Path)> =
+        [("--csv", &out.csv), ("--json-out", &out.json_out), ("--plot", &out.plot)]
+            .into_iter()
+            .filter_map(|(flag, p)| p.as_deref().map(|p| (flag, p)))
+            .collect();
+    output::check_distinct(&named)?;
     if let Some(p) = &out.csv {
         output::write_atomic(p, &table.to_csv(), src)?;
     }

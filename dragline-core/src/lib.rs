@@ -56,6 +56,7 @@ pub(crate) mod linalg;
 pub mod lsq;
 mod mechanism;
 pub mod newton;
+mod row_echelon;
 pub mod solver;
 mod sparse;
 pub mod spline;

@@ -289,7 +289,8 @@ class Model:
     def solve(self, t: float = 0.0, q0: Any = None, inputs: Optional[Mapping[str, Any]] = None) -> Dict[str, Any]:
         """A consistent configuration at ``t`` (Newton from ``q0``, default the file's guesses),
         with its velocities and accelerations: the ``dragline solve --json`` object, ``q``,
-        ``qd`` and ``qdd`` as arrays. :class:`SolveError` if Newton fails."""
+        ``qd`` and ``qdd`` as arrays. :class:`SolveError` if Newton fails or the configuration is
+        singular (its rank, dependent rows and undetermined coordinates in the message)."""
         out = json.loads(self._m.solve(float(t), _vector(q0, "q0"), _samples(inputs)))
         for k in ("q", "qd", "qdd"):
             out[k] = np.asarray(out[k], dtype=np.float64)

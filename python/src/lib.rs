@@ -272,7 +272,12 @@ impl PyModel {
             let mut inputs = splines(model, samples)?;
             run::check_coverage(model, &inputs, t, t)?;
             let q = run::start_guess(model, q0, "q0")?;
-            Ok(solve::compute(model, &mut inputs, t, q)?.to_json(model).to_string())
+            let solved = solve::compute(model, &mut inputs, t, q)?;
+            // a singular configuration determines no velocities: a stop, as in the CLI
+            if let Some(message) = solved.singular_message(model) {
+                return Err(Failure::stopped(format!("error: {message}")));
+            }
+            Ok(solved.to_json(model).to_string())
         })
     }
 

@@ -9,4 +9,5 @@ mod cli_runs;
 mod common;
 mod events;
 mod hostile;
+mod trust;
 mod view;

@@ -108,7 +108,11 @@ use rhs::{Recording, Rhs};
 /// - [`BaumgarteError::StepTooSmall`], [`BaumgarteError::TooManySteps`]: the adaptive step
 ///   control gave up;
 /// - [`BaumgarteError::Solve`] with [`SolveError::Length`](crate::SolveError::Length): a slice
-///   of `start` without one entry per coordinate.
+///   of `start` without one entry per coordinate;
+/// - [`BaumgarteError::ResidualGrew`]: the residual watch
+///   ([`BaumgarteOptions::max_residual`]) stopped the run.
+///
+/// [`integrate_until_stop`] keeps the points computed before a stop.
 pub fn integrate<M, I>(
     mech: &M,
     grid: &TimeGrid,
@@ -125,6 +129,33 @@ where
     Ok(run)
 }
 
+/// As [`integrate`], but a run that stops after its start (a singular J, non-finite values,
+/// the residual watch, the step control giving up at a step) returns the grid points recorded
+/// before the stop with the error that stopped it: `Ok((run, Some(error)))`. `Err` is for what
+/// fails before the first point (settings, the consistent start).
+///
+/// # Errors
+///
+/// As [`integrate`], for a failure before the first grid point is recorded.
+pub fn integrate_until_stop<M, I>(
+    mech: &M,
+    grid: &TimeGrid,
+    start: Start<'_>,
+    inputs: &mut I,
+    opts: &BaumgarteOptions,
+) -> Result<(BaumgarteRun, Option<BaumgarteError>), BaumgarteError>
+where
+    M: Mechanism + ?Sized,
+    I: InputSource + ?Sized,
+{
+    let mut run = BaumgarteRun::default();
+    match integrate_into(mech, grid, start, inputs, opts, &mut run) {
+        Ok(()) => Ok((run, None)),
+        Err(e) if run.is_empty() => Err(e),
+        Err(e) => Ok((run, Some(e))),
+    }
+}
+
 /// As [`integrate`], into `run`, whose buffers are reused (its previous records are cleared
 /// first): repeated runs allocate no storage once `run` has held as many records. On error
 /// `run` holds the records made before it.
@@ -132,10 +163,6 @@ where
 /// # Errors
 ///
 /// Those of [`integrate`].
-///
-/// # Panics
-///
-/// If a slice of `start` does not have one entry per coordinate.
 pub fn integrate_into<M, I>(
     mech: &M,
     grid: &TimeGrid,
