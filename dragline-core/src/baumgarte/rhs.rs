@@ -2,7 +2,7 @@
 //! grid records, and [`acceleration`] at one state.
 
 use super::system::{StepStop, System};
-use super::{BaumgarteError, BaumgarteOptions, BaumgarteRun, Stats};
+use super::{BaumgarteError, BaumgarteOptions, BaumgarteRun, Record, Stats};
 use crate::error::SolveError;
 use crate::linalg::{by_size, size};
 use crate::solver::LinearSolver;
@@ -113,6 +113,15 @@ impl<'a, M: Mechanism + ?Sized, I: InputSource + ?Sized> Rhs<'a, M, I> {
         Ok(())
     }
 
+    /// The error of a state that is not finite.
+    #[inline]
+    fn check_state(&self, t: f64, y: &[f64]) -> Result<(), BaumgarteError> {
+        if y.iter().any(|x| !x.is_finite()) {
+            return Err(self.non_finite_state(t, y));
+        }
+        Ok(())
+    }
+
     /// Appends the grid record for state y at time t.
     pub(super) fn record(&mut self, t: f64, y: &[f64], run: &mut BaumgarteRun) -> Result<(), BaumgarteError> {
         let q = &y[..self.n];
@@ -132,9 +141,7 @@ impl<'a, M: Mechanism + ?Sized, I: InputSource + ?Sized> Rhs<'a, M, I> {
     ) -> Result<(), BaumgarteError> {
         let n = self.n;
         let (q, qd) = y.split_at(n);
-        if y.iter().any(|x| !x.is_finite()) {
-            return Err(self.non_finite_state(t, y));
-        }
+        self.check_state(t, y)?;
         let max_g = self.g.iter().fold(0.0, |a: f64, x| a.max(x.abs()));
         let max_gdot = if self.lu.pattern().is_none() {
             by_size!(n, max_velocity_error(n, &self.jac, qd, &self.gt))
@@ -220,10 +227,27 @@ impl<'a, M: Mechanism + ?Sized, I: InputSource + ?Sized> Rhs<'a, M, I> {
     }
 }
 
-/// The stabilized right-hand side recording into a run: what the steppers integrate.
+/// The stabilized right-hand side recording into a run: what the steppers integrate. The
+/// steppers record every grid point once, in order; the points `record` does not ask for are
+/// only checked to be finite.
 pub(super) struct Recording<'r, 'a, M: ?Sized, I: ?Sized> {
     pub(super) rhs: &'r mut Rhs<'a, M, I>,
     pub(super) run: &'r mut BaumgarteRun,
+    /// Which of the grid's `points` are recorded.
+    pub(super) record: Record,
+    pub(super) points: usize,
+    /// The index of the grid point the steppers record next.
+    pub(super) next: usize,
+}
+
+impl<M: ?Sized, I: ?Sized> Recording<'_, '_, M, I> {
+    /// Whether the grid point recorded now is asked for (and on to the next).
+    #[inline]
+    fn wanted(&mut self) -> bool {
+        let k = self.next;
+        self.next += 1;
+        self.record.wants(k, self.points)
+    }
 }
 
 impl<M: Mechanism + ?Sized, I: InputSource + ?Sized> System for Recording<'_, '_, M, I> {
@@ -238,11 +262,19 @@ impl<M: Mechanism + ?Sized, I: InputSource + ?Sized> System for Recording<'_, '_
     }
 
     fn record(&mut self, t: f64, y: &[f64]) -> Result<(), BaumgarteError> {
-        self.rhs.record(t, y, self.run)
+        if self.wanted() {
+            self.rhs.record(t, y, self.run)
+        } else {
+            self.rhs.check_state(t, y)
+        }
     }
 
     fn record_evaluated(&mut self, t: f64, y: &[f64]) -> Result<(), BaumgarteError> {
-        self.rhs.record_evaluated(t, y, self.run)
+        if self.wanted() {
+            self.rhs.record_evaluated(t, y, self.run)
+        } else {
+            self.rhs.check_state(t, y)
+        }
     }
 
     fn non_finite_error(&self, t: f64, y_new: &[f64], scaled: impl Fn(usize) -> f64) -> BaumgarteError {

@@ -2,6 +2,7 @@
 //! simplification and printing.
 pub mod derive;
 pub mod diff;
+pub mod dynamics;
 pub mod graph;
 pub mod order;
 pub mod print;
