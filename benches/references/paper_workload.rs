@@ -180,13 +180,13 @@ pub fn baumgarte_rk4(
 /// dragline's Newton options for the workload: `max |G_i| <= 1e-12`, step guard 1e-14
 /// (dragline's step test is relative: `|dq_i| <= 1e-14 (1 + |q_i|)`).
 pub fn dragline_newton() -> NewtonOptions {
-    NewtonOptions { tol_residual: TOL_RESIDUAL, tol_step: TOL_STEP, ..NewtonOptions::default() }
+    NewtonOptions::default().with_tol_residual(TOL_RESIDUAL).with_tol_step(TOL_STEP)
 }
 
 /// dragline's tracking options for the workload: [`dragline_newton`], everything else the
 /// defaults (the usual stored columns, bounds, condition estimate, determinant monitor).
 pub fn dragline_track() -> TrackOptions {
-    TrackOptions { newton: dragline_newton(), ..TrackOptions::default() }
+    TrackOptions::default().with_newton(dragline_newton())
 }
 
 /// dragline's Baumgarte options for the workload: RK4 with [`ALPHA`] and [`BETA`].

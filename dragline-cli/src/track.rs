@@ -81,7 +81,10 @@ impl TrackRun {
 
 /// The tracker's options for a model: its full-turn wraps, and the two flags of `track`.
 pub fn options(model: &Model, stop_on_bound: bool, exact_cond: bool) -> TrackOptions {
-    TrackOptions { stop_on_bound, exact_cond, newton: run::newton_options(model), ..TrackOptions::default() }
+    TrackOptions::default()
+        .with_stop_on_bound(stop_on_bound)
+        .with_exact_cond(exact_cond)
+        .with_newton(run::newton_options(model))
 }
 
 /// Tracks `model` over `grid` from `q0` and builds what `track` reports; prints nothing. The
