@@ -8,8 +8,8 @@ pub mod page;
 
 use crate::run;
 use crate::track::{self, TrackArgs};
-use crate::{args, output, Failure};
-use dragline::{Describe, Model, TimeGrid};
+use crate::{args, dynamics, output, Failure};
+use dragline::{Describe, Model, SplineInputs, TimeGrid, TrackOptions};
 use std::path::{Path, PathBuf};
 
 /// Arguments of `view`: every argument of `track`, and the page.
@@ -30,8 +30,9 @@ pub fn run(a: &ViewArgs) -> Result<(), Failure> {
     run::check_coverage(&model, &inputs, t0, t_end)?;
     let q0 = run::start_guess(&model, run::parse_q0(&model, &a.track.model)?, "--q0")?;
     let opts = track::options(&model, a.track.stop_on_bound, a.track.exact_cond);
-    let result = track::compute(&model, &mut inputs, &TimeGrid::new(t0, t_end, dt), &q0, &opts);
-    run::write_outputs(&model, &result.table, &a.track.output, result.extra(&model), "tracked coordinates")?;
+    let grid = TimeGrid::new(t0, t_end, dt);
+    let (result, extra) = tracked_run(&model, &mut inputs, &grid, &q0, &opts);
+    run::write_outputs(&model, &result.table, &a.track.output, extra, "tracked coordinates")?;
     let data = data_of(&model, &result, (t0, t_end, dt));
     let html = page::document(&format!("dragline view: {}", model.name()), &data);
     output::write_atomic(&a.out, &html, Path::new(model.file()))?;
@@ -54,6 +55,34 @@ pub fn run(a: &ViewArgs) -> Result<(), Failure> {
         )
     };
     args::print(&format!("{summary}\n"))
+}
+
+/// The run the page shows, with the JSON fields written beside its columns. A model with
+/// bodies gets its inverse dynamics along the run too, so the page plots the rope tensions,
+/// reactions, powers and energies and marks the reaction-bound intervals; where the inverse
+/// dynamics fails, the page shows the kinematic run and the failure is printed.
+fn tracked_run(
+    model: &Model,
+    inputs: &mut SplineInputs,
+    grid: &TimeGrid,
+    q0: &[f64],
+    opts: &TrackOptions,
+) -> (track::TrackRun, serde_json::Map<String, serde_json::Value>) {
+    if model.is_dynamic() {
+        match dynamics::compute_inverse(model, inputs, grid, q0, opts) {
+            Ok(inverse) => {
+                let extra = inverse.extra(model);
+                let mut run = inverse.track;
+                run.table = inverse.table;
+                run.events = inverse.events;
+                return (run, extra);
+            }
+            Err(e) => eprintln!("{}", e.message),
+        }
+    }
+    let run = track::compute(model, inputs, grid, q0, opts);
+    let extra = run.extra(model);
+    (run, extra)
 }
 
 /// The page's data for a tracked run over the grid `(t0, t_end, dt)`.

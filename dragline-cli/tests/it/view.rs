@@ -109,6 +109,55 @@ fn events_are_those_of_track_json() {
     }
 }
 
+/// Whether `dragline dynamics` takes the model (it refuses one without bodies with exit 2).
+fn dynamic(file: &str) -> bool {
+    dragline(&["dynamics", file, "--t-end", "0", "--dt", "0.1", "--json"]).status.code() != Some(2)
+}
+
+/// A plotted series of the page by name.
+fn series(data: &Value, name: &str) -> Vec<f64> {
+    let groups = data["groups"].as_array().unwrap();
+    let s = groups.iter().flat_map(|g| g["series"].as_array().unwrap()).find(|s| s["name"] == name);
+    numbers(&s.unwrap_or_else(|| panic!("no series {name}"))["y"])
+}
+
+#[test]
+fn a_model_with_bodies_shows_its_tensions_reactions_and_powers() {
+    let dir = scratch("view-dynamics");
+    let args = ["models/dragline_dynamics.loop", "--t-end", "10", "--dt", "0.1"];
+    let (data, _) = view(&dir, "dig", &args);
+    // section 7's independent Newton-Euler balance at t = 0: T_h 617.9 kN, T_d 336.1 kN,
+    // N -246.3 kN (the bank would pull: the face_contact interval starts there)
+    let (th, td, n) =
+        (series(&data, "hoist_tension"), series(&data, "drag_tension"), series(&data, "face_force"));
+    assert!((th[0] - 617.9e3).abs() < 0.1e3 && (td[0] - 336.1e3).abs() < 0.1e3, "{} {}", th[0], td[0]);
+    assert!((n[0] + 246.3e3).abs() < 0.1e3, "{}", n[0]);
+    for name in ["hoist_power", "drag_power", "kinetic_energy", "potential_energy"] {
+        assert_eq!(series(&data, name).len(), 101, "{name}");
+    }
+    let events = data["events"].as_array().unwrap();
+    let contact = events.iter().find(|e| e["name"] == "face_contact").expect("the face_contact interval");
+    assert!((contact["t_start"].as_f64().unwrap()).abs() < 1e-12, "{contact}");
+    assert!((contact["t_end"].as_f64().unwrap() - 0.5278836958).abs() < 1e-6, "{contact}");
+    // the page's columns are the `dynamics` run's, to the page's six digits
+    let csv = dir.join("dig.csv");
+    let mut all = vec!["dynamics"];
+    all.extend_from_slice(&args);
+    all.extend_from_slice(&["--csv", csv.to_str().unwrap()]);
+    assert!(dragline(&all).status.success());
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let header: Vec<&str> = text.lines().next().unwrap().split(',').collect();
+    let k = header.iter().position(|h| *h == "hoist_tension").unwrap();
+    let column: Vec<f64> =
+        text.lines().skip(1).map(|l| l.split(',').nth(k).unwrap().parse().unwrap()).collect();
+    assert_eq!(column.len(), th.len());
+    let peak = column.iter().fold(0.0_f64, |m, x| m.max(x.abs()));
+    assert!(
+        column.iter().zip(&th).all(|(a, b)| close(*a, *b, peak)),
+        "the page's hoist_tension is the run's"
+    );
+}
+
 #[test]
 fn the_ten_second_dig_at_ten_milliseconds_is_under_a_megabyte() {
     let dir = scratch("view-size");
@@ -226,7 +275,9 @@ fn every_shipped_model_gives_consistent_page_data() {
                 "{file}"
             );
         }
-        let mut track = vec!["track", "--json"];
+        // a model with bodies is viewed with its inverse dynamics: its events are `dynamics`'
+        let sub = if dynamic(&file) { "dynamics" } else { "track" };
+        let mut track = vec![sub, "--json"];
         track.extend_from_slice(&args);
         let summary: Value = serde_json::from_slice(&dragline(&track).stdout).unwrap();
         assert_eq!(data["events"], summary["events"], "{file}");
