@@ -135,27 +135,12 @@ def test_solve_failure_is_a_solve_error():
         m.solve()
 
 
-IMPLIED = """mechanism implied
-param a = 0.05
-param b = 0.20
-param c = 0.15
-param d = 0.18
-coord theta2 = 0.5
-coord theta3 = 0.4 in -pi .. pi
-coord theta4 = 1.4 in -pi .. pi
-point O2 = origin
-point O4 = O2 + (d, 0)
-point A = O2 + polar(a, theta2)
-point B = A + polar(b, theta3)
-loop closure: B == O4 + polar(c, theta4)
-constraint cosines: dist(A, O4 + polar(c, theta4)) = b
-"""
 
 
 def test_solve_at_a_singular_configuration_is_a_solve_error():
     # the loop implies the cosines row: Newton converges, but J has rank 2 of 3 there
-    m = dragline.Model.from_source(IMPLIED, name="implied.loop")
-    with pytest.raises(dragline.SolveError, match=r"singular \(rank 2 of 3; dependent: cosines"):
+    m = dragline.load(ROOT / "tests" / "models" / "implied_fourbar.loop")
+    with pytest.raises(dragline.SolveError, match=r"implied_fourbar.loop: the configuration at t = 0 s is singular \(rank 2 of 3; dependent: cosines"):
         m.solve()
 
 

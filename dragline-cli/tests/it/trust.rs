@@ -28,21 +28,7 @@ fn floats(v: &serde_json::Value) -> Vec<f64> {
 /// A four-bar whose crank angle is a coordinate, closed by the loop and by the distance |A B|
 /// that the loop implies: square (3 x 3) and rank 2 wherever the loop closes. From these
 /// guesses Newton converges (condition estimate 1.5e13) without its LU seeing the singularity.
-const IMPLIED: &str = "mechanism implied
-param a = 0.05
-param b = 0.20
-param c = 0.15
-param d = 0.18
-coord theta2 = 0.5
-coord theta3 = 0.4 in -pi .. pi
-coord theta4 = 1.4 in -pi .. pi
-point O2 = origin
-point O4 = O2 + (d, 0)
-point A = O2 + polar(a, theta2)
-point B = A + polar(b, theta3)
-loop closure: B == O4 + polar(c, theta4)
-constraint cosines: dist(A, O4 + polar(c, theta4)) = b
-";
+const IMPLIED: &str = include_str!("../../../tests/models/implied_fourbar.loop");
 
 #[test]
 fn solve_at_a_rank_deficient_root_is_singular_with_exit_1() {
