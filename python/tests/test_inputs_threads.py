@@ -47,7 +47,7 @@ def test_field_data_misuse():
     cases = [
         ({"q7": good}, "inputs q8 are supplied at run time: give their data with inputs="),
         ({"q7": good, "q8": good, "q9": good}, "`q9` is not an input"),
-        ({"q7": good, "q8": ([0.0, 1.0, 1.0], [1.0, 2.0, 3.0])}, r'inputs\["q8"\]: sample 2: t = 1 repeats'),
+        ({"q7": good, "q8": ([0.0, 1.0, 1.0], [1.0, 2.0, 3.0])}, r'inputs\["q8"\]: sample 2: t = 1 s repeats'),
         ({"q7": good, "q8": ([0.0, 1.0], [1.0, 2.0, 3.0])}, "2 times and 3 values"),
         ({"q7": good, "q8": ([0.0], [1.0])}, "at least 2 are needed"),
         ({"q7": good, "q8": ([0.0, 0.5], [1.0, 2.0])}, "covers t = 0 .. 0.5 s; the run needs 0 .. 1 s"),
