@@ -271,5 +271,9 @@ case_ 2 "integrate --qd0 1,,1" -- integrate $M --alpha 6 --beta 9 "${RUN[@]}" --
 case_ 2 "--alpha 1e999" -- integrate $M --alpha 1e999 --beta 9 "${RUN[@]}"
 case_ 2 "integrate --method nonsense" -- integrate $M --alpha 6 --beta 9 "${RUN[@]}" --method nonsense
 case_ 2 "--input twice for one input" -- track "${SUP[@]}" "${RUN[@]}" --input "theta2=$W/th.csv"
+# --- model errors (exit 2): duplicate names, non-finite constants, names Rust cannot spell
+bad() { printf "$2" >"$W/bad.loop"; case_ 2 "model: $1" -- check "$W/bad.loop"; }
+bad "two constraint c: lines" 'mechanism m\ncoord x = 1\nconstraint c: x = 1\nconstraint c: x = 2\n'
+bad "a loop and a constraint named c" 'mechanism m\ncoord x = 1\ncoord y = 1\nloop c: (x, y) == (1, 1)\nconstraint c: x = 2\n'
 echo "cases=$cases panics=$panics hangs=$hangs wrong_exit=$wrong lost_or_corrupted=$lost"
 [ $((panics + hangs + wrong + lost)) -eq 0 ]

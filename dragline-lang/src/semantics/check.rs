@@ -13,6 +13,8 @@ use crate::syntax::span::Span;
 use std::collections::{HashMap, HashSet};
 
 mod dynamics;
+#[cfg(test)]
+mod tests;
 
 /// Names with a fixed meaning, which declarations may not reuse.
 const BUILTIN_NAMES: [&str; 4] = ["t", "pi", "deg", "origin"];
@@ -128,6 +130,7 @@ impl<'a> Checker<'a> {
         for slot in frames.chain(points).chain((0..self.lets.len()).map(Slot::Let)).collect::<Vec<_>>() {
             self.build_definition(slot);
         }
+        self.check_statement_names();
         self.build_statements();
         self.build_dynamics();
         self.build_points();
@@ -298,6 +301,33 @@ impl<'a> Checker<'a> {
             }
         }
         out
+    }
+
+    /// Statement names are unique: constraints, loops and the equilibrium share one namespace
+    /// (their rows are named after them), labeled bounds another, outputs a third.
+    fn check_statement_names(&mut self) {
+        let mut rows: HashMap<&str, Span> = HashMap::new();
+        let mut bounds: HashMap<&str, Span> = HashMap::new();
+        let mut outputs: HashMap<&str, Span> = HashMap::new();
+        for item in self.items {
+            let (seen, name, what) = match &item.kind {
+                ItemKind::Constraint { name, .. } | ItemKind::Loop { name, .. } => {
+                    (&mut rows, name, "a row name")
+                }
+                ItemKind::Equilibrium { name: Some(name), .. } => (&mut rows, name, "a row name"),
+                ItemKind::Bound { name: Some(name), .. } => (&mut bounds, name, "a bound name"),
+                ItemKind::Output { name, .. } => (&mut outputs, name, "an output name"),
+                _ => continue,
+            };
+            if let Some(first) = seen.get(name.name.as_str()) {
+                let (line, col) = crate::syntax::span::line_col(self.src, first.start);
+                let message =
+                    format!("`{}` is already {what}, first declared at line {line}:{col}", name.name);
+                self.error(name.span, message);
+            } else {
+                seen.insert(name.name.as_str(), name.span);
+            }
+        }
     }
 
     fn build_statements(&mut self) {
