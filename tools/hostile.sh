@@ -275,5 +275,9 @@ case_ 2 "--input twice for one input" -- track "${SUP[@]}" "${RUN[@]}" --input "
 bad() { printf "$2" >"$W/bad.loop"; case_ 2 "model: $1" -- check "$W/bad.loop"; }
 bad "two constraint c: lines" 'mechanism m\ncoord x = 1\nconstraint c: x = 1\nconstraint c: x = 2\n'
 bad "a loop and a constraint named c" 'mechanism m\ncoord x = 1\ncoord y = 1\nloop c: (x, y) == (1, 1)\nconstraint c: x = 2\n'
+bad "bound 0/0 <= x" 'mechanism m\ncoord x = 1\nconstraint c: x = 1\nbound 0/0 <= x\n'
+bad "bound 1e308*10 <= x" 'mechanism m\ncoord x = 1\nconstraint c: x = 1\nbound 1e308*10 <= x\n'
+bad "coord x = 1e308*10" 'mechanism m\ncoord x = 1e308*10\nconstraint c: x = 1\n'
+bad "a range 5 .. -5" 'mechanism m\ncoord x = 0 in 5 .. -5\nconstraint c: x = 1\n'
 echo "cases=$cases panics=$panics hangs=$hangs wrong_exit=$wrong lost_or_corrupted=$lost"
 [ $((panics + hangs + wrong + lost)) -eq 0 ]

@@ -234,11 +234,27 @@ impl<'a> Checker<'a> {
             match &item.kind {
                 ItemKind::Coord { name, guess, range } => {
                     let guess = match guess {
-                        Some(e) => self.param_only(e, "an initial guess"),
+                        Some(e) => {
+                            let id = self.param_only(e, "an initial guess");
+                            self.finite_constant(id, e.span, "the initial guess");
+                            id
+                        }
                         None => self.g().constant(0.0),
                     };
                     let range = range.as_ref().map(|(lo, hi)| {
-                        (self.param_only(lo, "a coordinate range"), self.param_only(hi, "a coordinate range"))
+                        let (a, b) =
+                            (self.param_only(lo, "a coordinate range"), self.param_only(hi, "a coordinate range"));
+                        let ends = (
+                            self.finite_constant(a, lo.span, "the range's lower end"),
+                            self.finite_constant(b, hi.span, "the range's upper end"),
+                        );
+                        if let (Some(l), Some(h)) = ends {
+                            if l > h {
+                                let text = format!("{} .. {}", self.text(lo.span), self.text(hi.span));
+                                self.error(lo.span, format!("the range {text} is empty: its lower end {l} is above its upper end {h}"));
+                            }
+                        }
+                        (a, b)
                     });
                     let span = item.span;
                     self.model.coords.push(model::Coord { name: name.name.clone(), guess, range, span });
@@ -276,6 +292,28 @@ impl<'a> Checker<'a> {
             self.error(e.span, format!("{what} may depend only on parameters and constants"));
         }
         id
+    }
+
+    /// The value of a parameter-only expression at the parameters' defaults, if finite; else a
+    /// located error (`0/0`, `1e308*10`, or a limit that overflows through a parameter).
+    fn finite_constant(&mut self, id: Id, span: Span, what: &str) -> Option<f64> {
+        if self.leaves(id).iter().any(|n| !matches!(n, Node::Param(_))) {
+            return None; // already reported as not constant
+        }
+        let params: Vec<f64> = self.model.params.iter().map(|p| p.default).collect();
+        let tape = crate::evaluator::Tape::compile(&self.model.graph, &[id]).ok()?;
+        let env = crate::evaluator::Env { q: &[], qd: &[], t: 0.0, params: &params, inputs: &[] };
+        let mut out = [0.0];
+        tape.eval(&env, &mut Vec::new(), &mut out);
+        if out[0].is_finite() {
+            Some(out[0])
+        } else {
+            self.error(
+                span,
+                format!("{what} `{}` is not a finite number (it is {})", self.text(span), out[0]),
+            );
+            None
+        }
     }
 
     /// The distinct non-constant leaves reachable from `root`.
@@ -455,6 +493,28 @@ impl<'a> Checker<'a> {
         let Some(ids) = ids.into_iter().collect::<Option<Vec<Id>>>() else { return };
         let constant: Vec<bool> =
             ids.iter().map(|&id| self.leaves(id).iter().all(|n| matches!(n, Node::Param(_)))).collect();
+        let mut values = Vec::with_capacity(ids.len());
+        for (k, &id) in ids.iter().enumerate() {
+            values.push(if constant[k] {
+                self.finite_constant(id, operands[k].span, "a bound limit")
+            } else {
+                None
+            });
+            if constant[k] && values[k].is_none() {
+                return;
+            }
+        }
+        if let ([Some(a), None, Some(b)], true) = (values.as_slice(), constant.len() == 3 && !constant[1]) {
+            let le = ops.first() == Some(&CmpOp::Le);
+            let (lo, hi) = if le { (*a, *b) } else { (*b, *a) };
+            if lo > hi {
+                self.error(
+                    item.span,
+                    format!("the bound is empty: its lower limit {lo} is above its upper limit {hi}"),
+                );
+                return;
+            }
+        }
         let le = ops.first() == Some(&CmpOp::Le);
         let (expr, expr_text, lower, upper) = match (ids.as_slice(), constant.as_slice()) {
             ([lo, e, hi], [true, false, true]) => {

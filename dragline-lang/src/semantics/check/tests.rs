@@ -59,3 +59,49 @@ fn duplicate_statement_names_are_located_errors() {
 fn unlabeled_bounds_on_one_expression_are_not_duplicates() {
     assert_eq!(errors("constraint c: x = 1\nbound x >= 0\nbound x <= 3"), Vec::new());
 }
+
+#[test]
+fn non_finite_constants_and_empty_limits_are_located_errors() {
+    let cases: [(&str, (usize, usize, &str)); 7] = [
+        (
+            "constraint c: x = 1\nbound 0/0 <= x",
+            (7, 7, "a bound limit `0/0` is not a finite number (it is NaN)"),
+        ),
+        (
+            "constraint c: x = 1\nbound 1e308*10 <= x",
+            (7, 7, "a bound limit `1e308*10` is not a finite number (it is inf)"),
+        ),
+        (
+            "coord z = 1e308*10\nconstraint c: z = 1",
+            (6, 11, "the initial guess `1e308*10` is not a finite number (it is inf)"),
+        ),
+        (
+            "param a = 1e308\ncoord z = 0 in -a*10 .. a\nconstraint c: z = 1",
+            (7, 16, "the range's lower end `-a*10` is not a finite number (it is -inf)"),
+        ),
+        (
+            "param a = 1e308\nconstraint c: x = 1\nbound x <= a*10",
+            (8, 12, "a bound limit `a*10` is not a finite number (it is inf)"),
+        ),
+        (
+            "coord z = 0 in 5 .. -5\nconstraint c: z = 1",
+            (6, 16, "the range 5 .. -5 is empty: its lower end 5 is above its upper end -5"),
+        ),
+        (
+            "constraint c: x = 1\nbound 3 <= x <= 1",
+            (7, 1, "the bound is empty: its lower limit 3 is above its upper limit 1"),
+        ),
+    ];
+    for (extra, (line, col, message)) in cases {
+        let got = errors(extra);
+        assert_eq!(got.first(), Some(&(line, col, message.to_string())), "{extra}: {got:?}");
+    }
+}
+
+#[test]
+fn a_two_sided_bound_written_with_ge_is_not_reversed() {
+    assert_eq!(
+        errors("constraint c: x = 1\nbound 3 >= x >= 1\ncoord z = 0 in -5 .. 5\nconstraint d: z = 1"),
+        Vec::new()
+    );
+}
