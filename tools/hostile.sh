@@ -279,5 +279,9 @@ bad "bound 0/0 <= x" 'mechanism m\ncoord x = 1\nconstraint c: x = 1\nbound 0/0 <
 bad "bound 1e308*10 <= x" 'mechanism m\ncoord x = 1\nconstraint c: x = 1\nbound 1e308*10 <= x\n'
 bad "coord x = 1e308*10" 'mechanism m\ncoord x = 1e308*10\nconstraint c: x = 1\n'
 bad "a range 5 .. -5" 'mechanism m\ncoord x = 0 in 5 .. -5\nconstraint c: x = 1\n'
+bad "param self = 1" 'mechanism m\nparam self = 1\ncoord x = 1\nconstraint c: x = 1\n'
+bad "mechanism self_" 'mechanism self_\ncoord x = 1\nconstraint c: x = 1\n'
+printf 'mechanism kw\nparam type = 2\ncoord x = 1\nconstraint c: x = type\n' >"$W/kw.loop"
+case_ 0 "expand a model with param type = 2" -- expand "$W/kw.loop"
 echo "cases=$cases panics=$panics hangs=$hangs wrong_exit=$wrong lost_or_corrupted=$lost"
 [ $((panics + hangs + wrong + lost)) -eq 0 ]

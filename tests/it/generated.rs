@@ -7,6 +7,40 @@ pub(crate) mod gen {
     dragline::mechanism!("models/fourbar.loop");
     dragline::mechanism!("models/slider_crank.loop");
     dragline::mechanism!("models/dragline_paper.loop");
+    dragline::mechanism!(
+        source = r#"
+mechanism keyword_names "Rust keywords as parameter names"
+param type = 2
+param match = 0.5
+coord x = 1
+coord y = 0.3
+constraint c1: x - type * cos(y) = 0
+constraint c2: y - match * x / 10 = 0
+"#
+    );
+}
+
+const KEYWORD_NAMES: &str = r#"
+mechanism keyword_names "Rust keywords as parameter names"
+param type = 2
+param match = 0.5
+coord x = 1
+coord y = 0.3
+constraint c1: x - type * cos(y) = 0
+constraint c2: y - match * x / 10 = 0
+"#;
+
+/// Rust keywords as names are raw fields (`r#type`) and agree with the evaluator, also
+/// after a change through the field and by name.
+#[test]
+fn keyword_parameters_generated_agree_with_evaluator() {
+    let mut evaluator = Model::from_source("keywords.loop", KEYWORD_NAMES).unwrap_or_else(|e| panic!("{e}"));
+    agree(&gen::KeywordNames::default(), &evaluator);
+    let mut changed = gen::KeywordNames::default();
+    assert_eq!(changed.params_mut().r#type, 2.0);
+    changed.params_mut().r#type = 3.0;
+    evaluator.set_param("type", 3.0).unwrap();
+    agree(&changed, &evaluator);
 }
 
 /// Small models forced into the large model's layout (J as its nonzeros, outputs written

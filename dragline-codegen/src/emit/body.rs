@@ -227,7 +227,7 @@ impl Emitter<'_> {
             }
             Node::Param(i) => {
                 uses.p = true;
-                let f = format_ident!("{}", self.model.params[i as usize].name);
+                let f = super::name_ident(&self.model.params[i as usize].name);
                 quote!(p.#f)
             }
             Node::Input { index, order } => {

@@ -160,7 +160,7 @@ pub fn emit(model: &Model, d: &Derived, opts: &EmitOptions) -> TokenStream {
 
     let params_doc = format!(
         " Parameters are read with `params()` and changed with `set_params`, `params_mut()` (a guard{}) or `with_params`; every parameter-only subexpression is cached and recomputed on each change, so no evaluation repeats it.",
-        model.params.first().map(|p| format!(": `m.params_mut().{} = {:?};`", p.name, p.default)).unwrap_or_default()
+        model.params.first().map(|p| format!(": `m.params_mut().{} = {:?};`", name_ident(&p.name), p.default)).unwrap_or_default()
     );
     let layout_doc = if e.large {
         " Large model: J is stored as its nonzeros (`NNZ`, `JACOBIAN_PATTERN`), and the evaluation functions write into `&mut` arrays."
@@ -518,6 +518,24 @@ const KNOWN_CONSTS: [(f64, &str); 19] = [
     (std::f64::consts::SQRT_2, "SQRT_2"),
     (std::f64::consts::TAU, "TAU"),
 ];
+
+/// Rust keywords, which a `.loop` name may be: spelled as raw identifiers (`r#type`).
+const RUST_KEYWORDS: [&str; 48] = [
+    "abstract", "as", "async", "await", "become", "box", "break", "const", "continue", "do", "dyn", "else",
+    "enum", "extern", "false", "final", "fn", "for", "gen", "if", "impl", "in", "let", "loop", "macro",
+    "match", "mod", "move", "mut", "override", "priv", "pub", "ref", "return", "static", "struct", "trait",
+    "true", "try", "type", "typeof", "unsafe", "unsized", "use", "virtual", "where", "while", "yield",
+];
+
+/// A `.loop` name as a Rust identifier (a field of the parameter struct): raw when it is a
+/// keyword. The checker refuses the names that cannot be raw (`self`, `crate`, ...).
+pub(crate) fn name_ident(name: &str) -> Ident {
+    if RUST_KEYWORDS.contains(&name) {
+        Ident::new_raw(name, Span::call_site())
+    } else {
+        Ident::new(name, Span::call_site())
+    }
+}
 
 /// A float as Rust tokens: `::core::f64::consts::PI` for a known constant, `f64::from_bits`
 /// for a literal clippy would take for an approximate constant, else a suffixed literal.

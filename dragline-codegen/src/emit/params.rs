@@ -10,11 +10,11 @@ use super::body::{reachable_until, Mode};
 use super::{idx, literal, Emitter};
 use dragline_lang::symbolic::graph::{Graph, Id, Node};
 use proc_macro2::{Ident, TokenStream};
-use quote::{format_ident, quote};
+use quote::quote;
 
 impl Emitter<'_> {
     pub(super) fn params_struct(&self, params_ty: &Ident) -> TokenStream {
-        let fields: Vec<Ident> = self.model.params.iter().map(|p| format_ident!("{}", p.name)).collect();
+        let fields: Vec<Ident> = self.model.params.iter().map(|p| super::name_ident(&p.name)).collect();
         let values: Vec<TokenStream> = self.model.params.iter().map(|p| literal(p.default)).collect();
         let docs: Vec<String> =
             self.model.params.iter().map(|p| format!(" `{}` (default {:?})", p.name, p.default)).collect();

@@ -54,3 +54,16 @@ fn a_chain_used_before_it_is_defined_expands_too() {
         .expect("no stack overflow");
     assert!(!out.contains("compile_error") && out.contains("Curl1000"), "{}", &out[..out.len().min(500)]);
 }
+
+/// A Rust keyword as a parameter name expands to Rust that parses, with a raw field.
+#[test]
+fn a_keyword_parameter_expands_to_a_raw_identifier() {
+    let src = "mechanism kw\nparam type = 2\ncoord x = 1\nconstraint c: x = type\n";
+    let lit = Literal::string(src);
+    let out = dragline_codegen::expand::expand(quote!(source = #lit));
+    let text = out.to_string();
+    assert!(!text.contains("compile_error"), "{}", &text[..text.len().min(500)]);
+    let file: syn::File = syn::parse2(out).unwrap_or_else(|e| panic!("expansion does not parse: {e}"));
+    assert!(!file.items.is_empty());
+    assert!(text.contains("r#type"), "no raw identifier");
+}

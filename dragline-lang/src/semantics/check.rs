@@ -18,6 +18,9 @@ mod tests;
 
 /// Names with a fixed meaning, which declarations may not reuse.
 const BUILTIN_NAMES: [&str; 4] = ["t", "pi", "deg", "origin"];
+/// Rust keywords that cannot be raw identifiers (`r#self` is not allowed), so generated code
+/// cannot use them as names (other keywords become `r#type`).
+const NOT_RAW: [&str; 5] = ["self", "Self", "super", "crate", "_"];
 /// Coordinate-accessor functions whose names may also be declared (`coord x`): a call
 /// `x(P)` and a name `x` never look alike.
 const AXES: [&str; 3] = ["x", "y", "z"];
@@ -152,6 +155,14 @@ impl<'a> Checker<'a> {
                         self.error(name.span, "a file declares one `mechanism`; this is a second");
                     }
                     mechanism_seen = true;
+                    let ty = model::camel_case(&name.name);
+                    if NOT_RAW.contains(&ty.as_str()) || !ty.starts_with(|c: char| c.is_alphabetic()) {
+                        let message = format!(
+                            "mechanism `{}` cannot be a name: its Rust type name would be `{ty}`",
+                            name.name
+                        );
+                        self.error(name.span, message);
+                    }
                     self.model.name = name.name.clone();
                     self.model.description = description.clone();
                     continue;
@@ -193,6 +204,8 @@ impl<'a> Checker<'a> {
         let n = name.name.as_str();
         if BUILTIN_NAMES.contains(&n) {
             self.error(name.span, format!("`{n}` is built in and cannot be declared"));
+        } else if NOT_RAW.contains(&n) {
+            self.error(name.span, format!("`{n}` cannot be a name: generated Rust cannot spell it"));
         } else if Func::from_name(n).is_some() || (OTHER_FUNCTIONS.contains(&n) && !AXES.contains(&n)) {
             self.error(name.span, format!("`{n}` is a built-in function and cannot be declared"));
         } else if let Some((_, first)) = self.names.get(n) {

@@ -105,3 +105,21 @@ fn a_two_sided_bound_written_with_ge_is_not_reversed() {
         Vec::new()
     );
 }
+
+#[test]
+fn names_rust_cannot_spell_are_located_errors() {
+    for n in ["self", "Self", "super", "crate"] {
+        let got = errors(&format!("param {n} = 1\nconstraint c: x = 1"));
+        let want = (6, 7, format!("`{n}` cannot be a name: generated Rust cannot spell it"));
+        assert_eq!(got.first(), Some(&want), "{n}: {got:?}");
+    }
+    let src = "mechanism self_\ncoord x = 0\nconstraint c: x = 1\n";
+    let d = crate::compile(src).expect_err("an error");
+    let (l, c) = d[0].line_col(src);
+    assert_eq!(
+        (l, c, d[0].message.as_str()),
+        (1, 11, "mechanism `self_` cannot be a name: its Rust type name would be `Self`")
+    );
+    // other keywords are spelled raw by the generator
+    assert_eq!(errors("param type = 2\nconstraint c: x = type"), Vec::new());
+}
